@@ -1,0 +1,3 @@
+from gaitfit.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""Subcommands of the `gaitfit` CLI, discovered by `gaitfit.cli` (one module each)."""
