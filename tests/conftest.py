@@ -1,0 +1,27 @@
+"""Shared test settings: float64 JAX, paths to the sample data and the shared dataset."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+os.environ.setdefault("JAX_PLATFORMS", "cpu")
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA_DIR = ROOT / "data"
+RBDS_DIR = ROOT.parent / "shared" / "data" / "rbds"
+
+
+@pytest.fixture(scope="session")
+def rbds_dir() -> Path:
+    """The shared real dataset (one runner, three speeds); tests that need it skip without it."""
+    if not (RBDS_DIR / "RBDS0041runT252.txt").exists():
+        pytest.skip("shared dataset ../shared/data/rbds not present")
+    return RBDS_DIR
+
+
+@pytest.fixture(scope="session")
+def data_dir() -> Path:
+    return DATA_DIR
