@@ -1,59 +1,127 @@
-"""The shared running dataset's tab-separated text files (first version).
+"""The shared running dataset's tab-separated text files.
 
 Marker files: `Time` then `<marker>X, <marker>Y, <marker>Z`, millimetres, 150 Hz;
-missing samples are `NaN` or empty fields; the Time column is rounded, so time is
-derived from the frame index. Axes match gaitfit's frame (x forward, y up, z right).
+missing samples are `NaN` or empty fields (trailing tabs included); the Time column is
+rounded, so time is derived from the frame index. Axes match gaitfit's frame
+(x forward, y up, z right).
+
+Force files: `Time Fx Fy Fz COPx COPy COPz Ty`, 300 Hz; `Time` is a 1-based sample
+index; forces in N, COP in mm, Ty (free moment) in N*mm; Fy is vertical. Force
+sample 2k lines up with marker frame k, so sample index i (0-based) is at t = i / 300 s.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
 
 from gaitfit.errors import InputError, where
+from gaitfit.events import TreadmillForces
 from gaitfit.tracks import MarkerTracks
 
 RBDS_MARKER_RATE_HZ = 150.0
+RBDS_FORCE_RATE_HZ = 300.0
+RBDS_FORCE_COLUMNS = ("Time", "Fx", "Fy", "Fz", "COPx", "COPy", "COPz", "Ty")
+_BELT_SPEED_RE = re.compile(r"T(\d)(\d)2(?!\d)")
 
 
-def _parse_field(text: str) -> float:
-    text = text.strip()
-    return float(text) if text else np.nan
+def _marker_names(path: Path, header: list[str]) -> list[str]:
+    if not header or header[0] != "Time" or len(header) < 4 or (len(header) - 1) % 3:
+        raise InputError(f"{where(path, 1)}: expected 'Time' then <marker>X, <marker>Y, <marker>Z "
+                         f"columns, found {len(header)} columns starting {header[:2]}")
+    names = []
+    for k in range(1, len(header), 3):
+        base = header[k][:-1]
+        if [h[-1:] for h in header[k:k + 3]] != ["X", "Y", "Z"] or {h[:-1] for h in header[k:k + 3]} != {base}:
+            raise InputError(f"{where(path, 1)}: expected <marker>X, <marker>Y, <marker>Z at columns "
+                             f"{k + 1}-{k + 3}, found {header[k:k + 3]}")
+        names.append(base)
+    return names
+
+
+def _parse_rows(path: Path, lines: list[str], n_cols: int, first_line: int) -> np.ndarray:
+    """Rows of floats [row, n_cols]; empty fields and 'NaN' become NaN."""
+    out = np.empty((len(lines), n_cols))
+    for i, line in enumerate(lines):
+        fields = line.split("\t")
+        if len(fields) > n_cols and not any(x.strip() for x in fields[n_cols:]):
+            fields = fields[:n_cols]
+        if len(fields) < n_cols:
+            fields += [""] * (n_cols - len(fields))
+        if len(fields) != n_cols:
+            raise InputError(f"{where(path, first_line + i)}: expected {n_cols} tab-separated fields, "
+                             f"found {len(fields)}")
+        try:
+            out[i] = [float(x) if x.strip() else np.nan for x in fields]
+        except ValueError:
+            bad = next(x for x in fields if x.strip() and not _is_float(x))
+            raise InputError(f"{where(path, first_line + i)}: expected numbers, found {bad!r}") from None
+    return out
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _read_table(path: Path) -> tuple[list[str], list[str]]:
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: expected UTF-8/ASCII text, found bytes that are not ({exc.reason} "
+                         f"at byte {exc.start})") from None
+    lines = text.splitlines()
+    if not lines or not lines[0].strip():
+        raise InputError(f"{where(path, 1)}: empty file, expected a header row starting with 'Time'")
+    while lines and not lines[-1].strip():
+        lines.pop()
+    return lines[0].rstrip("\r\n").split("\t"), lines[1:]
 
 
 def load_rbds_markers(path, *, rate_hz: float = RBDS_MARKER_RATE_HZ) -> MarkerTracks:
+    """Marker tracks from an rbds text file, in metres, time from the frame index."""
     path = Path(path)
-    with open(path, encoding="utf-8") as f:
-        header = f.readline().rstrip("\r\n").split("\t")
-        if not header or header[0] != "Time" or (len(header) - 1) % 3:
-            raise InputError(f"{where(path, 1)}: expected 'Time' then X/Y/Z columns per marker, "
-                             f"found {len(header)} columns starting {header[:2]}")
-        names = []
-        for k in range(1, len(header), 3):
-            base = header[k][:-1]
-            if [h[-1:] for h in header[k:k + 3]] != ["X", "Y", "Z"] or {h[:-1] for h in header[k:k + 3]} != {base}:
-                raise InputError(f"{where(path, 1)}: expected <marker>X,Y,Z at columns {k}-{k + 2}, "
-                                 f"found {header[k:k + 3]}")
-            names.append(base)
-        rows = []
-        for lineno, line in enumerate(f, start=2):
-            line = line.rstrip("\r\n")
-            if not line:
-                continue
-            fields = line.split("\t")
-            if len(fields) > len(header) and not any(x.strip() for x in fields[len(header):]):
-                fields = fields[:len(header)]
-            if len(fields) < len(header):
-                fields += [""] * (len(header) - len(fields))
-            if len(fields) != len(header):
-                raise InputError(f"{where(path, lineno)}: expected {len(header)} fields, found {len(fields)}")
-            try:
-                rows.append([_parse_field(x) for x in fields[1:]])
-            except ValueError as exc:
-                raise InputError(f"{where(path, lineno)}: expected numbers, {exc}") from None
-    if not rows:
-        raise InputError(f"{path}: no data rows after the header")
-    pos = np.asarray(rows, dtype=float).reshape(len(rows), len(names), 3) / 1000.0
-    times = np.arange(len(rows)) / rate_hz
+    header, lines = _read_table(path)
+    names = _marker_names(path, header)
+    if not lines:
+        raise InputError(f"{where(path, 2)}: no data rows after the header, expected one row per frame")
+    data = _parse_rows(path, lines, len(header), first_line=2)
+    pos = data[:, 1:].reshape(len(lines), len(names), 3) / 1000.0
+    times = np.arange(len(lines)) / rate_hz
     return MarkerTracks(times_s=times, positions_m=pos, names=tuple(names), rate_hz=rate_hz,
-                        source=str(path), source_units="mm")
+                        source=str(path), source_units="mm",
+                        meta={"axes": "x forward, y up, z right (as declared by the dataset)"})
+
+
+def load_rbds_forces(path, *, rate_hz: float = RBDS_FORCE_RATE_HZ) -> TreadmillForces:
+    """Treadmill forces from an rbds force file: N, COP in metres, free moment in N*m."""
+    path = Path(path)
+    header, lines = _read_table(path)
+    if [h.strip() for h in header] != list(RBDS_FORCE_COLUMNS):
+        raise InputError(f"{where(path, 1)}: expected columns {' '.join(RBDS_FORCE_COLUMNS)}, "
+                         f"found {' '.join(header)}")
+    if not lines:
+        raise InputError(f"{where(path, 2)}: no data rows after the header, expected one row per sample")
+    data = _parse_rows(path, lines, len(header), first_line=2)
+    idx = data[:, 0]
+    bad = np.flatnonzero(~(np.diff(idx) == 1))
+    if np.isnan(idx[0]) or bad.size:
+        k = 0 if np.isnan(idx[0]) else int(bad[0]) + 1
+        raise InputError(f"{where(path, k + 2)}: expected consecutive sample indices in 'Time', "
+                         f"found {idx[k]}" + (f" after {idx[k - 1]}" if k else ""))
+    t0 = (idx[0] - 1) / rate_hz
+    times = t0 + np.arange(len(lines)) / rate_hz
+    return TreadmillForces(times_s=times, force_n=data[:, 1:4], cop_m=data[:, 4:7] / 1000.0,
+                           free_moment_nm=data[:, 7] / 1000.0, rate_hz=rate_hz,
+                           vertical_axis=1, source=str(path))
+
+
+def belt_speed_from_name(path) -> float | None:
+    """Belt speed encoded in an rbds file name (T252 = 2.5 m/s, T352 = 3.5, T452 = 4.5), else None."""
+    m = _BELT_SPEED_RE.search(Path(path).name)
+    return None if m is None else float(f"{m.group(1)}.{m.group(2)}")

@@ -1,0 +1,51 @@
+"""gaitfit simulate: a virtual treadmill runner with known parameters."""
+from __future__ import annotations
+
+from gaitfit.errors import InputError
+
+HELP = "simulate a treadmill runner: pulse log, 3D/2D markers, true events and parameters"
+
+
+def add_arguments(p):
+    from gaitfit import defaults as d
+    p.add_argument("--speed", type=float, help="constant belt speed in m/s")
+    p.add_argument("--schedule", help="speed schedule 'T:V,T:V,...' (seconds:m/s), steps unless --ramp; "
+                                      "e.g. 0:2.5,10:3.5,20:4.5")
+    p.add_argument("--ramp", action="store_true", help="linear ramps between the schedule's points")
+    p.add_argument("--duration", type=float, default=d.SIM_DURATION_S, help=f"seconds (default {d.SIM_DURATION_S:g})")
+    p.add_argument("--seed", type=int, default=1, help="random seed: same seed, same runner and files")
+    p.add_argument("--delta-s", type=float, default=d.SIM_DELTA_S_M, help=f"belt metres per pulse (default {d.SIM_DELTA_S_M})")
+    p.add_argument("--jitter-ms", type=float, default=d.SIM_PULSE_JITTER_S * 1e3, help="pulse timing jitter SD in ms")
+    p.add_argument("--stance-slowdown", type=float, default=0.0, help="belt slowdown fraction at mid-stance (e.g. 0.03)")
+    p.add_argument("--marker-noise-mm", type=float, default=0.0, help="marker noise SD in mm")
+    p.add_argument("--marker-rate", type=float, default=d.SIM_MARKER_RATE_HZ, help="marker sampling rate in Hz")
+    p.add_argument("--out", required=True, help="output folder")
+
+
+def parse_schedule(text: str, ramp: bool):
+    from gaitfit.simulate import SpeedSchedule
+    try:
+        pairs = [tuple(map(float, item.split(":"))) for item in text.split(",")]
+        times, speeds = zip(*pairs)
+    except ValueError:
+        raise InputError(f"--schedule {text!r}: expected 'T:V,T:V,...' with seconds and m/s, e.g. 0:2.5,10:3.5") from None
+    return SpeedSchedule(tuple(times), tuple(speeds), ramp=ramp)
+
+
+def run(args) -> int:
+    from gaitfit.io.simfiles import save_simulation, truth_dict
+    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+
+    if (args.speed is None) == (args.schedule is None):
+        raise InputError("give exactly one of --speed V or --schedule T:V,...")
+    schedule = SpeedSchedule.constant(args.speed) if args.speed is not None else parse_schedule(args.schedule, args.ramp)
+    sim = simulate_run(sample_runner(args.seed), schedule, duration_s=args.duration, seed=args.seed,
+                       delta_s_m=args.delta_s, marker_rate_hz=args.marker_rate, pulse_jitter_s=args.jitter_ms / 1e3,
+                       stance_slowdown=args.stance_slowdown, marker_noise_m=args.marker_noise_mm / 1e3)
+    out = save_simulation(args.out, sim)
+    truth = truth_dict(sim)
+    print(f"simulated {args.duration:g} s, {sim.pulses.n_pulses} pulses, {sim.markers.n_frames} marker frames -> {out}")
+    for t in truth["timing"]:
+        print(f"  {t['speed_mps']:.2f} m/s: stride {t['stride_length_m']:.3f} m, cycle {t['cycle_time_s']:.3f} s, "
+              f"support {t['support_time_s']:.3f} s, flight {t['flight_time_s']:.3f} s, cadence {t['cadence_spm']:.1f} steps/min")
+    return 0

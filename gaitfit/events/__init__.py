@@ -1,0 +1,19 @@
+"""Gait events from treadmill forces or foot markers, and the per-stride table (pure numpy).
+
+`detect_events(tracks, markerset=..., belt_speed_mps=..., forces=None) -> GaitEvents`,
+`stride_table(events) -> StrideTable` (rows and `.summary()`), and
+`compare_events(test, reference)` for marker-vs-force agreement.
+"""
+from gaitfit.events._compare import AGREEMENT_TOL_S as AGREEMENT_TOL_S
+from gaitfit.events._compare import compare_events as compare_events
+from gaitfit.events._forces import FORCE_THRESHOLD_N as FORCE_THRESHOLD_N
+from gaitfit.events._forces import TreadmillForces as TreadmillForces
+from gaitfit.events._forces import force_contacts as force_contacts
+from gaitfit.events._gait import GaitEvents as GaitEvents
+from gaitfit.events._gait import detect_events as detect_events
+from gaitfit.events._gait import force_events as force_events
+from gaitfit.events._gait import marker_events as marker_events
+from gaitfit.events._table import ROW_KEYS as ROW_KEYS
+from gaitfit.events._table import SUMMARY_KEYS as SUMMARY_KEYS
+from gaitfit.events._table import StrideTable as StrideTable
+from gaitfit.events._table import stride_table as stride_table

@@ -1,0 +1,131 @@
+"""GaitEvents: foot strikes and toe-offs per foot, from treadmill forces or foot markers."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gaitfit.errors import InputError
+from gaitfit.events._forces import FORCE_THRESHOLD_N, TreadmillForces, force_contacts
+from gaitfit.events._markers import foot_signals, marker_contacts
+
+SIDES = ("R", "L")
+GAP_MARGIN_S = 0.02     # a contact whose foot markers are missing this close to it touches a gap
+
+
+@dataclass(frozen=True)
+class GaitEvents:
+    """Contacts in time order: contact i is foot side[i] on the belt from strike_s[i] to toe_off_s[i].
+
+    gap:     [contact] True where the foot markers had missing samples around the contact
+             (its events may be off or missing; strides touching it are dropped)
+    method:  "force" (timing from vertical force, feet from markers) or "markers"
+    """
+
+    side: np.ndarray
+    strike_s: np.ndarray
+    toe_off_s: np.ndarray
+    gap: np.ndarray
+    belt_speed_mps: float
+    method: str
+    source: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        n = len(self.side)
+        for name in ("strike_s", "toe_off_s", "gap"):
+            if np.shape(getattr(self, name)) != (n,):
+                raise InputError(f"{self.source}: GaitEvents.{name} must have {n} entries, "
+                                 f"got shape {np.shape(getattr(self, name))}")
+
+    @property
+    def n_contacts(self) -> int:
+        return len(self.side)
+
+    def of_side(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        keep = np.asarray(self.side) == side
+        return np.asarray(self.strike_s)[keep], np.asarray(self.toe_off_s)[keep]
+
+
+def _foot_points(tracks, markerset, side: str) -> tuple[np.ndarray, np.ndarray]:
+    heel_names, fore_names = markerset.foot_markers(side)
+    heel = np.mean([tracks.marker(n) for n in heel_names], axis=0)
+    fore = np.mean([tracks.marker(n) for n in fore_names], axis=0)
+    return heel, fore
+
+
+def _gap_near(missing: np.ndarray, times_s: np.ndarray, t0: float, t1: float) -> bool:
+    if not (np.isfinite(t0) and np.isfinite(t1)):
+        return True
+    near = (times_s >= t0 - GAP_MARGIN_S) & (times_s <= t1 + GAP_MARGIN_S)
+    return bool(missing[near].any())
+
+
+def _sorted_events(sides, strikes, toe_offs, gaps, **kw) -> GaitEvents:
+    order = np.argsort(np.where(np.isfinite(strikes), strikes, toe_offs), kind="stable")
+    return GaitEvents(side=np.asarray(sides)[order], strike_s=np.asarray(strikes, float)[order],
+                      toe_off_s=np.asarray(toe_offs, float)[order], gap=np.asarray(gaps, bool)[order], **kw)
+
+
+def _check_belt(tracks, belt_speed_mps) -> None:
+    if belt_speed_mps is None or not np.isfinite(belt_speed_mps) or belt_speed_mps < 0:
+        raise InputError(f"{tracks.source}: belt speed must be a number >= 0 m/s, got {belt_speed_mps}")
+    if tracks.dim != 3 and tracks.dim != 2:
+        raise InputError(f"{tracks.source}: expected 2-D or 3-D tracks, got dim {tracks.dim}")
+
+
+def marker_events(tracks, *, markerset, belt_speed_mps: float) -> GaitEvents:
+    """Foot strikes and toe-offs from the heel and forefoot markers of each foot."""
+    _check_belt(tracks, belt_speed_mps)
+    t = tracks.times_s
+    sides, strikes, toe_offs, gaps = [], [], [], []
+    for side in SIDES:
+        heel, fore = _foot_points(tracks, markerset, side)
+        missing = np.isnan(heel).any(axis=1) | np.isnan(fore).any(axis=1)
+        if missing.all():
+            raise InputError(f"{tracks.source}: the {side} foot markers "
+                             f"{sum(markerset.foot_markers(side), ())} are missing in every frame")
+        sig = foot_signals(heel, fore, rate_hz=tracks.rate_hz, belt_speed_mps=belt_speed_mps,
+                           toe_extension=markerset.toe_extension)
+        on_f, off_f = marker_contacts(sig, rate_hz=tracks.rate_hz)
+        on_s, off_s = np.interp(on_f, np.arange(t.size), t), np.interp(off_f, np.arange(t.size), t)
+        for a, b in zip(on_s, off_s):
+            sides.append(side), strikes.append(a), toe_offs.append(b)
+            gaps.append(_gap_near(missing, t, a if np.isfinite(a) else b, b if np.isfinite(b) else a))
+    return _sorted_events(sides, strikes, toe_offs, gaps, belt_speed_mps=float(belt_speed_mps),
+                          method="markers", source=tracks.source)
+
+
+def _assign_foot(tracks, markerset, t_mid_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The foot lower at mid-contact, and whether that foot's markers were missing then."""
+    heights, missing = [], []
+    for side in SIDES:
+        heel, fore = _foot_points(tracks, markerset, side)
+        low = np.fmin(heel[:, 1], fore[:, 1])
+        heights.append(np.interp(t_mid_s, tracks.times_s, low))
+        missing.append(np.isnan(heights[-1]))
+    h = np.array(heights)
+    side = np.where(h[1] < h[0], "L", "R")
+    return side, missing[0] | missing[1]
+
+
+def force_events(tracks, forces: TreadmillForces, *, markerset, belt_speed_mps: float,
+                 threshold_n: float = FORCE_THRESHOLD_N) -> GaitEvents:
+    """Contacts from the vertical force (one plate, both feet), each given to the lower foot."""
+    _check_belt(tracks, belt_speed_mps)
+    on, off, baseline = force_contacts(forces, threshold_n=threshold_n)
+    inside = (on >= tracks.times_s[0]) & (off <= tracks.times_s[-1])
+    on, off = on[inside], off[inside]
+    side, gap = _assign_foot(tracks, markerset, 0.5 * (on + off))
+    return _sorted_events(side, on, off, gap, belt_speed_mps=float(belt_speed_mps), method="force",
+                          source=forces.source,
+                          meta={"force_baseline_n": baseline, "force_threshold_n": threshold_n})
+
+
+def detect_events(tracks, *, markerset, belt_speed_mps: float, forces: TreadmillForces | None = None,
+                  threshold_n: float = FORCE_THRESHOLD_N) -> GaitEvents:
+    """Gait events: from the vertical force when `forces` is given, else from the foot markers."""
+    if forces is None:
+        return marker_events(tracks, markerset=markerset, belt_speed_mps=belt_speed_mps)
+    return force_events(tracks, forces, markerset=markerset, belt_speed_mps=belt_speed_mps,
+                        threshold_n=threshold_n)

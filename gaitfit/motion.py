@@ -1,0 +1,134 @@
+"""Motion over the gait cycle: phase, periodic joint-angle profiles, root motion, contacts.
+
+Phase phi in [0, 1) over one stride, phi = 0 at right foot strike. Phase advances with
+belt distance over stride length: d(phi) = ds / L_c(v). Each profiled joint is a
+Fourier series over phase; the left side runs half a cycle after the right.
+Coefficient layout of a series with H harmonics: [c0, a1, b1, ..., aH, bH] for
+c0 + sum_k a_k cos(2 pi k phi) + b_k sin(2 pi k phi).
+"""
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from gaitfit import _jax  # noqa: F401
+from gaitfit.angles import POSE_ANGLES, PROFILE_JOINTS
+from gaitfit.checks import check_positive
+from gaitfit.skeleton import Skeleton, planar_points
+from gaitfit.dh import dh_points
+
+DEFAULT_HARMONICS = 4
+# Default running profile (degrees; right side; phi from right foot strike), inside
+# Table 1's running ranges: (mean, [(harmonic, amplitude_deg, peak_phase), ...]).
+DEFAULT_PROFILE_DEG = {
+    "trunk_lean": (8.0, [(2, 2.0, 0.10)]),
+    "hip": (25.0, [(1, 21.0, 0.85), (2, 3.0, 0.05)]),
+    "knee": (68.0, [(1, 32.0, 0.62), (2, 8.0, 0.15)]),
+    "ankle": (15.0, [(1, 9.0, 0.15), (2, 4.0, 0.20)]),
+    "shoulder": (0.0, [(1, 30.0, 0.35)]),
+    "elbow": (105.0, [(1, 10.0, 0.35)]),
+}
+# Pelvis height over the stride: mean = fraction of leg length + ankle height; a dip at each mid-stance.
+DEFAULT_ROOT_HEIGHT_LEG = 0.97
+DEFAULT_ROOT_BOUNCE_M = 0.035
+DEFAULT_ROOT_LOW_PHASE = 0.15
+
+
+def fourier_basis(phase, n_harmonics: int) -> Float[Array, "... 2H+1"]:
+    """[1, cos 2 pi phi, sin 2 pi phi, ..., cos 2 pi H phi, sin 2 pi H phi]."""
+    phase = jnp.asarray(phase, dtype=jnp.float64)[..., None]
+    k = jnp.arange(1, n_harmonics + 1)
+    arg = 2 * jnp.pi * k * phase
+    trig = jnp.stack([jnp.cos(arg), jnp.sin(arg)], axis=-1).reshape(*arg.shape[:-1], 2 * n_harmonics)
+    return jnp.concatenate([jnp.ones_like(phase), trig], axis=-1)
+
+
+def series_from_peaks(mean, peaks, n_harmonics: int) -> np.ndarray:
+    """Coefficients of mean + sum A cos(2 pi k (phi - peak)), a readable way to write a series."""
+    coef = np.zeros(2 * n_harmonics + 1)
+    coef[0] = mean
+    for k, amp, peak in peaks:
+        coef[2 * k - 1] += amp * np.cos(2 * np.pi * k * peak)
+        coef[2 * k] += amp * np.sin(2 * np.pi * k * peak)
+    return coef
+
+
+class JointProfiles(eqx.Module):
+    """Periodic joint angles (radians) and pelvis motion (metres) over the gait phase.
+
+    angle_coef_rad: [joint, 2H+1], joints in PROFILE_JOINTS order, right side
+    root_coef_m:    [2, 2H+1], pelvis x (fore-aft, about 0) and y (height above the belt)
+    """
+
+    angle_coef_rad: Float[Array, "joint coef"]
+    root_coef_m: Float[Array, "2 coef"]
+
+    @property
+    def n_harmonics(self) -> int:
+        return (self.angle_coef_rad.shape[-1] - 1) // 2
+
+
+def default_profile(skeleton: Skeleton, n_harmonics: int = DEFAULT_HARMONICS) -> JointProfiles:
+    """The default running profile for a skeleton (pelvis height from its leg and ankle height)."""
+    angles = np.stack([series_from_peaks(*DEFAULT_PROFILE_DEG[j], n_harmonics) for j in PROFILE_JOINTS])
+    low = DEFAULT_ROOT_LOW_PHASE
+    root_y = series_from_peaks(0.0, [(2, -DEFAULT_ROOT_BOUNCE_M, low)], n_harmonics)
+    root = jnp.stack([jnp.zeros(2 * n_harmonics + 1),
+                      jnp.asarray(root_y).at[0].set(
+        DEFAULT_ROOT_HEIGHT_LEG * skeleton.leg_length_m + skeleton.heel_down_m)])
+    return JointProfiles(jnp.deg2rad(jnp.asarray(angles)), root)
+
+
+def pose_angles(profile: JointProfiles, phase) -> Float[Array, "... 11"]:
+    """All POSE_ANGLES (radians) at phase phi; the left side is the right at phi + 1/2."""
+    h = profile.n_harmonics
+    right = fourier_basis(phase, h) @ profile.angle_coef_rad.T
+    left = fourier_basis(jnp.asarray(phase) + 0.5, h) @ profile.angle_coef_rad.T
+    j = {name: i for i, name in enumerate(PROFILE_JOINTS)}
+    cols = []
+    for name in POSE_ANGLES:
+        if name == "trunk_lean":
+            cols.append(right[..., j["trunk_lean"]])
+        else:
+            side, joint = name.split("_", 1)
+            cols.append((right if side == "r" else left)[..., j[joint]])
+    return jnp.stack(cols, axis=-1)
+
+
+def root_position(profile: JointProfiles, phase) -> Float[Array, "... 2"]:
+    """Pelvis (x, y) in metres at phase phi, relative to the body's mean fore-aft position."""
+    return fourier_basis(phase, profile.n_harmonics) @ profile.root_coef_m.T
+
+
+def pose_points_2d(skeleton: Skeleton, profile: JointProfiles, phase, root_x_m=0.0):
+    """Sagittal (x, y) of every model point at one phase (planar chain)."""
+    root = root_position(profile, phase) + jnp.stack([jnp.asarray(root_x_m, dtype=jnp.float64), 0.0])
+    return planar_points(skeleton, pose_angles(profile, phase), root)
+
+
+def pose_points_3d(skeleton: Skeleton, profile: JointProfiles, phase, root_x_m=0.0):
+    """3D (x, y, z) of every model point at one phase (DH chain)."""
+    root = root_position(profile, phase) + jnp.stack([jnp.asarray(root_x_m, dtype=jnp.float64), 0.0])
+    return dh_points(skeleton, pose_angles(profile, phase), jnp.concatenate([root, jnp.zeros(1)]))
+
+
+def phase_from_distance(distance_m, stride_length_m, phase0=0.0):
+    """Phase after `distance_m` of belt travel at a constant stride length (not wrapped)."""
+    check_positive(stride_length_m, "stride_length_m", "m")
+    return phase0 + jnp.asarray(distance_m) / stride_length_m
+
+
+def phase_from_pulses(delta_s_m, stride_length_m, phase0=0.0):
+    """Phase at each pulse: phi_k = phi_0 + sum_{i<=k} delta_s / L_c(v_i); stride length per pulse."""
+    check_positive(delta_s_m, "delta_s_m", "m")
+    inc = delta_s_m / jnp.asarray(stride_length_m)
+    return phase0 + jnp.concatenate([jnp.zeros(1), jnp.cumsum(inc[1:])])
+
+
+def foot_contact(phase, duty_factor):
+    """(right_on_belt, left_on_belt): the right foot is down for frac(phi) < duty, the left half a cycle later."""
+    frac_r = jnp.mod(phase, 1.0)
+    frac_l = jnp.mod(jnp.asarray(phase) - 0.5, 1.0)
+    return frac_r < duty_factor, frac_l < duty_factor

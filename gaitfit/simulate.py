@@ -1,0 +1,166 @@
+"""A virtual treadmill runner: pulses, markers and gait events with known truth.
+
+The simulated runner is physically consistent: d1 = 1/2 - c1 and d0 = -c0, so that
+2 (t_s + t_f) = T_c. Strikes are at phase n (right) and n + 1/2 (left), toe-offs a
+duty factor t_s / T_c later. Pure computation: writing files is gaitfit.io.simfiles.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from gaitfit import _jax, defaults  # noqa: F401
+from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.laws import BodySize, GaitLaws, check_speed, gait_timing
+from gaitfit.motion import JointProfiles, default_profile, pose_points_3d
+from gaitfit.pulses import PulseLog
+from gaitfit.skeleton import MODEL_POINTS, PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, Skeleton, \
+    STANDING_HEIGHT_UNITS, skeleton_from_lengths
+from gaitfit.tracks import MarkerTracks
+
+# A typical recreational runner in the "leg" normalisation (stride ~2.2 m, cadence
+# ~165 steps/min, duty ~0.34 at 3 m/s); each simulated runner is drawn around it.
+TYPICAL_RUNNER_LAWS = dict(a=1.10, b=0.65, c1=0.30, c0=0.032, normalization="leg")
+DEFAULT_DELTA_S_M = defaults.SIM_DELTA_S_M
+DEFAULT_MARKER_RATE_HZ = defaults.SIM_MARKER_RATE_HZ
+DEFAULT_PULSE_JITTER_S = defaults.SIM_PULSE_JITTER_S
+SIM_DT_S = 2e-4
+
+
+@dataclass(frozen=True)
+class Runner:
+    laws: GaitLaws
+    skeleton: Skeleton
+    profile: JointProfiles
+
+    @property
+    def body(self) -> BodySize:
+        return BodySize(self.skeleton.leg_length_m, self.skeleton.height_m)
+
+
+@dataclass(frozen=True)
+class SpeedSchedule:
+    """Belt speed over time: steps at the given times, or linear ramps between them."""
+
+    times_s: tuple[float, ...]
+    speeds_mps: tuple[float, ...]
+    ramp: bool = False
+
+    def __post_init__(self):
+        if len(self.times_s) != len(self.speeds_mps) or not self.times_s:
+            raise ValueError(f"a speed schedule needs one speed per time, got {self.times_s} and {self.speeds_mps}")
+        if self.times_s[0] != 0 or any(b <= a for a, b in zip(self.times_s, self.times_s[1:])):
+            raise ValueError(f"schedule times must start at 0 and increase, got {self.times_s}")
+        check_speed(np.asarray(self.speeds_mps, dtype=float))
+
+    @classmethod
+    def constant(cls, speed_mps: float) -> "SpeedSchedule":
+        return cls((0.0,), (float(speed_mps),))
+
+    def speed_at(self, t_s) -> np.ndarray:
+        t = np.asarray(t_s, dtype=float)
+        if self.ramp:
+            return np.interp(t, self.times_s, self.speeds_mps)
+        idx = np.searchsorted(np.asarray(self.times_s), t, side="right") - 1
+        return np.asarray(self.speeds_mps)[np.clip(idx, 0, None)]
+
+
+def sample_runner(seed: int) -> Runner:
+    """A personal runner drawn around TYPICAL_RUNNER_LAWS and the paper's proportions."""
+    rng = np.random.default_rng([seed, 7])
+    height = rng.uniform(1.60, 1.90)
+    scale = height / STANDING_HEIGHT_UNITS
+    per_type = {name: 1 + 0.03 * rng.standard_normal() for name in ("trunk", "upper_arm", "forearm",
+                                                                    "thigh", "shank", "foot", "head")}
+    lengths = [scale * p * per_type[s.removeprefix("r_").removeprefix("l_")] for s, p in zip(SEGMENTS, PAPER_LENGTHS)]
+    skeleton = skeleton_from_lengths(np.asarray(lengths), **{f"{k}_m": scale * v for k, v in PAPER_EXTRAS.items()})
+    t = TYPICAL_RUNNER_LAWS
+    c1 = t["c1"] + 0.02 * rng.standard_normal()
+    c0 = t["c0"] + 0.005 * rng.standard_normal()
+    laws = GaitLaws(a=t["a"] * (1 + 0.06 * rng.standard_normal()), b=t["b"] + 0.05 * rng.standard_normal(),
+                    c1=c1, c0=c0, d1=0.5 - c1, d0=-c0, normalization=t["normalization"])
+    base = default_profile(skeleton)
+    jitter = np.zeros(base.angle_coef_rad.shape)
+    jitter[:, :5] = np.deg2rad(2.0) * rng.standard_normal((len(PROFILE_JOINTS), 5))
+    profile = JointProfiles(base.angle_coef_rad + jitter, base.root_coef_m)
+    return Runner(laws, skeleton, profile)
+
+
+@dataclass(frozen=True)
+class Simulation:
+    runner: Runner
+    schedule: SpeedSchedule
+    pulses: PulseLog
+    markers: MarkerTracks  # 3D model points, treadmill frame
+    events: dict           # foot -> {"strike_s": [...], "toe_off_s": [...]}
+    settings: dict
+
+
+def _phase_grid(runner: Runner, schedule: SpeedSchedule, duration_s: float):
+    t = np.arange(0.0, duration_s + 2 * SIM_DT_S, SIM_DT_S)
+    v = schedule.speed_at(t)
+    timing = gait_timing(runner.laws, jnp.asarray(v), runner.body)
+    freq = v / np.asarray(timing.stride_length_m)
+    phase = np.concatenate([[0.0], np.cumsum(0.5 * (freq[1:] + freq[:-1]) * SIM_DT_S)])
+    return t, v, phase, np.asarray(timing.duty_factor)
+
+
+def _belt_distance(t, v, phase, duty, stance_slowdown):
+    dip = np.zeros_like(t)
+    for offset in (0.0, 0.5):
+        frac = np.mod(phase - offset, 1.0)
+        inside = frac < duty
+        dip = np.maximum(dip, np.where(inside, np.sin(np.pi * frac / np.maximum(duty, 1e-9)), 0.0))
+    v_belt = v * (1 - stance_slowdown * dip)
+    return np.concatenate([[0.0], np.cumsum(0.5 * (v_belt[1:] + v_belt[:-1]) * SIM_DT_S)])
+
+
+def _pulse_times(t, s, delta_s_m, jitter_s, rng):
+    n = int(np.floor(s[-1] / delta_s_m + 1e-9)) + 1
+    t_k = np.interp(np.arange(n) * delta_s_m, s, t)
+    if jitter_s > 0 and n > 1:
+        sigma = min(jitter_s, 0.1 * np.min(np.diff(t_k)))
+        t_k = t_k + sigma * np.clip(rng.standard_normal(n), -3, 3)
+        t_k = np.maximum.accumulate(np.maximum(t_k, 0.0))
+    return t_k
+
+
+def _events(t, phase, duty, duration_s):
+    out = {}
+    for foot, offset in (("R", 0.0), ("L", 0.5)):
+        starts = np.arange(offset, phase[-1], 1.0)
+        strike = np.interp(starts, phase, t)
+        toe = np.interp(starts + np.interp(strike, t, duty), phase, t)
+        keep = toe <= duration_s
+        out[foot] = {"strike_s": strike[keep], "toe_off_s": toe[keep]}
+    return out
+
+
+def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, seed: int,
+                 delta_s_m: float = DEFAULT_DELTA_S_M, marker_rate_hz: float = DEFAULT_MARKER_RATE_HZ,
+                 pulse_jitter_s: float = DEFAULT_PULSE_JITTER_S, stance_slowdown: float = 0.0,
+                 marker_noise_m: float = 0.0) -> Simulation:
+    """Simulate `duration_s` of treadmill running; deterministic for a seed."""
+    if not duration_s > 0:
+        raise ValueError(f"duration_s = {duration_s}; expected > 0 s")
+    if not delta_s_m > 0:
+        raise ValueError(f"delta_s_m = {delta_s_m} is outside the allowed range (0, inf) m")
+    rng = np.random.default_rng([seed, 11])
+    t, v, phase, duty = _phase_grid(runner, schedule, duration_s)
+    s = _belt_distance(t, v, phase, duty, stance_slowdown)
+    t_k = _pulse_times(t, s, delta_s_m, pulse_jitter_s, rng)
+    t_k = t_k[t_k <= duration_s]
+    pulses = PulseLog(seq=np.arange(t_k.size), t_s=t_k, delta_s_m=delta_s_m,
+                      meta={"device": "gaitfit simulator", "clock": "simulation", "seed": seed})
+    t_m = np.arange(0.0, duration_s, 1.0 / marker_rate_hz)
+    phase_m = np.interp(t_m, t, phase)
+    pts = jax.jit(jax.vmap(lambda p: pose_points_3d(runner.skeleton, runner.profile, p)))(jnp.asarray(phase_m))
+    pts = np.asarray(pts) + marker_noise_m * rng.standard_normal(pts.shape)
+    markers = MarkerTracks(times_s=t_m, positions_m=pts, names=MODEL_POINTS, rate_hz=marker_rate_hz,
+                           source="gaitfit simulator")
+    settings = dict(duration_s=duration_s, seed=seed, delta_s_m=delta_s_m, marker_rate_hz=marker_rate_hz,
+                    pulse_jitter_s=pulse_jitter_s, stance_slowdown=stance_slowdown, marker_noise_m=marker_noise_m)
+    return Simulation(runner, schedule, pulses, markers, _events(t, phase, duty, duration_s), settings)
