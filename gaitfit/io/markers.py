@@ -1,0 +1,100 @@
+"""Marker files of any supported format, the unit sanity check, and marker-set files.
+
+`load_markers(path)` picks the reader from the file's content (C3D magic byte, TRC's
+`PathFileType` line, the rbds `Time<TAB>...X` header) and falls back on the extension.
+Every reader converts lengths to metres; `check_units` then flags a file whose lengths
+look wrong for the unit it declares (e.g. metres labelled millimetres), and the
+message lands in `tracks.meta["units_warning"]` (or raises with strict_units=True).
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from gaitfit.errors import InputError
+from gaitfit.markerset import MarkerSet, markerset_from_dict
+from gaitfit.tracks import MarkerTracks
+
+FORMATS = ("c3d", "trc", "rbds")
+BODY_EXTENT_M = (0.05, 10.0)    # plausible spread of a runner's markers in one frame
+MARKERSET_DIR = Path(__file__).resolve().parents[2] / "configs" / "markersets"
+
+
+def sniff_format(path) -> str:
+    """'c3d', 'trc' or 'rbds' from the first bytes, else from the extension."""
+    path = Path(path)
+    with open(path, "rb") as f:
+        head = f.read(512)
+    if not head:
+        raise InputError(f"{path}: empty file, expected a marker file ({', '.join(FORMATS)})")
+    if head.startswith(b"PathFileType"):
+        return "trc"
+    if head.startswith(b"Time\t"):
+        return "rbds"
+    if len(head) >= 2 and head[1] == 0x50:
+        return "c3d"
+    ext = path.suffix.lower().lstrip(".")
+    if ext in ("c3d", "trc"):
+        return ext
+    raise InputError(f"{path}: unknown marker file format; expected C3D, TRC (first line "
+                     f"'PathFileType') or rbds text (first line 'Time<TAB>...'), found {head[:30]!r}")
+
+
+def check_units(tracks: MarkerTracks) -> str | None:
+    """A warning when the markers' spread in a frame is implausible for a human in metres."""
+    if tracks.positions_m.shape[1] < 2:
+        return None
+    with np.errstate(all="ignore"):
+        extent = np.nanmax(tracks.positions_m, axis=1) - np.nanmin(tracks.positions_m, axis=1)
+        size = np.nanmedian(np.linalg.norm(extent, axis=1))
+    if not np.isfinite(size):
+        return None
+    lo, hi = BODY_EXTENT_M
+    if size < lo:
+        return (f"{tracks.source}: markers span only {size:.4g} m in a frame after converting from "
+                f"{tracks.source_units!r}; a runner spans {lo}-{hi} m: the file's lengths may be in "
+                f"metres while it declares {tracks.source_units!r}")
+    if size > hi:
+        return (f"{tracks.source}: markers span {size:.4g} m in a frame after converting from "
+                f"{tracks.source_units!r}; a runner spans {lo}-{hi} m: the file's lengths may be in "
+                f"millimetres while it declares {tracks.source_units!r}")
+    return None
+
+
+def load_markers(path, *, strict_units: bool = False) -> MarkerTracks:
+    """Marker tracks from a C3D, TRC or rbds text file, in metres."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such marker file")
+    fmt = sniff_format(path)
+    if fmt == "c3d":
+        from gaitfit.io.c3d import load_c3d_markers as reader
+    elif fmt == "trc":
+        from gaitfit.io.trc import load_trc as reader
+    else:
+        from gaitfit.io.rbds import load_rbds_markers as reader
+    tracks = reader(path)
+    warning = check_units(tracks)
+    if warning and strict_units:
+        raise InputError(warning)
+    meta = dict(tracks.meta, format=fmt, **({"units_warning": warning} if warning else {}))
+    return replace(tracks, meta=meta)
+
+
+def load_markerset(name_or_path) -> MarkerSet:
+    """A marker set by name (configs/markersets/<name>.toml) or by path to a TOML file."""
+    p = Path(name_or_path)
+    if p.suffix != ".toml":
+        p = MARKERSET_DIR / f"{name_or_path}.toml"
+        if not p.is_file():
+            known = sorted(q.stem for q in MARKERSET_DIR.glob("*.toml"))
+            raise InputError(f"marker set {name_or_path!r} not found; known: {known} (or give a .toml path)")
+    try:
+        with open(p, "rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{p}: not valid TOML: {exc}") from None
+    return markerset_from_dict(data, where=str(p))
