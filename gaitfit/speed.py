@@ -12,7 +12,7 @@ same in `analyse_pulses` (whole arrays) and `SpeedEstimator` (one row at a time)
    once that long has passed without a pulse.
 4. dropouts: the expected per-pulse interval is the median of the previous
    `reference_intervals` intervals (reset at gaps and stops). An interval close to k
-   expected intervals (|ratio - k| <= dropout_tolerance, k - counted <= max_missed) means
+   expected intervals (|ratio - k| <= dropout_tolerance = 0.4, k - counted <= max_missed) means
    k - counted pulses were missed: they are counted in the distance and reported.
 5. speed at time t: belt distance over the window (T - window_s, T] ending at the last
    pulse T <= t, divided by its length (distance linear between pulses; the window is
@@ -25,7 +25,6 @@ same in `analyse_pulses` (whole arrays) and `SpeedEstimator` (one row at a time)
 """
 from __future__ import annotations
 
-import bisect
 from collections import deque
 from dataclasses import dataclass
 
@@ -44,7 +43,7 @@ class SpeedSettings:
     debounce_s: float | None = None
     min_speed_mps: float = 0.2
     infer_dropouts: bool = True
-    dropout_tolerance: float = 0.25
+    dropout_tolerance: float = 0.4
     max_missed: int = 8
     reference_intervals: int = 8
     min_reference_intervals: int = 3
@@ -170,7 +169,7 @@ def analyse_pulses(seq, t_s, *, delta_s_m: float, gaps=(), settings: SpeedSettin
     p = np.where(valid, dt / np.maximum(C, 1), np.nan)
     ref, ref_n = _reference_median(p, ref_start, s.reference_intervals)
     missed = _missed_pulses(dt, C, ref, ref_n, valid, delta_s_m, s)
-    S = np.cumsum((C + missed) * float(delta_s_m))
+    S = np.cumsum(C + missed) * float(delta_s_m)     # integer pulse count times delta_s: exact
     last_of_time = np.ones(T.size, bool)
     last_of_time[:-1] = (T[1:] != T[:-1]) | (seg[1:] != seg[:-1])
     seg_t0 = T[np.maximum.accumulate(np.where(first_a, np.arange(T.size), 0))] if T.size else T
@@ -186,3 +185,131 @@ def analyse_pulses(seq, t_s, *, delta_s_m: float, gaps=(), settings: SpeedSettin
 def analyse_log(log, *, settings: SpeedSettings = SpeedSettings()) -> PulseAnalysis:
     """analyse_pulses for a gaitfit.pulses.PulseLog."""
     return analyse_pulses(log.seq, log.t_s, delta_s_m=log.delta_s_m, gaps=log.gaps, settings=settings)
+
+
+class SpeedEstimator:
+    """Live version of `analyse_pulses`: push rows as they arrive, ask for the speed now.
+
+    Gives the same numbers as the offline analysis (tested): speed_at(t) for t at or
+    after the last pushed pulse equals PulseAnalysis.speed_at(t).
+    """
+
+    def __init__(self, *, delta_s_m: float, settings: SpeedSettings = SpeedSettings(), window_s: float | None = None):
+        if not delta_s_m > 0:
+            raise InputError(f"delta_s_m must be > 0 m, got {delta_s_m}")
+        self.delta_s_m, self.s = float(delta_s_m), settings
+        self.window_s = settings.window_s if window_s is None else float(window_s)
+        self._debounce_s, self.timeout_s = settings.debounce_interval_s(delta_s_m), settings.timeout_s(delta_s_m)
+        self._ref = deque(maxlen=settings.reference_intervals)
+        self._hist: deque = deque()
+        self._max_seq = self._nd_seq = self._nd_t = self._last_t = None
+        self._new_segment, self._seg_t0, self._valid_until = True, None, np.inf
+        self._counted = 0
+        self.distance_m, self.pulses, self.dropouts, self.bounces, self.duplicates, self.stops = 0.0, 0, 0, 0, 0, 0
+        self.dropout_t_s: list[float] = []
+
+    def push(self, seq: int, t_s: float) -> None:
+        seq, t_s = int(seq), float(t_s)
+        if not np.isfinite(t_s) or (self._last_t is not None and t_s < self._last_t):
+            raise InputError(f"pulse seq {seq}: timestamps must be finite and non-decreasing, found t_s {t_s!r} "
+                             f"after {self._last_t!r}")
+        self._last_t = t_s
+        if self._max_seq is not None and seq <= self._max_seq:
+            self.duplicates += 1
+            return
+        self._max_seq = seq
+        count = 0 if self._nd_seq is None else seq - self._nd_seq
+        bounce = not self._new_segment and t_s - self._nd_t < self._debounce_s
+        self._nd_seq, self._nd_t = seq, t_s
+        if bounce:
+            self.bounces += count
+            return
+        self._accept(count, t_s)
+
+    def push_many(self, seq, t_s) -> None:
+        for s, t in zip(np.asarray(seq).tolist(), np.asarray(t_s).tolist()):
+            self.push(s, t)
+
+    def _accept(self, count: int, t_s: float) -> None:
+        missed = 0
+        if self._new_segment:
+            self._new_segment, self._seg_t0, self._valid_until = False, t_s, np.inf
+            self._ref.clear()
+            self._hist.clear()
+        else:
+            dt = t_s - self._hist[-1][0]
+            if dt > self.timeout_s:
+                self.stops += 1
+                self._ref.clear()
+            else:
+                missed = self._missed(dt, count)
+                self._ref.append(dt / max(count, 1))
+        self.pulses += count if self.pulses else 1
+        self._counted += count + missed
+        self.distance_m = self._counted * self.delta_s_m
+        if missed:
+            self.dropouts += missed
+            self.dropout_t_s.append(t_s)
+        if self._hist and self._hist[-1][0] == t_s:
+            self._hist[-1] = (t_s, self.distance_m)
+        else:
+            self._hist.append((t_s, self.distance_m))
+        while len(self._hist) >= 2 and self._hist[1][0] <= t_s - self.window_s:
+            self._hist.popleft()
+
+    def _missed(self, dt: float, count: int) -> int:
+        s = self.s
+        if not s.infer_dropouts or len(self._ref) < s.min_reference_intervals:
+            return 0
+        ref = float(np.median(np.array(self._ref)))
+        if not ref > 0 or self.delta_s_m / ref < s.dropout_min_speed_mps:
+            return 0
+        ratio = dt / ref
+        k = int(np.rint(ratio))
+        ok = k > count and abs(ratio - k) <= s.dropout_tolerance and k - count <= s.max_missed
+        return k - count if ok else 0
+
+    def mark_gap(self, t_start_s: float, t_end_s: float) -> None:
+        """No data from t_start_s to t_end_s (unplug): speed unknown until the next pulse."""
+        self._valid_until, self._new_segment = float(t_start_s), True
+
+    def speed_at(self, t_s: float) -> float:
+        """Speed (m/s) at time t_s >= the last pushed pulse; NaN when unknown."""
+        if not self._hist or t_s >= self._valid_until:
+            return float("nan")
+        t_k, s_k = self._hist[-1]
+        if t_k == self._seg_t0:
+            return float("nan")
+        if t_s - t_k > self.timeout_s:
+            return 0.0
+        lo = max(t_k - self.window_s, self._seg_t0)
+        (t0, s0), (t1, s1) = self._hist[0], self._hist[1]
+        s_lo = s0 if lo <= t0 else s0 + (lo - t0) * ((s1 - s0) / (t1 - t0))
+        return (s_k - s_lo) / (t_k - lo)
+
+
+def summarise(analysis: PulseAnalysis, *, gaps=(), per_second_window_s: float = 1.0) -> dict:
+    """What `gaitfit pulses` prints: duration, pulses, distance, speed mean/min/max, dropouts,
+    and the speed over each whole second from the first pulse (None where unknown)."""
+    a = analysis
+    duration = float(a.t_s[-1] - a.t_s[0]) if a.t_s.size else 0.0
+    gap_s = float(sum(max(0.0, min(g.t_end_s, a.t_s[-1]) - max(g.t_start_s, a.t_s[0])) for g in gaps)) if a.t_s.size else 0.0
+    moving = duration - gap_s
+    mean = a.distance_m / moving if moving > 0 else 0.0
+    t_sec = a.t_s[0] + np.arange(1, int(np.floor(duration)) + 1) if a.t_s.size else np.zeros(0)
+    per_s = a.speed_at(t_sec, window_s=per_second_window_s) if t_sec.size else np.zeros(0)
+    finite = per_s[np.isfinite(per_s)]
+    return {
+        "duration_s": duration,
+        "pulses": a.pulses,
+        "distance_m": a.distance_m,
+        "speed_mps": {"mean": mean, "min": float(finite.min()) if finite.size else mean,
+                      "max": float(finite.max()) if finite.size else mean},
+        "dropouts": a.dropouts,
+        "bounces": a.bounces,
+        "duplicates": a.duplicates,
+        "stops": a.stops,
+        "gaps": {"count": len(gaps), "duration_s": gap_s},
+        "delta_s_m": a.delta_s_m,
+        "speed_per_s_mps": [None if not np.isfinite(v) else float(v) for v in per_s],
+    }
