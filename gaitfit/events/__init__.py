@@ -16,4 +16,5 @@ from gaitfit.events._gait import marker_events as marker_events
 from gaitfit.events._table import ROW_KEYS as ROW_KEYS
 from gaitfit.events._table import SUMMARY_KEYS as SUMMARY_KEYS
 from gaitfit.events._table import StrideTable as StrideTable
+from gaitfit.events._table import stride_csv_text as stride_csv_text
 from gaitfit.events._table import stride_table as stride_table

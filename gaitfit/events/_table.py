@@ -88,3 +88,11 @@ def stride_table(events: GaitEvents) -> StrideTable:
             dropped[reason] = dropped.get(reason, 0) + 1
     return StrideTable(rows=tuple(rows), dropped=dropped, belt_speed_mps=events.belt_speed_mps,
                        method=events.method)
+
+
+def stride_csv_text(table: StrideTable) -> str:
+    """The stride rows as CSV text (header = ROW_KEYS; units are in the column names)."""
+    lines = [",".join(ROW_KEYS)]
+    for r in table.rows:
+        lines.append(",".join(r[k] if k == "foot" else f"{r[k]:.6f}" for k in ROW_KEYS))
+    return "\n".join(lines) + "\n"
