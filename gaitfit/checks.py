@@ -14,8 +14,8 @@ from gaitfit import _jax  # noqa: F401  (float64)
 
 
 def _describe(lo, hi, lo_open, hi_open, unit):
-    left = "(" if lo_open else "["
-    right = ")" if hi_open else "]"
+    left = "(" if lo_open or lo is None else "["
+    right = ")" if hi_open or hi is None else "]"
     lo_s = "-inf" if lo is None else f"{lo:g}"
     hi_s = "inf" if hi is None else f"{hi:g}"
     return f"{left}{lo_s}, {hi_s}{right}{' ' + unit if unit else ''}"

@@ -14,6 +14,7 @@ import numpy as np
 
 from gaitfit import _jax, defaults  # noqa: F401
 from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.checks import check_positive
 from gaitfit.laws import BodySize, GaitLaws, check_speed, gait_timing
 from gaitfit.motion import JointProfiles, default_profile, pose_points_3d
 from gaitfit.pulses import PulseLog
@@ -144,10 +145,8 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
                  pulse_jitter_s: float = DEFAULT_PULSE_JITTER_S, stance_slowdown: float = 0.0,
                  marker_noise_m: float = 0.0) -> Simulation:
     """Simulate `duration_s` of treadmill running; deterministic for a seed."""
-    if not duration_s > 0:
-        raise ValueError(f"duration_s = {duration_s}; expected > 0 s")
-    if not delta_s_m > 0:
-        raise ValueError(f"delta_s_m = {delta_s_m} is outside the allowed range (0, inf) m")
+    check_positive(duration_s, "duration_s", "s")
+    check_positive(delta_s_m, "delta_s_m", "m")
     rng = np.random.default_rng([seed, 11])
     t, v, phase, duty = _phase_grid(runner, schedule, duration_s)
     s = _belt_distance(t, v, phase, duty, stance_slowdown)
