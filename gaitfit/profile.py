@@ -1,0 +1,36 @@
+"""RunnerProfile: everything the avatar runtime needs to run like one runner."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from gaitfit.laws import BodySize, GaitLaws
+from gaitfit.motion import JointProfiles, default_profile
+from gaitfit.skeleton import Skeleton, skeleton_from_height
+
+DEFAULT_HEIGHT_M = 1.75  # height of the paper's default runner when no profile is given
+
+
+@dataclass(frozen=True)
+class RunnerProfile:
+    """Laws (eq 1-4), skeleton, joint-angle/pelvis profiles, and optional fit information.
+
+    fit:        fit quality and uncertainty (ci95 per coefficient, marker RMSE, ...), free-form
+    provenance: input files with hashes, gaitfit version, settings, free-form
+    """
+
+    laws: GaitLaws
+    skeleton: Skeleton
+    profile: JointProfiles
+    name: str = "runner"
+    fit: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
+
+    @property
+    def body(self) -> BodySize:
+        return BodySize(self.skeleton.leg_length_m, self.skeleton.height_m)
+
+
+def paper_default_profile(height_m: float = DEFAULT_HEIGHT_M) -> RunnerProfile:
+    """The paper's runner: its coefficients, its proportions, gaitfit's default joint profile."""
+    skeleton = skeleton_from_height(height_m)
+    return RunnerProfile(GaitLaws(), skeleton, default_profile(skeleton), name="paper default")
