@@ -1,0 +1,147 @@
+"""`gaitfit record`: record a live treadmill session to a pulse log."""
+from __future__ import annotations
+
+import math
+import signal
+import sys
+import time
+from pathlib import Path
+
+HELP = "record treadmill pulses from a USB HID treadmill into a pulse log (Ctrl-C stops)"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--treadmill", default="generic",
+                        help="layout name in configs/treadmills/ or a path to a .toml (default: generic)")
+    parser.add_argument("--out", required=True, help="pulse log to write (CSV text, appended and flushed live)")
+    parser.add_argument("--serial", default=None, help="serial number, to pick one of several alike devices")
+    parser.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
+    parser.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    parser.add_argument("--replay-reports", metavar="FILE", default=None,
+                        help="replay a recorded reports file through the fake transport instead of a USB device "
+                             "(testing and demos; format in docs/treadmill.md)")
+    parser.add_argument("--progress-interval", type=float, default=0.5, help="seconds between progress lines")
+
+
+class _Session:
+    """The recorder's side: writes what the reader sends, keeps the live speed, prints progress."""
+
+    def __init__(self, writer, estimator, t0_s: float):
+        self.writer, self.est, self.t0 = writer, estimator, t0_s
+        self.unplugged_at, self.gaps, self.events, self.end = None, 0, {}, None
+
+    def handle(self, msg) -> None:
+        kind = msg[0]
+        if kind == "pulses":
+            rows = [(s, t - self.t0) for s, t in msg[1]]
+            self.writer.write([r[0] for r in rows], [r[1] for r in rows])
+            for s, t in rows:
+                self.est.push(s, t)
+        elif kind == "unplugged":
+            self.unplugged_at = msg[1] - self.t0
+            self.est.mark_gap(self.unplugged_at, math.inf)
+            print(f"\ntreadmill unplugged ({msg[2]}); waiting for it to come back", file=sys.stderr)
+        elif kind == "gap":
+            self.writer.mark_gap(msg[1] - self.t0, msg[2] - self.t0, msg[3])
+            self.unplugged_at, self.gaps = None, self.gaps + 1
+        elif kind == "events":
+            self.events = msg[1]
+        elif kind in ("end", "fatal"):
+            self.end = msg
+
+    def progress(self, now_s: float) -> str:
+        t = now_s - self.t0
+        v = self.est.speed_at(t) if self.est.pulses else float("nan")
+        speed = "  -- m/s" if math.isnan(v) else f"{v:5.2f} m/s"
+        return f"{t:7.1f} s  {self.est.pulses:7d} pulses  {speed}  {self.est.distance_m:8.2f} m"
+
+
+def _open_reader(args, config):
+    from gaitfit.errors import InputError
+    from gaitfit.hardware.reader import ReaderProcess, ReaderSpec
+
+    if args.replay_reports:
+        from gaitfit.hardware.fake import load_report_script
+
+        load_report_script(args.replay_reports)          # fail early on a bad file
+    spec = ReaderSpec(config, serial_number=args.serial, replay_path=args.replay_reports)
+    reader = ReaderProcess(spec).start()
+    first = reader.get(timeout_s=30.0)
+    if first is None or first[0] != "connected":
+        reader.stop()
+        raise InputError(first[1] if first else "the treadmill reader did not start within 30 s")
+    return reader, first[2]
+
+
+def _meta(config, identity: dict, t0_s: float) -> dict:
+    from datetime import datetime, timezone
+
+    return {"device": identity, "treadmill": config.name, "clock": "monotonic",
+            "clock_source": "time.perf_counter, reports timestamped on arrival"
+                            + (" (device timestamps mapped)" if config.report.timestamp_offset is not None else ""),
+            "start_wall_time": datetime.now(timezone.utc).isoformat(timespec="milliseconds"),
+            "t0_monotonic_s": t0_s, "debounce_s": config.debounce_s, "infer_dropouts": config.infer_dropouts}
+
+
+def run(args) -> int:
+    from gaitfit.errors import InputError
+    from gaitfit.hardware.config import load_treadmill_config
+
+    config = load_treadmill_config(args.treadmill)
+    if Path(args.out).exists() and not args.force:
+        raise InputError(f"{args.out}: exists already; choose another --out or add --force")
+    t0 = time.perf_counter()
+    stop = []
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)   # the spawned reader inherits "ignore"
+    try:
+        reader, identity = _open_reader(args, config)
+    finally:
+        signal.signal(signal.SIGINT, lambda *_: stop.append("interrupted (Ctrl-C)"))
+    try:
+        return _record(args, config, reader, identity, t0, stop)
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def _record(args, config, reader, identity, t0, stop) -> int:
+    from gaitfit.io.pulselog import PulseLogWriter
+    from gaitfit.speed import SpeedEstimator, SpeedSettings
+
+    try:
+        writer = PulseLogWriter(args.out, delta_s_m=config.delta_s_m, meta=_meta(config, identity, t0),
+                                overwrite=args.force)
+    except BaseException:
+        reader.stop()
+        raise
+    settings = SpeedSettings(debounce_s=config.debounce_s, infer_dropouts=config.infer_dropouts)
+    session = _Session(writer, SpeedEstimator(delta_s_m=config.delta_s_m, settings=settings), t0)
+    tty, reason, next_print = sys.stdout.isatty(), "stopped", t0
+    try:
+        while session.end is None:
+            if stop:
+                reason = stop[0]
+                break
+            if args.duration is not None and time.perf_counter() - t0 >= args.duration:
+                reason = "duration reached"
+                break
+            msg = reader.get(timeout_s=0.05)
+            while msg is not None:
+                session.handle(msg)
+                msg = None if session.end else reader.get(timeout_s=0.0)
+            now = time.perf_counter()
+            if now >= next_print:
+                print(("\r" if tty else "") + session.progress(now), end="" if tty else "\n", flush=True)
+                next_print = now + args.progress_interval
+    finally:
+        for msg in reader.stop():
+            session.handle(msg)
+        if session.end is not None and session.end[0] == "end" and session.end[1] == "replay finished":
+            reason = "replay finished"
+        writer.close(reason, pulses=session.est.pulses, gaps=session.gaps, report_events=session.events)
+    print(("\r" if tty else "") + session.progress(time.perf_counter()), flush=True)
+    print(f"{reason}: wrote {writer.rows} rows to {args.out} ({session.gaps} gap(s); "
+          f"report events {session.events}); summary: gaitfit pulses {args.out}")
+    if session.end is not None and session.end[0] == "fatal":
+        print(f"gaitfit record: reader error: {session.end[1]}", file=sys.stderr)
+        return 1
+    return 0
