@@ -17,7 +17,7 @@ import numpy as np
 THIGH = (0.075, 0.20, 0.20, 0.065)
 SHANK = (0.065, 0.30, 0.16, 0.050)
 PELVIS_RADIUS_M = 0.10
-FOOT_RADIUS_M = 0.035
+FOOT_RADIUS_M = 0.03
 SKIN_CLEARANCE_M = 0.03   # the last part of the ray, near the marker, is not tested
 
 
@@ -58,7 +58,7 @@ def _foot(pos, names, side):
         return None
     d = toe - heel
     d /= np.linalg.norm(d, axis=1, keepdims=True)
-    return heel + (FOOT_RADIUS_M + 0.01) * d, toe, FOOT_RADIUS_M
+    return heel + (FOOT_RADIUS_M + 0.03) * d, toe, FOOT_RADIUS_M
 
 
 def build_capsules(positions_m: np.ndarray, names) -> Capsules:

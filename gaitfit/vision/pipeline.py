@@ -1,0 +1,80 @@
+"""Run detection and tracking over a whole video: decoding in a second thread, one progress callback."""
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitfit.errors import InputError
+from gaitfit.vision.detect import DetectSettings, detect_markers
+from gaitfit.vision.track import Tracker, TrackSettings, fill_gaps
+from gaitfit.vision.video import VideoReader
+
+EXTRAPOLATE_S = 0.25      # a lost marker without a seen group member is searched for this long
+
+
+@dataclass(frozen=True)
+class VideoTrackResult:
+    """pixels [frame, marker, 2] (NaN = not seen), filled [frame, marker], with the run's statistics."""
+    pixels: np.ndarray
+    filled: np.ndarray
+    names: tuple[str, ...]
+    fps: float
+    n_detections: np.ndarray
+    flagged_frames: tuple[int, ...]
+    repaired: int
+    elapsed_s: float
+    source: str
+
+
+def _decoded(reader: VideoReader, depth: int = 8):
+    """Frames from a background thread (cv2 releases the GIL while decoding)."""
+    q: queue.Queue = queue.Queue(maxsize=depth)
+    stop = object()
+
+    def work():
+        try:
+            for f in reader:
+                q.put(f)
+        finally:
+            q.put(stop)
+    th = threading.Thread(target=work, daemon=True)
+    th.start()
+    while (item := q.get()) is not stop:
+        yield item
+    th.join()
+
+
+def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectSettings(),
+                track: TrackSettings = TrackSettings(), max_gap_frames: int = 0,
+                progress=None, max_frames: int | None = None) -> VideoTrackResult:
+    """Track labelled markers through a video file; `progress(frame, fps, n_lost)` is called now and then."""
+    t0 = time.perf_counter()
+    with VideoReader(path) as reader:
+        tracker = Tracker(names, groups, labels, track)
+        rows, counts = [], []
+        max_extra = max(1, int(round(EXTRAPOLATE_S * reader.fps)))
+        for k, frame in enumerate(_decoded(reader)):
+            det = detect_markers(frame, detect)
+            counts.append(len(det))
+            rows.append(tracker.step(det, max_extra))
+            if progress is not None and (k % 100 == 0):
+                dt = time.perf_counter() - t0
+                progress(k + 1, (k + 1) / dt if dt > 0 else 0.0, int(np.isnan(rows[-1][:, 0]).sum()))
+            if max_frames is not None and k + 1 >= max_frames:
+                break
+        fps = reader.fps
+        expected = reader.frame_count
+    if not rows:
+        raise InputError(f"{path}: the video has no decodable frames (header says {expected})")
+    pixels = np.array(rows)
+    late = [f for f in labels if f >= len(rows)]
+    if late:
+        raise InputError(f"{path}: labels given for frame {min(late)} but the video has {len(rows)} frames")
+    pixels, filled = fill_gaps(pixels, max_gap_frames)
+    return VideoTrackResult(pixels=pixels, filled=filled, names=tuple(names), fps=fps,
+                            n_detections=np.array(counts), flagged_frames=tuple(tracker.flagged),
+                            repaired=tracker.repaired, elapsed_s=time.perf_counter() - t0, source=str(path))

@@ -1,0 +1,313 @@
+"""Labelled marker tracking across frames: motion prediction + optimal assignment.
+
+Per frame: (A) markers seen recently are predicted at constant velocity and matched to
+detections with scipy's linear_sum_assignment inside a gate that grows with speed;
+(B) markers lost for longer are predicted from their rigid group (cluster plate or
+foot) when other members are seen, else from their last motion, and may only take
+detections that (A) left over, within a wider gate. Then (C) every group's pairwise
+distances are checked against the distances seen when it was labelled: a violated
+group is repaired when a permutation of its detections fits, else its doubtful
+markers are dropped (NaN) and the frame is flagged. Unmatched markers are NaN.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from itertools import combinations, permutations
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from gaitfit.errors import InputError
+
+BIG = 1e9
+
+
+@dataclass(frozen=True)
+class TrackSettings:
+    gate_px: float = 10.0              # gate radius for a marker seen in the previous frame
+    gate_speed_factor: float = 0.6     # plus this times its predicted displacement
+    recent_frames: int = 2             # lost up to this many frames: still in stage A
+    reacquire_gate_px: float = 25.0    # stage B gate around a group-based prediction
+    length_tolerance: float = 0.25     # relative change of a group distance counted as broken
+    length_tolerance_px: float = 4.0   # ... or this many pixels, whichever is larger
+    init_gate_px: float = 40.0         # gate for a marker whose velocity is not known yet (just labelled)
+    min_area_fraction: float = 0.15    # triangles flatter than this (area / longest side^2) are not checked
+
+
+@dataclass
+class TrackState:
+    names: tuple[str, ...]
+    groups: tuple[tuple[int, ...], ...]
+    pos: np.ndarray = field(init=False)
+    vel: np.ndarray = field(init=False)
+    lost: np.ndarray = field(init=False)
+    diam: np.ndarray = field(init=False)
+    ref: dict = field(default_factory=dict)      # (i, j) -> reference distance px
+    offsets: dict = field(default_factory=dict)  # group -> {marker: reference position}
+    tri: dict = field(default_factory=dict)      # (i, j, k) -> sign of the triangle's orientation
+
+    def __post_init__(self):
+        m = len(self.names)
+        self.pos = np.full((m, 2), np.nan)
+        self.vel = np.zeros((m, 2))
+        self.lost = np.full(m, 10 ** 6)
+        self.diam = np.full(m, np.nan)
+        self.vel_known = np.zeros(m, dtype=bool)
+
+
+def _assign(pred: np.ndarray, gate: np.ndarray, det: np.ndarray):
+    """Pairs (marker row, detection col) of the optimal assignment within each row's gate."""
+    if len(pred) == 0 or len(det) == 0:
+        return []
+    d = np.linalg.norm(pred[:, None, :] - det[None, :, :2], axis=2)
+    cost = np.where(d <= gate[:, None], d, BIG)
+    rows, cols = linear_sum_assignment(cost)
+    return [(r, c) for r, c in zip(rows, cols) if cost[r, c] < BIG]
+
+
+def _rigid_predict(ref: np.ndarray, cur: np.ndarray) -> np.ndarray | None:
+    """2-D rigid transform (rotation + translation) fitted from ref[k] -> cur[k] rows with data; applied to all ref."""
+    ok = ~np.isnan(cur).any(axis=1) & ~np.isnan(ref).any(axis=1)
+    if ok.sum() == 0:
+        return None
+    if ok.sum() == 1:
+        return ref + (cur[ok][0] - ref[ok][0])
+    a, b = ref[ok], cur[ok]
+    ac, bc = a - a.mean(0), b - b.mean(0)
+    u, _, vt = np.linalg.svd(ac.T @ bc)
+    r = (u @ vt).T
+    if np.linalg.det(r) < 0:
+        u[:, -1] *= -1
+        r = (u @ vt).T
+    return (ref - a.mean(0)) @ r.T + b.mean(0)
+
+
+def _flatness(a, b, c) -> float:
+    """Signed area of triangle abc over its longest side squared (NaN when a point is missing)."""
+    cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    longest = max(np.sum((b - a) ** 2), np.sum((c - a) ** 2), np.sum((c - b) ** 2))
+    return float(cross / longest) if longest > 0 else float("nan")
+
+
+class Tracker:
+    """Frame-by-frame labelled tracker. Feed detections with `step`; positions come back per frame."""
+
+    def __init__(self, names, groups, labels: dict[int, dict[int, tuple[float, float]]],
+                 settings: TrackSettings = TrackSettings()):
+        self.s = settings
+        self.state = TrackState(tuple(names), tuple(tuple(g) for g in groups))
+        self.labels = labels          # frame -> {marker index: (x, y)}
+        self.frame = 0
+        self.repaired = 0
+        self.flagged: list[int] = []
+
+    # -- stages -------------------------------------------------------------------------
+    def _take_labels(self, det, used, out):
+        for m, xy in self.labels.get(self.frame, {}).items():
+            if len(det):
+                d = np.linalg.norm(det[:, :2] - np.asarray(xy), axis=1)
+                d[list(used)] = np.inf
+                j = int(np.argmin(d))
+                if d[j] <= self.s.gate_px:
+                    used.add(j)
+                    out[m] = det[j, :2]
+                    self.state.diam[m] = det[j, 2]
+
+    def _stage_a(self, det, used, out):
+        st = self.state
+        idx = np.flatnonzero((st.lost < self.s.recent_frames + 1) & np.isnan(out[:, 0]))
+        free = np.array(sorted(set(range(len(det))) - used), dtype=int)
+        if len(idx) == 0 or len(free) == 0:
+            return
+        steps = st.lost[idx] + 1
+        pred = st.pos[idx] + st.vel[idx] * steps[:, None]
+        gate = self.s.gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
+        gate = np.where(st.vel_known[idx], gate, self.s.init_gate_px)
+        for r, c in _assign(pred, gate, det[free]):
+            out[idx[r]] = det[free[c], :2]
+            used.add(int(free[c]))
+
+    def _group_residual(self, out) -> dict:
+        """Group -> mean innovation (measured - predicted) of its members tracked without a break."""
+        st = self.state
+        res = {}
+        for g in st.groups:
+            ks = [k for k in g if st.lost[k] == 0 and st.vel_known[k] and not np.isnan(out[k]).any()]
+            if ks:
+                res[g] = np.mean([out[k] - st.pos[k] - st.vel[k] for k in ks], axis=0)
+        return res
+
+    def _group_prediction(self, m, out):
+        for g in self.state.groups:
+            if m in g and g in self.state.offsets:
+                ref = np.array([self.state.offsets[g].get(k, (np.nan, np.nan)) for k in g])
+                cur = np.array([out[k] for k in g])
+                if (~np.isnan(cur[:, 0])).sum() < 2:
+                    continue
+                p = _rigid_predict(ref, cur)
+                if p is not None and not np.isnan(p[g.index(m)]).any():
+                    return p[g.index(m)]
+        return None
+
+    def _stage_b(self, det, used, out):
+        st = self.state
+        idx = [m for m in np.flatnonzero(np.isnan(out[:, 0])) if st.lost[m] < 10 ** 6]
+        free = np.array(sorted(set(range(len(det))) - used), dtype=int)
+        if not idx or len(free) == 0:
+            return
+        preds, keep = [], []
+        for m in idx:
+            p = self._group_prediction(m, out)
+            if p is not None:
+                preds.append(p)
+                keep.append(m)
+        if not keep:
+            return
+        gate = np.full(len(keep), self.s.reacquire_gate_px)
+        for r, c in _assign(np.array(preds), gate, det[free]):
+            out[keep[r]] = det[free[c], :2]
+            used.add(int(free[c]))
+
+    def _stage_b_extrapolate(self, det, used, out, max_lost: int, residual: dict):
+        st = self.state
+        idx = [m for m in np.flatnonzero(np.isnan(out[:, 0])) if self.s.recent_frames < st.lost[m] <= max_lost]
+        free = np.array(sorted(set(range(len(det))) - used), dtype=int)
+        if not idx or len(free) == 0:
+            return
+        steps = st.lost[idx] + 1
+        pred = st.pos[idx] + st.vel[idx] * steps[:, None]
+        for i, m in enumerate(idx):
+            for g, r in residual.items():
+                if m in g:
+                    pred[i] += r
+        gate = self.s.reacquire_gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
+        for r, c in _assign(pred, gate, det[free]):
+            out[idx[r]] = det[free[c], :2]
+            used.add(int(free[c]))
+
+    # -- consistency --------------------------------------------------------------------
+    def _violations(self, g, pts) -> dict:
+        bad = {}
+        for a in range(len(g)):
+            for b in range(a + 1, len(g)):
+                d0 = self.state.ref.get((g[a], g[b]))
+                if d0 is None or np.isnan(pts[a]).any() or np.isnan(pts[b]).any():
+                    continue
+                err = abs(np.linalg.norm(pts[a] - pts[b]) - d0)
+                if err > max(self.s.length_tolerance * d0, self.s.length_tolerance_px):
+                    bad[(a, b)] = err
+        for (a, b, c) in combinations(range(len(g)), 3):
+            sign = self.state.tri.get((g[a], g[b], g[c]))
+            if sign is not None:
+                f = _flatness(pts[a], pts[b], pts[c])
+                if not np.isnan(f) and f * sign < -self.s.min_area_fraction / 2:
+                    bad[(a, b)] = bad[(a, c)] = bad[(b, c)] = abs(f)
+        return bad
+
+    def _check_group(self, g, out) -> bool:
+        pts = np.array([out[k] for k in g])
+        if not self._violations(g, pts):
+            return True
+        seen = [a for a in range(len(g)) if not np.isnan(pts[a]).any()]
+        st = self.state
+        pred = np.array([st.pos[k] + st.vel[k] * (st.lost[k] + 1) if st.lost[k] < 10 ** 6 else (np.nan, np.nan)
+                         for k in g])
+        best, best_cost = None, np.inf
+        for perm in permutations(seen):
+            trial = pts.copy()
+            trial[seen] = pts[list(perm)]
+            if self._violations(g, trial):
+                continue
+            cost = float(np.nansum(np.linalg.norm(trial[seen] - pred[seen], axis=1)))
+            if cost < best_cost:
+                best, best_cost = perm, cost
+        if best is not None:
+            for a, p in zip(seen, best):
+                out[g[a]] = pts[p]
+            self.repaired += 1
+            return True
+        while True:
+            v = self._violations(g, np.array([out[k] for k in g]))
+            if not v:
+                return False
+            count = np.zeros(len(g))
+            for a, b in v:
+                count[a] += 1
+                count[b] += 1
+            out[g[int(np.argmax(count))]] = np.nan
+
+    def _learn(self, out):
+        st = self.state
+        for g in st.groups:
+            for a in g:
+                for b in g:
+                    if a < b and not np.isnan(out[a]).any() and not np.isnan(out[b]).any():
+                        d = float(np.linalg.norm(out[a] - out[b]))
+                        st.ref[(a, b)] = d if (a, b) not in st.ref else 0.9 * st.ref[(a, b)] + 0.1 * d
+            for tri in combinations(g, 3):
+                f = _flatness(*(out[k] for k in tri))
+                if tri not in st.tri and abs(f) > self.s.min_area_fraction:
+                    st.tri[tri] = float(np.sign(f))
+            if all(not np.isnan(out[k]).any() for k in g):
+                st.offsets[g] = {k: out[k].copy() for k in g}
+
+    def _update(self, out, max_lost: int):
+        st = self.state
+        seen = ~np.isnan(out[:, 0])
+        fresh = seen & (st.lost == 0)
+        st.vel[fresh] = out[fresh] - st.pos[fresh]
+        back = seen & ~fresh & (st.lost <= max_lost)
+        st.vel[back] = (out[back] - st.pos[back]) / (st.lost[back, None] + 1)
+        st.vel[seen & ~fresh & ~back] = 0.0
+        st.vel_known[:] = np.where(seen, fresh | back, st.vel_known)
+        st.pos[seen] = out[seen]
+        st.lost[seen] = 0
+        st.lost[~seen & (st.lost < 10 ** 6)] += 1
+
+    # -- one frame ------------------------------------------------------------------------
+    def step(self, det: np.ndarray, max_extrapolate_frames: int) -> np.ndarray:
+        """Detections [n, 3] of the next frame -> [marker, 2] labelled positions (NaN = not seen)."""
+        st = self.state
+        out = np.full((len(st.names), 2), np.nan)
+        used: set[int] = set()
+        self._take_labels(det, used, out)
+        self._stage_a(det, used, out)
+        self._stage_b_extrapolate(det, used, out, max_extrapolate_frames, self._group_residual(out))
+        self._stage_b(det, used, out)
+        ok = all([self._check_group(g, out) for g in st.groups])
+        if not ok:
+            self.flagged.append(self.frame)
+        self._learn(out)
+        self._update(out, max_extrapolate_frames)
+        self.frame += 1
+        return out
+
+
+def fill_gaps(pixels: np.ndarray, max_gap_frames: int):
+    """(filled pixels, filled mask): interior NaN runs of at most max_gap_frames filled by cubic interpolation.
+
+    Only gaps with measured samples on both sides are filled; longer gaps, and gaps at the
+    start or end, stay NaN. max_gap_frames = 0 fills nothing.
+    """
+    from scipy.interpolate import PchipInterpolator
+    if max_gap_frames < 0:
+        raise InputError(f"gap filling: max_gap_frames must be >= 0, got {max_gap_frames}")
+    out = pixels.copy()
+    filled = np.zeros(pixels.shape[:2], dtype=bool)
+    if max_gap_frames == 0:
+        return out, filled
+    t = np.arange(pixels.shape[0])
+    for m in range(pixels.shape[1]):
+        ok = ~np.isnan(pixels[:, m, 0])
+        if ok.sum() < 2:
+            continue
+        gap = ~ok
+        edges = np.diff(np.concatenate([[0], gap.astype(int), [0]]))
+        for s, e in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+            if s == 0 or e == len(t) or e - s > max_gap_frames:
+                continue
+            near = np.concatenate([t[:s][ok[:s]][-3:], t[e:][ok[e:]][:3]])
+            f = PchipInterpolator(near, pixels[near, m], axis=0)
+            out[s:e, m] = f(t[s:e])
+            filled[s:e, m] = True
+    return out, filled
