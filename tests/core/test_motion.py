@@ -110,3 +110,13 @@ def test_event_times_gradient_matches_finite_differences():
         h = 1e-6
         fd = (float(toe_off_time(coef.at[k].add(h))) - float(toe_off_time(coef.at[k].add(-h)))) / (2 * h)
         assert g[k] == pytest.approx(fd, rel=1e-6, abs=1e-10), LAW_COEFFICIENTS[k]
+
+
+def test_pose_vmaps_over_runners():
+    from gaitfit.simulate import sample_runner
+    runners = [sample_runner(s) for s in (1, 2, 3)]
+    sks = jax.tree.map(lambda *x: jnp.stack(x), *[r.skeleton for r in runners])
+    prs = jax.tree.map(lambda *x: jnp.stack(x), *[r.profile for r in runners])
+    batched = jax.jit(jax.vmap(lambda s, p: pose_points_2d(s, p, 0.3)))(sks, prs)
+    for k, r in enumerate(runners):
+        np.testing.assert_allclose(batched[k], pose_points_2d(r.skeleton, r.profile, 0.3), atol=1e-12)
