@@ -1,0 +1,108 @@
+"""What a run reports: pulse-to-pose latency, render-tick lateness, per-frame compute time,
+foot sliding per stance (with and without pinning) and the L-theta error against exact."""
+from __future__ import annotations
+
+import numpy as np
+
+from gaitfit.runtime.pipeline import Frame, Runtime
+
+
+def _stats_ms(values) -> dict:
+    x = np.asarray(values, dtype=float) * 1e3
+    if x.size == 0:
+        return {"n": 0}
+    return {"n": int(x.size), "p50_ms": float(np.percentile(x, 50)), "p99_ms": float(np.percentile(x, 99)),
+            "max_ms": float(x.max()), "mean_ms": float(x.mean())}
+
+
+class FootSlide:
+    """Per stance: range of the sole midpoint's world x (m), raw pose and pinned pose."""
+
+    def __init__(self):
+        self._open: dict = {}
+        self.stances: list[dict] = []
+
+    def add(self, f: Frame) -> None:
+        for foot, down in zip("RL", f.contact):
+            x_pinned = f.sole_x_m(foot) + f.distance_m
+            x_raw = x_pinned - f.pin_offset_m
+            if down:
+                s = self._open.setdefault(foot, {"foot": foot, "t_start_s": f.t_s, "raw": [], "pinned": []})
+                s["raw"].append(x_raw)
+                s["pinned"].append(x_pinned)
+            elif foot in self._open:
+                s = self._open.pop(foot)
+                self.stances.append({"foot": foot, "t_start_s": s["t_start_s"], "t_end_s": f.t_s,
+                                     "slide_raw_m": float(np.ptp(s["raw"])), "slide_pinned_m": float(np.ptp(s["pinned"]))})
+
+    def summary(self) -> dict:
+        raw = [s["slide_raw_m"] for s in self.stances]
+        pinned = [s["slide_pinned_m"] for s in self.stances]
+        if not raw:
+            return {"stances": 0}
+        return {"stances": len(raw), "raw_mean_m": float(np.mean(raw)), "raw_max_m": float(np.max(raw)),
+                "pinned_mean_m": float(np.mean(pinned)), "pinned_max_m": float(np.max(pinned))}
+
+
+class RunMetrics:
+    """Collects one runtime's numbers during a run."""
+
+    def __init__(self, runtime: Runtime, *, clock: str):
+        self.runtime, self.clock = runtime, clock
+        self.latency_s: list[float] = []
+        self.lateness_s: list[float] = []
+        self.compute_s: list[float] = []
+        self.lt_error_deg: list[float] = []
+        self.slide = FootSlide()
+        self.max_pin_m = 0.0
+        self.frames = 0
+
+    def add_frame(self, f: Frame, *, pulse_arrivals_s=(), pose_done_s: float | None = None,
+                  lateness_s: float | None = None) -> None:
+        self.frames += 1
+        self.compute_s.append(f.compute_s)
+        done = f.t_s + f.compute_s if pose_done_s is None else pose_done_s
+        self.latency_s += [done - a for a in pulse_arrivals_s]
+        if lateness_s is not None:
+            self.lateness_s.append(lateness_s)
+        rt = self.runtime
+        if rt.mode == "lt" and rt.clock.state is not None:
+            exact = rt.model.angles_rad(rt.clock.state.phase)
+            self.lt_error_deg.append(float(np.rad2deg(np.max(np.abs(f.angles_rad - exact)))))
+        self.slide.add(f)
+        self.max_pin_m = max(self.max_pin_m, abs(f.pin_offset_m))
+
+    def summary(self) -> dict:
+        lt = np.asarray(self.lt_error_deg)
+        rt = self.runtime
+        return {
+            "runner": rt.model.name, "mode": rt.mode, "pin_feet": rt.pin_feet, "frames": self.frames,
+            "clock": self.clock, "keyframes": rt.keyframes,
+            "pulse_to_pose_latency": _stats_ms(self.latency_s),
+            "tick_lateness": _stats_ms(self.lateness_s),
+            "pose_compute": _stats_ms(self.compute_s),
+            "foot_sliding_per_stance": self.slide.summary(),
+            "max_pin_offset_m": self.max_pin_m,
+            "lt_error_vs_exact_deg": ({"rms": float(np.sqrt(np.mean(lt ** 2))), "max": float(lt.max())}
+                                      if lt.size else None),
+            "pulses": rt.est.pulses, "dropouts": rt.est.dropouts, "distance_m": rt.est.distance_m,
+        }
+
+
+def format_summary(s: dict) -> str:
+    """A few lines for the terminal."""
+    def ms(d):
+        return "-" if not d.get("n") else f"p50 {d['p50_ms']:.3f} / p99 {d['p99_ms']:.3f} / max {d['max_ms']:.3f} ms"
+    lines = [f"{s['runner']} ({s['mode']}, {s['frames']} frames, {s['keyframes']} keyframes, clock {s['clock']}):",
+             f"  pulse-to-pose latency  {ms(s['pulse_to_pose_latency'])}",
+             f"  render tick lateness   {ms(s['tick_lateness'])}",
+             f"  pose computation       {ms(s['pose_compute'])}"]
+    fs = s["foot_sliding_per_stance"]
+    if fs.get("stances"):
+        lines.append(f"  foot sliding per stance ({fs['stances']} stances): raw mean {fs['raw_mean_m'] * 100:.1f} cm, "
+                     f"max {fs['raw_max_m'] * 100:.1f} cm; pinned mean {fs['pinned_mean_m'] * 100:.2f} cm "
+                     f"(pin shifts the body by up to {s['max_pin_offset_m'] * 100:.1f} cm)")
+    if s["lt_error_vs_exact_deg"]:
+        e = s["lt_error_vs_exact_deg"]
+        lines.append(f"  L-theta angle error vs exact  rms {e['rms']:.3f} deg, max {e['max']:.3f} deg")
+    return "\n".join(lines)

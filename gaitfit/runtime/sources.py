@@ -1,0 +1,89 @@
+"""Pulse sources for the runtime: a pulse log (all at once, or paced at K times real time),
+the simulator, and the live treadmill reader process.
+
+Every source yields events on the runtime's time base (seconds):
+    ("pulse", seq, t_s)            one row of pulses
+    ("gap", t_start_s, t_end_s)    no data from t_start_s (t_end_s = inf while unknown)
+A paced/live source answers poll(now_s) with the events that have arrived by now_s and
+says finished once nothing more can come.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gaitfit.pulses import PulseLog
+
+
+def log_events(log: PulseLog) -> list[tuple]:
+    """The events of a pulse log in time order (a gap right after its after_seq row)."""
+    events = [("pulse", int(s), float(t)) for s, t in zip(log.seq.tolist(), log.t_s.tolist())]
+    for gap in sorted(log.gaps, key=lambda g: g.after_seq, reverse=True):
+        i = int(np.searchsorted(log.seq, gap.after_seq, side="right"))
+        events.insert(i, ("gap", float(gap.t_start_s), float(gap.t_end_s)))
+    return events
+
+
+def event_time_s(event: tuple) -> float:
+    return event[2] if event[0] == "pulse" else event[1]
+
+
+class PacedLog:
+    """A pulse log replayed against a clock: the event at log time t arrives at wall t0 + t / speedup."""
+
+    def __init__(self, log: PulseLog, *, speedup: float = 1.0):
+        if not speedup > 0:
+            raise ValueError(f"speedup = {speedup}; expected > 0")
+        self.events, self.speedup, self._i = log_events(log), float(speedup), 0
+        self.t_end_s = float(log.t_s[-1]) if log.t_s.size else 0.0
+
+    def poll(self, now_s: float) -> list[tuple]:
+        """Events with log time <= now_s (log time base)."""
+        out = []
+        while self._i < len(self.events) and event_time_s(self.events[self._i]) <= now_s:
+            out.append(self.events[self._i])
+            self._i += 1
+        return out
+
+    @property
+    def finished(self) -> bool:
+        return self._i >= len(self.events)
+
+
+def simulated_log(profile, *, speed_mps: float = 3.0, duration_s: float = 10.0, seed: int = 0, **kw) -> PulseLog:
+    """Pulses of the simulator for a runner profile (constant speed unless schedule= is given)."""
+    from gaitfit.simulate import Runner, SpeedSchedule, simulate_run
+
+    schedule = kw.pop("schedule", None) or SpeedSchedule.constant(speed_mps)
+    runner = Runner(profile.laws, profile.skeleton, profile.profile)
+    return simulate_run(runner, schedule, duration_s=duration_s, seed=seed, **kw).pulses
+
+
+class LiveReader:
+    """The treadmill reader process as a source: pulses and unplugs, on the time base t - t0_s."""
+
+    def __init__(self, reader, t0_s: float):
+        self.reader, self.t0, self.finished, self.why = reader, float(t0_s), False, None
+        self.unplugs, self.reconnects = 0, 0
+
+    def poll(self, now_s: float | None = None) -> list[tuple]:
+        out = []
+        msg = self.reader.get(0.0)
+        while msg is not None:
+            out += self._convert(msg)
+            msg = None if self.finished else self.reader.get(0.0)
+        return out
+
+    def _convert(self, msg) -> list[tuple]:
+        kind = msg[0]
+        if kind == "pulses":
+            return [("pulse", int(s), float(t) - self.t0) for s, t in msg[1]]
+        if kind == "unplugged":
+            self.unplugs += 1
+            return [("gap", float(msg[1]) - self.t0, math.inf)]
+        if kind == "gap":
+            self.reconnects += 1
+        elif kind in ("end", "fatal"):
+            self.finished, self.why = True, f"{kind}: {msg[1]}"
+        return []
