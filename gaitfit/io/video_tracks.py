@@ -1,0 +1,173 @@
+"""Video marker tracks on disk, label files and video marker sets.
+
+Video tracks CSV (one row per frame; empty field = not seen):
+
+    # gaitfit video tracks; format_version = 1; fps = 60.0; metric = true
+    frame,time_s,R.ASIS.u_px,R.ASIS.v_px,R.ASIS.x_m,R.ASIS.y_m,R.ASIS.filled,...
+
+u, v are image pixels (pixel centres at integers, v down); x, y metres in the running
+plane (x forward, y up) when a calibration was given, else empty; filled is 1 where
+the sample was filled by gap filling. A `.trc` output holds the metric tracks (z = 0,
+the running plane) and the full CSV is written beside it.
+
+Label file CSV (`--labels`): `marker,frame,x_px,y_px`, one row per marker, the frame
+where a person clicked it (frames count from 0).
+"""
+from __future__ import annotations
+
+import csv
+import io
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from gaitfit.errors import InputError, where
+from gaitfit.io.atomic import write_atomic
+from gaitfit.tracks import MarkerTracks
+
+MAGIC = "# gaitfit video tracks"
+FIELDS = ("u_px", "v_px", "x_m", "y_m", "filled")
+MARKERSET_DIR = Path(__file__).resolve().parents[2] / "configs" / "markersets"
+
+
+def _num(x: float) -> str:
+    return "" if np.isnan(x) else f"{x:.4f}"
+
+
+def video_tracks_text(tracks: MarkerTracks) -> str:
+    pix = tracks.pixels if tracks.pixels is not None else np.full(tracks.positions_m.shape[:2] + (2,), np.nan)
+    metric = bool(tracks.meta.get("metric", True))
+    buf = io.StringIO()
+    buf.write(f"{MAGIC}; format_version = 1; fps = {tracks.rate_hz!r}; metric = {str(metric).lower()}\n")
+    buf.write(",".join(["frame", "time_s"] + [f"{n}.{f}" for n in tracks.names for f in FIELDS]) + "\n")
+    for k in range(tracks.n_frames):
+        cells = [str(k), f"{tracks.times_s[k]:.6f}"]
+        for m in range(len(tracks.names)):
+            x, y = tracks.positions_m[k, m, :2] if metric else (np.nan, np.nan)
+            cells += [_num(pix[k, m, 0]), _num(pix[k, m, 1]), _num(x), _num(y), "1" if tracks.filled[k, m] else "0"]
+        buf.write(",".join(cells) + "\n")
+    return buf.getvalue()
+
+
+def save_video_tracks(path, tracks: MarkerTracks) -> Path:
+    """Write tracks as CSV (.csv) or as TRC (.trc, metric, z = 0) plus the CSV beside it."""
+    path = Path(path)
+    if path.suffix.lower() == ".trc":
+        from gaitfit.io.trc import save_trc
+        if not tracks.meta.get("metric", True):
+            raise InputError(f"{path}: TRC needs metric tracks; give --calibration, or write .csv")
+        p3 = np.concatenate([tracks.positions_m[:, :, :2], np.zeros(tracks.positions_m.shape[:2] + (1,))], axis=2)
+        save_trc(path, replace(tracks, positions_m=p3))
+        write_atomic(path.with_suffix(".csv"), video_tracks_text(tracks))
+        return path
+    if path.suffix.lower() != ".csv":
+        raise InputError(f"{path}: track output must end in .csv or .trc")
+    return write_atomic(path, video_tracks_text(tracks))
+
+
+def _header_meta(path, first: str) -> dict:
+    if not first.startswith(MAGIC):
+        raise InputError(f"{where(path, 1)}: expected a line starting {MAGIC!r}, found {first[:40]!r}")
+    meta = {}
+    for part in first[len(MAGIC):].split(";"):
+        if "=" in part:
+            k, v = (s.strip() for s in part.split("=", 1))
+            meta[k] = v
+    try:
+        meta["fps"] = float(meta["fps"])
+    except (KeyError, ValueError):
+        raise InputError(f"{where(path, 1)}: expected 'fps = <number>' in the header, found {first!r}") from None
+    return meta
+
+
+def load_video_tracks(path) -> MarkerTracks:
+    """Read a video tracks CSV written by save_video_tracks."""
+    path = Path(path)
+    lines = path.read_text(encoding="utf-8").splitlines()
+    if len(lines) < 2:
+        raise InputError(f"{path}: expected a header line and a column line, found {len(lines)} lines")
+    meta = _header_meta(path, lines[0])
+    cols = lines[1].split(",")
+    if cols[:2] != ["frame", "time_s"] or (len(cols) - 2) % len(FIELDS):
+        raise InputError(f"{where(path, 2)}: expected frame,time_s then {len(FIELDS)} columns per marker")
+    names = [c.rsplit(".", 1)[0] for c in cols[2::len(FIELDS)]]
+    rows = []
+    for lineno, line in enumerate(lines[2:], start=3):
+        cells = line.split(",")
+        if len(cells) != len(cols):
+            raise InputError(f"{where(path, lineno)}: expected {len(cols)} fields, found {len(cells)}")
+        try:
+            rows.append([float(c) if c else np.nan for c in cells])
+        except ValueError as exc:
+            raise InputError(f"{where(path, lineno)}: expected numbers, {exc}") from None
+    a = np.array(rows, dtype=float).reshape(len(rows), len(cols))
+    per = a[:, 2:].reshape(len(rows), len(names), len(FIELDS))
+    return MarkerTracks(times_s=a[:, 1], positions_m=per[:, :, 2:4], names=tuple(names), rate_hz=meta["fps"],
+                        source=str(path), filled=per[:, :, 4] == 1, pixels=per[:, :, 0:2],
+                        meta={"metric": meta.get("metric", "true") == "true"})
+
+
+def load_labels(path, names) -> dict[int, dict[int, tuple[float, float]]]:
+    """Label file -> {frame: {marker index: (x_px, y_px)}}; names must be in the marker set."""
+    path = Path(path)
+    names = list(names)
+    out: dict[int, dict[int, tuple[float, float]]] = {}
+    with open(path, encoding="utf-8", newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        if header != ["marker", "frame", "x_px", "y_px"]:
+            raise InputError(f"{where(path, 1)}: expected header marker,frame,x_px,y_px, found {header}")
+        for lineno, row in enumerate(reader, start=2):
+            if len(row) != 4:
+                raise InputError(f"{where(path, lineno)}: expected 4 fields, found {len(row)}")
+            if row[0] not in names:
+                raise InputError(f"{where(path, lineno)}: marker {row[0]!r} is not in the marker set {names}")
+            try:
+                frame, x, y = int(row[1]), float(row[2]), float(row[3])
+            except ValueError as exc:
+                raise InputError(f"{where(path, lineno)}: expected frame integer and pixel numbers, {exc}") from None
+            if frame < 0 or not (np.isfinite(x) and np.isfinite(y)):
+                raise InputError(f"{where(path, lineno)}: expected frame >= 0 and finite pixels, got {row[1:]}")
+            out.setdefault(frame, {})[names.index(row[0])] = (x, y)
+    if not out:
+        raise InputError(f"{path}: no labels in the file")
+    return out
+
+
+def labels_text(labels: dict[int, dict[int, tuple[float, float]]], names) -> str:
+    rows = ["marker,frame,x_px,y_px"]
+    for frame in sorted(labels):
+        for m, (x, y) in sorted(labels[frame].items()):
+            rows.append(f"{names[m]},{frame},{x:.2f},{y:.2f}")
+    return "\n".join(rows) + "\n"
+
+
+def load_video_markerset(name_or_path) -> dict:
+    """A video marker set (configs/markersets/video_*.toml, or a path): names, groups, links, detection."""
+    p = Path(name_or_path)
+    if p.suffix != ".toml":
+        p = MARKERSET_DIR / f"{name_or_path}.toml"
+        if not p.is_file():
+            known = sorted(q.stem for q in MARKERSET_DIR.glob("video_*.toml"))
+            raise InputError(f"video marker set {name_or_path!r} not found; known: {known} (or give a .toml path)")
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{p}: not valid TOML: {exc}") from None
+    names = data.get("markers")
+    if not isinstance(names, list) or not names or len(set(names)) != len(names):
+        raise InputError(f"{p}: expected 'markers' = a list of distinct names, found {names!r}")
+    groups = []
+    for g, members in data.get("groups", {}).items():
+        missing = [n for n in members if n not in names]
+        if missing:
+            raise InputError(f"{p}: group {g!r} names markers not in 'markers': {missing}")
+        groups.append(tuple(names.index(n) for n in members))
+    for a, b in data.get("links", []):
+        if a not in names or b not in names:
+            raise InputError(f"{p}: link {a!r}-{b!r} names a marker not in 'markers'")
+    return {"name": data.get("name", p.stem), "names": tuple(names), "groups": tuple(groups),
+            "links": tuple(tuple(x) for x in data.get("links", [])), "detection": dict(data.get("detection", {})),
+            "marker_diameter_m": float(data.get("marker_diameter_m", 0.014)), "path": str(p)}
