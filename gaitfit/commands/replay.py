@@ -1,0 +1,66 @@
+"""`gaitfit replay`: a pulse log through the avatar runtime into an MP4, BVH or pose CSV."""
+from __future__ import annotations
+
+HELP = "replay a pulse log through the avatar runtime (paper's defaults without a profile) into .mp4, .bvh or .csv"
+
+
+def add_runtime_arguments(parser) -> None:
+    """Options shared by `replay` and `live`."""
+    parser.add_argument("profile", nargs="?", default=None,
+                        help="runner profile JSON (from the fit); default: the paper's default runner")
+    parser.add_argument("--mode", choices=("lt", "exact"), default="lt",
+                        help="lt: the paper's keyframe per pulse + L-theta in-betweens (eq 13-14); "
+                             "exact: the profile at the current phase (default lt)")
+    parser.add_argument("--fps", type=float, default=60.0, help="render rate, frames per second (default 60)")
+    parser.add_argument("--pin-feet", action="store_true", help="pin the stance foot to the belt")
+    parser.add_argument("--pulses-per-keyframe", type=int, default=1,
+                        help="lt mode: one keyframe every N pulses (default 1, the paper's)")
+    parser.add_argument("--metrics-json", metavar="FILE", default=None, help="also write the run's metrics as JSON")
+
+
+def add_arguments(parser) -> None:
+    add_runtime_arguments(parser)
+    parser.add_argument("--pulses", required=True, metavar="LOG", help="pulse log (gaitfit pulse log format)")
+    parser.add_argument("--speedup", type=float, default=None, metavar="K",
+                        help="pace the replay at K times real time on the wall clock (1 = real time; "
+                             "default: offline, as fast as possible)")
+    parser.add_argument("--out", required=True, help="output: FILE.mp4 (avatar video), FILE.bvh or FILE.csv (pose stream)")
+
+
+def load_runner(path):
+    from gaitfit.profile import paper_default_profile
+
+    if path is None:
+        return paper_default_profile()
+    from gaitfit.io.profile_file import load_profile
+
+    return load_profile(path)
+
+
+def write_metrics(path, summaries) -> None:
+    import json
+
+    from gaitfit.io.atomic import write_atomic
+
+    write_atomic(path, json.dumps(summaries, indent=2, allow_nan=False) + "\n")
+
+
+def run(args) -> int:
+    from gaitfit.errors import InputError
+    from gaitfit.io.pulselog import load_pulse_log
+    from gaitfit.runtime.metrics import format_summary
+    from gaitfit.runtime.render import replay_to_file
+
+    if not args.fps > 0:
+        raise InputError(f"--fps must be > 0, got {args.fps}")
+    if args.speedup is not None and not args.speedup > 0:
+        raise InputError(f"--speedup must be > 0, got {args.speedup}")
+    runner = load_runner(args.profile)
+    log = load_pulse_log(args.pulses)
+    summary = replay_to_file(runner, log, args.out, mode=args.mode, fps=args.fps, pin_feet=args.pin_feet,
+                             speedup=args.speedup, pulses_per_keyframe=args.pulses_per_keyframe)
+    print(f"wrote {args.out} ({summary['frames']} frames at {args.fps:g} fps)")
+    print(format_summary(summary))
+    if args.metrics_json:
+        write_metrics(args.metrics_json, summary)
+    return 0
