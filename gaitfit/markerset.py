@@ -45,6 +45,7 @@ class MarkerSet:
     toe_extension: float = 0.0
     pelvis_markers: dict = field(default_factory=dict)
     description: str = ""
+    axes: tuple[str, str] | None = None      # (forward, up) file axes declared for the dataset
 
     def foot_markers(self, side: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
         """(heel markers, forefoot markers) of one side, for event detection."""
@@ -88,10 +89,14 @@ def markerset_from_dict(d: dict, *, where: str = "marker set") -> MarkerSet:
             sub = {k: (_expand(v, side) if isinstance(v, list) else v) for k, v in spec.items()}
             points[name] = _point(name, sub, where)
     ev = d.get("events", {})
+    ax = d.get("axes")
+    if ax is not None and not {"forward", "up"} <= set(ax):
+        raise InputError(f"{where}: [axes] needs forward and up (e.g. forward = \"+x\", up = \"+y\"), got {ax}")
     return MarkerSet(name=str(head.get("name", where)), points=points,
                      heel=tuple(ev.get("heel", ("{S}.heel",))), forefoot=tuple(ev.get("forefoot", ("{S}.toe",))),
                      toe_extension=float(ev.get("toe_extension", 0.0)),
-                     pelvis_markers=dict(d.get("pelvis", {})), description=str(head.get("description", "")))
+                     pelvis_markers=dict(d.get("pelvis", {})), description=str(head.get("description", "")),
+                     axes=None if ax is None else (str(ax["forward"]), str(ax["up"])))
 
 
 # ---- joint centres --------------------------------------------------------------------

@@ -7,6 +7,8 @@ Missing samples are NaN; samples filled by gap-filling are flagged in `filled`.
 """
 from __future__ import annotations
 
+import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -104,3 +106,113 @@ class MarkerTracks:
     def missing_fraction(self) -> dict[str, float]:
         miss = np.isnan(self.positions_m).any(axis=2).mean(axis=0)
         return dict(zip(self.names, map(float, miss)))
+
+
+# ---- axis conventions -----------------------------------------------------------------
+# A file's axes are declared as the file axis that points forward (running direction)
+# and the one that points up, e.g. forward="+x", up="+y" (gaitfit's own frame) or
+# forward="-y", up="+z" (a lab with z up running toward -y). Right = forward x up.
+
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+@contextmanager
+def _quiet():
+    """nan-reductions over all-NaN markers (absent in a trial) are expected: no warnings."""
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        yield
+
+
+def parse_axis(text: str) -> np.ndarray:
+    """'+x', '-z', 'y' -> unit vector in file coordinates."""
+    t = text.strip().lower()
+    sign = -1.0 if t.startswith("-") else 1.0
+    key = t.lstrip("+-")
+    if key not in _AXES:
+        raise InputError(f"axis {text!r}: expected one of +x, -x, +y, -y, +z, -z")
+    v = np.zeros(3)
+    v[_AXES[key]] = sign
+    return v
+
+
+def _axis_name(v: np.ndarray) -> str:
+    k = int(np.argmax(np.abs(v)))
+    return ("+" if v[k] > 0 else "-") + "xyz"[k]
+
+
+def rotation_to_gaitfit(*, forward: str, up: str) -> np.ndarray:
+    """R [3, 3] with p_gaitfit = R @ p_file (rows: forward, up, right = forward x up)."""
+    f, u = parse_axis(forward), parse_axis(up)
+    if abs(f @ u) > 0:
+        raise InputError(f"forward {forward!r} and up {up!r} must be different axes")
+    return np.stack([f, u, np.cross(f, u)])
+
+
+def to_gaitfit_frame(tracks: MarkerTracks, *, forward: str = "+x", up: str = "+y") -> MarkerTracks:
+    """Tracks rotated from the file's axes into gaitfit's (x forward, y up, z right)."""
+    if tracks.dim != 3:
+        raise InputError(f"{tracks.source}: axis conversion needs 3-D tracks, got dim {tracks.dim}")
+    rot = rotation_to_gaitfit(forward=forward, up=up)
+    pos = np.einsum("ij,tmj->tmi", rot, tracks.positions_m)
+    right = _axis_name(rot[2])
+    meta = dict(tracks.meta, axes=f"from file axes forward {forward}, up {up}, right {right}")
+    return replace(tracks, positions_m=pos, meta=meta)
+
+
+def _moving_markers(pos: np.ndarray) -> np.ndarray:
+    """Indices of the quarter of markers that move most over time (the feet, on a treadmill)."""
+    with _quiet():
+        rng = np.nanpercentile(pos, 95, axis=0) - np.nanpercentile(pos, 5, axis=0)   # [marker, 3]
+    motion = np.nan_to_num(np.linalg.norm(rng, axis=1), nan=-1.0)
+    return np.argsort(motion)[::-1][:max(1, pos.shape[1] // 4)]
+
+
+def detect_axes(tracks: MarkerTracks) -> dict:
+    """Guess forward/up/right of a treadmill runner's 3-D tracks; returns the axes and the evidence.
+
+    up: the axis along which the markers' median positions spread most (a runner is
+    tall), pointing from the most-moving markers (feet) to the rest; forward: of the
+    other two, the axis of the largest foot excursion, signed so that a low foot moves
+    backwards (it rides the belt); right = forward x up. With R./L. names, the right
+    markers must lie to the right; a contradiction is reported as `mirrored`.
+    """
+    if tracks.dim != 3 or tracks.positions_m.shape[1] < 4:
+        raise InputError(f"{tracks.source}: axis detection needs 3-D tracks of at least 4 markers")
+    pos = tracks.positions_m
+    with _quiet():
+        med = np.nanmedian(pos, axis=0)                                 # [marker, 3]
+    moving = _moving_markers(pos)
+    spread = np.nanmax(med, axis=0) - np.nanmin(med, axis=0)
+    k_up = int(np.nanargmax(spread))
+    rest = np.setdiff1d(np.arange(med.shape[0]), moving)
+    up_sign = 1.0 if np.nanmean(med[rest, k_up]) > np.nanmean(med[moving, k_up]) else -1.0
+    others = [k for k in range(3) if k != k_up]
+    feet = pos[:, moving]
+    with _quiet():
+        excursion = [float(np.nanmean(np.nanpercentile(feet[..., k], 95, axis=0)
+                                      - np.nanpercentile(feet[..., k], 5, axis=0))) for k in others]
+    k_fwd = others[int(np.argmax(excursion))]
+    vel = np.gradient(feet[..., k_fwd], axis=0) * tracks.rate_hz
+    height = up_sign * feet[..., k_up]
+    with _quiet():
+        low = height < np.nanpercentile(height, 30, axis=0)
+    fwd_sign = -1.0 if np.nanmean(vel[low]) > 0 else 1.0
+    f, u = np.zeros(3), np.zeros(3)
+    f[k_fwd], u[k_up] = fwd_sign, up_sign
+    r = np.cross(f, u)
+    out = {"forward": _axis_name(f), "up": _axis_name(u), "right": _axis_name(r),
+           "evidence": {"median_spread_m": spread.round(3).tolist(), "foot_excursion_m": dict(
+               zip(["xyz"[k] for k in others], np.round(excursion, 3).tolist())),
+               "low_foot_velocity_mps": float(np.nanmean(vel[low]))}}
+    out["mirrored"] = _mirrored(tracks.names, med, r)
+    return out
+
+
+def _mirrored(names, med: np.ndarray, right: np.ndarray) -> bool | None:
+    """True if markers named R.* lie left of L.* ones along `right`; None without such names."""
+    rr = [i for i, n in enumerate(names) if n.upper().startswith(("R.", "R_", "RIGHT"))]
+    ll = [i for i, n in enumerate(names) if n.upper().startswith(("L.", "L_", "LEFT"))]
+    if not rr or not ll:
+        return None
+    return bool(np.nanmean(med[rr] @ right) < np.nanmean(med[ll] @ right))

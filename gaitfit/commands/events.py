@@ -31,6 +31,16 @@ def _belt_speed(args, notes: list[str]) -> float:
     return v
 
 
+def _to_gaitfit_axes(tracks, ms, notes: list[str]):
+    from gaitfit.tracks import detect_axes, to_gaitfit_frame
+    if ms.axes is not None:
+        return to_gaitfit_frame(tracks, forward=ms.axes[0], up=ms.axes[1])
+    found = detect_axes(tracks)
+    notes.append(f"axes detected (marker set {ms.name} declares none): forward {found['forward']}, "
+                 f"up {found['up']}, right {found['right']}" + ("; R/L labels look mirrored" if found["mirrored"] else ""))
+    return to_gaitfit_frame(tracks, forward=found["forward"], up=found["up"])
+
+
 def _clean(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
@@ -75,6 +85,7 @@ def run(args) -> int:
     if "units_warning" in tracks.meta:
         notes.append(tracks.meta["units_warning"])
     ms = load_markerset(args.markerset or ("rbds" if tracks.meta.get("format") == "rbds" else "model"))
+    tracks = _to_gaitfit_axes(tracks, ms, notes)
     belt = _belt_speed(args, notes)
     forces = load_rbds_forces(args.forces) if args.forces else None
     if args.compare_forces and forces is None:
