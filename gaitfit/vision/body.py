@@ -95,11 +95,18 @@ def segment_distance(p0, p1, q0, q1) -> np.ndarray:
     c = np.einsum("...i,...i", d1, r)
     b = np.einsum("...i,...i", d1, d2)
     denom = a * e - b * b
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(denom > 1e-12 * a * e, np.clip((b * f - c * e) / denom, 0, 1), 0.0)
-        t = (b * s + f) / e
-        t_c = np.clip(t, 0, 1)
-        s = np.where(t != t_c, np.clip((b * t_c - c) / a, 0, 1), s)
+    tiny = 1e-18
+    pa, pe = a > tiny, e > tiny
+    a1, e1 = np.where(pa, a, 1.0), np.where(pe, e, 1.0)
+    dn = np.where(denom > 1e-12 * a * e + tiny, denom, np.inf)
+    s = np.clip((b * f - c * e) / dn, 0, 1)                  # parallel segments: s = 0
+    t = (b * s + f) / e1
+    s = np.where(t < 0, np.clip(-c / a1, 0, 1), np.where(t > 1, np.clip((b - c) / a1, 0, 1), s))
+    t_c = np.clip(t, 0, 1)
+    s = np.where(pe, s, np.clip(-c / a1, 0, 1))               # q is a point
+    t_c = np.where(pe, t_c, 0.0)
+    s = np.where(pa, s, 0.0)                                  # p is a point
+    t_c = np.where(pa, t_c, np.where(pe, np.clip(f / e1, 0, 1), 0.0))
     cp = p0 + s[..., None] * d1
     cq = q0 + t_c[..., None] * d2
     return np.linalg.norm(cp - cq, axis=-1)

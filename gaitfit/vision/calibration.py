@@ -111,3 +111,10 @@ def plane_from_board(camera: Camera, gray: np.ndarray, board: Checkerboard, orig
     ab = board.corners_m()
     plane = np.stack([ab[:, 0] + origin_m[0], -ab[:, 1] + origin_m[1]], axis=1)
     return plane_from_points(camera, c, plane)
+
+
+def plane_of_camera(camera: Camera, z_m: float) -> np.ndarray:
+    """Exact homography of the world plane z = z_m (x forward, y up) for a camera with known pose."""
+    r, t = camera.rotation, camera.translation_m
+    to_norm = np.stack([r[:, 0], r[:, 1], r[:, 2] * z_m + t], axis=1)
+    return np.linalg.inv(to_norm)

@@ -28,6 +28,12 @@ class VideoTrackResult:
     repaired: int
     elapsed_s: float
     source: str
+    frames_in_header: int = 0
+
+    @property
+    def truncated(self) -> bool:
+        """The file decoded to fewer frames than its header promises (cut short)."""
+        return self.frames_in_header > self.pixels.shape[0]
 
 
 def _decoded(reader: VideoReader, depth: int = 8):
@@ -77,4 +83,18 @@ def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectS
     pixels, filled = fill_gaps(pixels, max_gap_frames)
     return VideoTrackResult(pixels=pixels, filled=filled, names=tuple(names), fps=fps,
                             n_detections=np.array(counts), flagged_frames=tuple(tracker.flagged),
-                            repaired=tracker.repaired, elapsed_s=time.perf_counter() - t0, source=str(path))
+                            repaired=tracker.repaired, elapsed_s=time.perf_counter() - t0, source=str(path),
+                            frames_in_header=expected if max_frames is None else 0)
+
+
+def to_marker_tracks(result: VideoTrackResult, calibration=None):
+    """MarkerTracks: sagittal metres via the calibration's running plane (else no metric data), plus pixels."""
+    from gaitfit.tracks import MarkerTracks
+    n = result.pixels.shape[0]
+    metric = calibration is not None and calibration.plane_h is not None
+    pos = calibration.pixels_to_plane(result.pixels) if metric else np.full(result.pixels.shape, np.nan)
+    meta = {"metric": metric, "flagged_frames": list(result.flagged_frames), "repaired": result.repaired,
+            "frames_in_header": result.frames_in_header}
+    return MarkerTracks(times_s=np.arange(n) / result.fps, positions_m=pos, names=result.names,
+                        rate_hz=result.fps, source=result.source, filled=result.filled,
+                        pixels=result.pixels, meta=meta)

@@ -127,3 +127,10 @@ def marker_alpha(centres_px: np.ndarray, radius_px: float):
     d = np.hypot(xs[None] - centres_px[:, 0, None, None], ys[None] - centres_px[:, 1, None, None])
     alpha = np.clip(radius_px + 0.5 - d, 0.0, 1.0).mean(axis=0)
     return alpha.astype(np.float32), int(lo[0]), int(lo[1])
+
+
+def truth_tracks(truth: RenderTruth, source: str = "") -> MarkerTracks:
+    """The true pixel tracks as MarkerTracks (pixels only; NaN where hidden)."""
+    return MarkerTracks(times_s=truth.times_s - truth.times_s[0], positions_m=np.full(truth.pixels.shape, np.nan),
+                        names=truth.names, rate_hz=truth.fps, source=f"rendered from {source}",
+                        pixels=truth.pixels, meta={"metric": False})

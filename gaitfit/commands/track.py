@@ -1,0 +1,69 @@
+"""gaitfit track: labelled marker tracks from a side-view video."""
+from __future__ import annotations
+
+import sys
+
+HELP = "track labelled markers in a side-view video (-> CSV or TRC tracks, optional overlay video)"
+
+
+def add_arguments(p):
+    p.add_argument("video", help="video file (any format OpenCV/FFmpeg reads)")
+    p.add_argument("--markerset", required=True, help="video marker set name (configs/markersets/NAME.toml) or path")
+    p.add_argument("--calibration", help="calibration TOML (gaitfit calibrate): gives metric sagittal coordinates")
+    p.add_argument("--labels", help="label CSV marker,frame,x_px,y_px (default: labels from the marker set template)")
+    p.add_argument("--out", required=True, help="output tracks: .csv (pixels, metres, filled flags) or .trc")
+    p.add_argument("--max-gap-frames", type=int, default=0,
+                   help="fill gaps up to this many frames (flagged as filled); default 0 = no filling")
+    p.add_argument("--overlay", help="also write an overlay video (.avi) with markers, labels and skeleton")
+
+
+def _progress(n_total):
+    def show(frame, fps, lost):
+        sys.stderr.write(f"\rframes {frame}/{n_total or '?'}  {fps:6.0f} fps  markers lost {lost}   ")
+        sys.stderr.flush()
+    return show
+
+
+def run(args) -> int:
+    from gaitfit.errors import InputError
+    from gaitfit.io.calibration import load_calibration
+    from gaitfit.io.video_tracks import load_labels, load_video_markerset, save_video_tracks
+    from gaitfit.vision.detect import DetectSettings
+    from gaitfit.vision.pipeline import to_marker_tracks, track_video
+    from gaitfit.vision.video import VideoReader
+
+    ms = load_video_markerset(args.markerset)
+    calib = load_calibration(args.calibration) if args.calibration else None
+    with VideoReader(args.video) as r:
+        n_total = r.frame_count
+    if args.labels:
+        labels = load_labels(args.labels, ms["names"])
+    else:
+        from gaitfit.vision.autolabel import labels_from_template
+        labels = labels_from_template(args.video, ms)
+    try:
+        detect = DetectSettings(**ms["detection"])
+    except TypeError as exc:
+        raise InputError(f"{ms['path']}: [detection] has an unknown key: {exc}") from None
+    res = track_video(args.video, ms["names"], ms["groups"], labels, detect=detect,
+                      max_gap_frames=args.max_gap_frames, progress=_progress(n_total))
+    tracks = to_marker_tracks(res, calib)
+    save_video_tracks(args.out, tracks)
+    lost = (~(res.pixels[..., 0] == res.pixels[..., 0])).mean(axis=0)
+    sys.stderr.write("\n")
+    print(f"tracked {res.pixels.shape[0]} frames at {res.pixels.shape[0] / res.elapsed_s:.0f} fps -> {args.out}")
+    if res.truncated:
+        print(f"warning: {args.video} decoded to {res.pixels.shape[0]} frames but its header says "
+              f"{res.frames_in_header}: the file looks truncated")
+    print(f"flagged frames (group check failed, doubtful markers dropped): {len(res.flagged_frames)}; "
+          f"swaps repaired: {res.repaired}; filled samples: {int(res.filled.sum())}")
+    for name, frac in zip(ms["names"], lost):
+        if frac > 0:
+            print(f"  {name}: {100 * frac:.1f}% of frames not seen")
+    if calib is None:
+        print("no --calibration: pixel tracks only (metric columns empty)")
+    if args.overlay:
+        from gaitfit.vision.overlay import write_overlay
+        write_overlay(args.video, args.overlay, tracks, ms["links"])
+        print(f"overlay -> {args.overlay}")
+    return 0
