@@ -89,6 +89,9 @@ def load_c3d_markers(path) -> MarkerTracks:
     if resid.shape == (1, pts.shape[1], pts.shape[2]):
         missing |= resid[0].T < 0
     xyz[missing] = np.nan
+    if xyz.size and np.isnan(xyz).all():
+        raise InputError(f"{path}: every point of the {xyz.shape[0]} frames is (0,0,0) or invalid; "
+                         f"expected at least one measured marker")
     unit = _units(path, c)
     times = (head["first_frame"] - 1 + np.arange(pts.shape[2])) / rate
     return MarkerTracks(times_s=times, positions_m=xyz * UNIT_TO_M[unit], names=tuple(labels), rate_hz=rate,

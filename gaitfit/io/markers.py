@@ -18,13 +18,13 @@ from gaitfit.errors import InputError
 from gaitfit.markerset import MarkerSet, markerset_from_dict
 from gaitfit.tracks import MarkerTracks
 
-FORMATS = ("c3d", "trc", "rbds")
+FORMATS = ("c3d", "trc", "rbds", "gaitfit-csv")
 BODY_EXTENT_M = (0.05, 10.0)    # plausible spread of a runner's markers in one frame
 MARKERSET_DIR = Path(__file__).resolve().parents[2] / "configs" / "markersets"
 
 
 def sniff_format(path) -> str:
-    """'c3d', 'trc' or 'rbds' from the first bytes, else from the extension."""
+    """'c3d', 'trc', 'rbds' or 'gaitfit-csv' from the first bytes, else from the extension."""
     path = Path(path)
     with open(path, "rb") as f:
         head = f.read(512)
@@ -34,6 +34,8 @@ def sniff_format(path) -> str:
         return "trc"
     if head.startswith(b"Time\t"):
         return "rbds"
+    if head.startswith(b"# gaitfit markers"):
+        return "gaitfit-csv"
     if len(head) >= 2 and head[1] == 0x50:
         return "c3d"
     ext = path.suffix.lower().lstrip(".")
@@ -65,7 +67,7 @@ def check_units(tracks: MarkerTracks) -> str | None:
 
 
 def load_markers(path, *, strict_units: bool = False) -> MarkerTracks:
-    """Marker tracks from a C3D, TRC or rbds text file, in metres."""
+    """Marker tracks from a C3D, TRC, rbds text or gaitfit markers CSV file, in metres."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such marker file")
@@ -74,6 +76,8 @@ def load_markers(path, *, strict_units: bool = False) -> MarkerTracks:
         from gaitfit.io.c3d import load_c3d_markers as reader
     elif fmt == "trc":
         from gaitfit.io.trc import load_trc as reader
+    elif fmt == "gaitfit-csv":
+        from gaitfit.io.markers_csv import load_markers_csv as reader
     else:
         from gaitfit.io.rbds import load_rbds_markers as reader
     tracks = reader(path)

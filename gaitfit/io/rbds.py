@@ -47,11 +47,10 @@ def _parse_rows(path: Path, lines: list[str], n_cols: int, first_line: int) -> n
         fields = line.split("\t")
         if len(fields) > n_cols and not any(x.strip() for x in fields[n_cols:]):
             fields = fields[:n_cols]
-        if len(fields) < n_cols:
-            fields += [""] * (n_cols - len(fields))
         if len(fields) != n_cols:
+            hint = " (truncated line?)" if len(fields) < n_cols else ""
             raise InputError(f"{where(path, first_line + i)}: expected {n_cols} tab-separated fields, "
-                             f"found {len(fields)}")
+                             f"found {len(fields)}{hint}")
         try:
             out[i] = [float(x) if x.strip() else np.nan for x in fields]
         except ValueError:
@@ -92,6 +91,9 @@ def load_rbds_markers(path, *, rate_hz: float = RBDS_MARKER_RATE_HZ) -> MarkerTr
         raise InputError(f"{where(path, 2)}: no data rows after the header, expected one row per frame")
     data = _parse_rows(path, lines, len(header), first_line=2)
     pos = data[:, 1:].reshape(len(lines), len(names), 3) / 1000.0
+    if np.isnan(pos).all():
+        raise InputError(f"{path}: every marker sample of the {len(lines)} rows is empty or NaN; "
+                         f"expected at least one measured marker")
     times = np.arange(len(lines)) / rate_hz
     return MarkerTracks(times_s=times, positions_m=pos, names=tuple(names), rate_hz=rate_hz,
                         source=str(path), source_units="mm",

@@ -61,9 +61,10 @@ def _row(path: Path, lineno: int, line: str, n_cols: int) -> list[float]:
     fields = line.rstrip("\r\n").split("\t")
     if len(fields) > n_cols and not any(f.strip() for f in fields[n_cols:]):
         fields = fields[:n_cols]
-    if len(fields) > n_cols:
-        raise InputError(f"{where(path, lineno)}: expected {n_cols} fields, found {len(fields)}")
-    fields += [""] * (n_cols - len(fields))
+    if len(fields) != n_cols:
+        hint = " (truncated line?)" if len(fields) < n_cols else ""
+        raise InputError(f"{where(path, lineno)}: expected {n_cols} tab-separated fields "
+                         f"(Frame#, Time, X/Y/Z per marker), found {len(fields)}{hint}")
     try:
         return [float(f) if f.strip() else np.nan for f in fields]
     except ValueError:
@@ -99,6 +100,9 @@ def load_trc(path) -> MarkerTracks:
         k = int(np.flatnonzero(np.isnan(times))[0])
         raise InputError(f"{where(path, data[k][0])}: expected a time in column 2, found an empty field")
     pos = rows[:, 2:].reshape(len(rows), len(names), 3) * UNIT_TO_M[head["units"]]
+    if np.isnan(pos).all():
+        raise InputError(f"{path}: every marker sample of the {len(rows)} frames is empty or NaN; "
+                         f"expected at least one measured marker")
     return MarkerTracks(times_s=times, positions_m=pos, names=tuple(names), rate_hz=head["rate_hz"],
                         source=str(path), source_units=head["units"], meta={"format": "trc"})
 
