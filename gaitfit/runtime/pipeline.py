@@ -28,6 +28,7 @@ from gaitfit.speed import SpeedEstimator, SpeedSettings
 MODES = ("lt", "exact")
 DEFAULT_MODE = "lt"
 DEFAULT_SPEED_WINDOW_S = 0.5
+KEY_DT_GAIN = 0.2          # running mean gain of the interval between keyframe rows
 MIN_KEY_SPEED_MPS = 0.02   # below this a keyframe interval is not predicted: the pose holds
 _HEEL = {f: MODEL_POINTS.index(f"{f}.heel") for f in "RL"}
 _TOE = {f: MODEL_POINTS.index(f"{f}.toe") for f in "RL"}
@@ -98,7 +99,7 @@ class Runtime:
         self.last_pulse: tuple | None = None   # (t_s, estimator distance)
         self.keys: tuple[_Key, _Key] | None = None
         self._pulses_since_key, self._pin, self._index, self._t_prev = 0, _Pin(), 0, -math.inf
-        self.keyframes = 0
+        self.keyframes, self._key_dt_s, self._t_last_key = 0, 0.0, None
 
     def push(self, seq: int, t_s: float) -> None:
         """One pulse row from the treadmill (timestamps never decrease)."""
@@ -110,6 +111,7 @@ class Runtime:
         self._pulses_since_key += 1
         if self.mode == "lt" and self.clock.state is not None and self._pulses_since_key >= self.ppk:
             self._pulses_since_key = 0
+            self._note_key_interval(t_s)
             self._new_key(max(t_s, self._t_prev))
 
     def gap(self, t_start_s: float, t_end_s: float = math.inf) -> None:
@@ -125,20 +127,32 @@ class Runtime:
         m = self.model
         return _Key(t_s, 0.0, distance_m, phase, m.root_xy_m(phase), m.angles_rad(phase))
 
-    def _new_key(self, t_s: float, v: float | None = None) -> None:
-        """K0 = the pose shown at t_s, K1 = the keyframe one keyframe distance ahead at speed v."""
-        pred = self.clock.predict(t_s)
-        k0 = _lerp_key(*self.keys, t_s) if self.keys else self._pose_key(t_s, pred.distance_m, pred.phase)
-        v = self._speed(t_s) if v is None else v
-        if not v > MIN_KEY_SPEED_MPS:
-            self.keys = (k0, _Key(t_s, 0.0, k0.distance_m, k0.phase, k0.root_xy_m, k0.theta_rad))
-            return
-        T = self.ppk * self.delta_s_m / v
+    def _new_key(self, t_key: float, T_s: float | None = None) -> None:
+        """K0 = the pose shown at t_key; K1 = the keyframe at the next keyframe event, expected
+        after T = max(keyframe distance / speed, typical interval between keyframe rows)
+        (or after T_s: an overdue pulse makes the keyframes follow the display clock)."""
+        now = max(t_key, self.clock.state.t_s)
+        pred = self.clock.predict(now)
+        k0 = _lerp_key(*self.keys, t_key) if self.keys else self._pose_key(t_key, pred.distance_m, pred.phase)
+        if T_s is None:
+            v = self._speed(now)
+            if not v > MIN_KEY_SPEED_MPS:
+                self.keys = (k0, _Key(t_key, 0.0, k0.distance_m, k0.phase, k0.root_xy_m, k0.theta_rad))
+                return
+            T_s = max(self.ppk * self.delta_s_m / v, self._key_dt_s)
+        T = T_s
         r = pred.rate_mps
         phase1 = max(k0.phase, pred.phase + r * T / self.model.stride_length_m(r))
-        k1 = self._pose_key(t_s + T, max(k0.distance_m, pred.distance_m + r * T), phase1)
-        k1.T_s = T
+        k1 = self._pose_key(now + T, max(k0.distance_m, pred.distance_m + r * T), phase1)
+        k1.T_s = now + T - t_key
         self.keys, self.keyframes = (k0, k1), self.keyframes + 1
+
+    def _note_key_interval(self, t_s: float) -> None:
+        """Running mean of the time between keyframe rows (rows may carry several pulses)."""
+        if self._t_last_key is not None and t_s - self._t_last_key < self.est.timeout_s:
+            dt = t_s - self._t_last_key
+            self._key_dt_s = dt if self._key_dt_s == 0 else self._key_dt_s + KEY_DT_GAIN * (dt - self._key_dt_s)
+        self._t_last_key = t_s
 
     def _tick_clock(self, t_s: float):
         v = self._speed(t_s)
@@ -158,7 +172,7 @@ class Runtime:
     def frame(self, t_s: float) -> Frame:
         """The pose at render time t_s (render times must not decrease)."""
         c0 = time.perf_counter()
-        t_s = max(float(t_s), self._t_prev)
+        t_s, t_prev = max(float(t_s), self._t_prev), self._t_prev
         st, _ = self._tick_clock(t_s)
         self._t_prev = t_s
         rate = st.rate_mps if st else 0.0
@@ -166,7 +180,7 @@ class Runtime:
             key = self._pose_key(t_s, 0.0, 0.0)
         elif self.mode == "lt" and self.keys:
             if t_s > self.keys[1].t_s:          # next pulse overdue: keep going with the display clock
-                self._new_key(self.keys[1].t_s, st.rate_mps)
+                self._new_key(self.keys[1].t_s, T_s=max(t_s - t_prev, 1e-3))
             key = _lerp_key(*self.keys, t_s)
         else:
             key = self._pose_key(t_s, st.distance_m, st.phase)

@@ -64,16 +64,25 @@ class LiveReader:
     """The treadmill reader process as a source: pulses and unplugs, on the time base t - t0_s."""
 
     def __init__(self, reader, t0_s: float):
-        self.reader, self.t0, self.finished, self.why = reader, float(t0_s), False, None
-        self.unplugs, self.reconnects = 0, 0
+        self.reader, self.t0, self._done, self.why = reader, float(t0_s), False, None
+        self.unplugs, self.reconnects, self._pending = 0, 0, []
 
-    def poll(self, now_s: float | None = None) -> list[tuple]:
-        out = []
-        msg = self.reader.get(0.0)
+    def poll(self, now_s: float = math.inf) -> list[tuple]:
+        """Events that arrived with a time <= now_s (later ones wait for a later tick, so a
+        frame never sees a pulse from after its own time, even when the tick runs late)."""
+        msg = None if self._done else self.reader.get(0.0)
         while msg is not None:
-            out += self._convert(msg)
-            msg = None if self.finished else self.reader.get(0.0)
+            self._pending += self._convert(msg)
+            msg = None if self._done else self.reader.get(0.0)
+        k = 0
+        while k < len(self._pending) and event_time_s(self._pending[k]) <= now_s:
+            k += 1
+        out, self._pending = self._pending[:k], self._pending[k:]
         return out
+
+    @property
+    def finished(self) -> bool:
+        return self._done and not self._pending
 
     def _convert(self, msg) -> list[tuple]:
         kind = msg[0]
@@ -85,5 +94,5 @@ class LiveReader:
         if kind == "gap":
             self.reconnects += 1
         elif kind in ("end", "fatal"):
-            self.finished, self.why = True, f"{kind}: {msg[1]}"
+            self._done, self.why = True, f"{kind}: {msg[1]}"
         return []
