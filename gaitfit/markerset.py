@@ -15,6 +15,7 @@ names model points ("R.knee", "pelvis", ...) and says how each is made:
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -104,8 +105,9 @@ def markerset_from_dict(d: dict, *, where: str = "marker set") -> MarkerSet:
 def _static_positions(static: MarkerTracks, names, what: str) -> np.ndarray:
     """[marker, 3] median position of each marker over the static trial."""
     pos = np.stack([static.marker(n) for n in names], axis=1)
-    with np.errstate(all="ignore"):
-        med = np.nanmedian(pos, axis=0) if np.isfinite(pos).any() else np.full(pos.shape[1:], np.nan)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)       # all-NaN markers are reported below
+        med = np.nanmedian(pos, axis=0)
     bad = [n for n, row in zip(names, med) if not np.all(np.isfinite(row))]
     if bad:
         raise InputError(f"{static.source}: static trial has no samples of {bad}, needed for {what}")
