@@ -5,7 +5,7 @@ video_side marker set (MJPG .avi under out/vision/), label each marker where it 
 visible (0.5 px clicks from the truth, as a person would), track, and compare with the
 true pixel tracks. Run from the repo root:
 
-    .venv/bin/python bench/eval_tracking.py [--seconds 30] [--fps 150 60] [--max-gap-frames 5]
+    .venv/bin/python bench/eval_tracking.py [--seconds 30] [--fps 150 60] [--max-gap-frames 5] [--reuse]
 """
 from __future__ import annotations
 
@@ -29,21 +29,22 @@ ROOT = Path(__file__).resolve().parents[1]
 TRIALS = ("RBDS0041runT252", "RBDS0041runT352", "RBDS0041runT452")
 
 
-def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Path) -> dict:
+def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Path, reuse: bool) -> dict:
     tracks = load_rbds_markers(ROOT.parent / "shared" / "data" / "rbds" / f"{trial}.txt").select(ms["names"])
     s = RenderSettings(fps=fps, seconds=seconds, marker_diameter_m=ms["marker_diameter_m"])
     truth, blur, caps, pos = render_truth(tracks, s)
-    painter = FramePainter(s, truth, blur, caps, pos)
-    video = out / f"{trial}_{int(fps)}fps.avi"
+    video = out / f"{trial}_{int(fps)}fps_{int(seconds)}s.avi"
     t0 = time.perf_counter()
-    with VideoWriter(video, fps, (s.width_px, s.height_px)) as w:
-        for k in range(len(truth.times_s)):
-            w.write(painter.frame(k))
+    if not (reuse and video.exists()):
+        painter = FramePainter(s, truth, blur, caps, pos)
+        with VideoWriter(video, fps, (s.width_px, s.height_px)) as w:
+            for k in range(len(truth.times_s)):
+                w.write(painter.frame(k))
     t_render = time.perf_counter() - t0
     labels = labels_from_truth(truth.pixels, ms["names"])
     r = track_video(video, ms["names"], ms["groups"], labels, max_gap_frames=max_gap)
     st = compare_tracks(r.pixels, r.filled, truth.pixels, truth.hidden)
-    st.update(trial=trial, fps=fps, track_fps=len(truth.times_s) / r.elapsed_s, render_fps=len(truth.times_s) / t_render,
+    st.update(trial=trial, fps=fps, track_fps=len(truth.times_s) / r.elapsed_s, render_fps=len(truth.times_s) / max(t_render, 1e-9),
               flagged_frames=len(r.flagged_frames), repaired=r.repaired)
     return st
 
@@ -54,6 +55,7 @@ def main() -> None:
     ap.add_argument("--fps", type=float, nargs="+", default=[150.0, 60.0])
     ap.add_argument("--max-gap-frames", type=int, default=5)
     ap.add_argument("--trials", nargs="+", default=list(TRIALS))
+    ap.add_argument("--reuse", action="store_true", help="reuse videos already rendered under out/vision/")
     a = ap.parse_args()
     ms = load_video_markerset("video_side")
     out = ROOT / "out" / "vision"
@@ -65,7 +67,7 @@ def main() -> None:
     rows = []
     for trial in a.trials:
         for fps in a.fps:
-            st = one(trial, fps, a.seconds, a.max_gap_frames, ms, out)
+            st = one(trial, fps, a.seconds, a.max_gap_frames, ms, out, a.reuse)
             rows.append(st)
             print(f"| {trial} | {fps:g} | {st['frames']} | {st['rms_px']:.3f} | {st['p99_px']:.3f} | {st['max_px']:.3f} | "
                   f"{st['swap_events']} | {st['hidden_samples']} | {st['hidden_reported_unflagged']} | "

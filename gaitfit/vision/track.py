@@ -28,10 +28,14 @@ class TrackSettings:
     gate_speed_factor: float = 0.6     # plus this times its predicted displacement
     recent_frames: int = 2             # lost up to this many frames: still in stage A
     reacquire_gate_px: float = 25.0    # stage B gate around a group-based prediction
-    length_tolerance: float = 0.25     # relative change of a group distance counted as broken
+    length_tolerance: float = 0.4      # relative change of a group distance counted as broken
     length_tolerance_px: float = 4.0   # ... or this many pixels, whichever is larger
+    vote_tol_px: float = 4.0           # group shift vote: a member lands when this close to a detection
+    repair_margin_px: float = 2.0      # a repairing permutation must sit this close to the predictions
     init_gate_px: float = 40.0         # gate for a marker whose velocity is not known yet (just labelled)
     min_area_fraction: float = 0.15    # triangles flatter than this (area / longest side^2) are not checked
+    search_radius_px: float = 150.0    # a wholly lost group is searched for this far from where it was
+    shape_tolerance: float = 0.12      # ... as its last seen shape, within this fraction of its size (>= 3 px)
 
 
 @dataclass
@@ -82,6 +86,23 @@ def _rigid_predict(ref: np.ndarray, cur: np.ndarray) -> np.ndarray | None:
     return (ref - a.mean(0)) @ r.T + b.mean(0)
 
 
+def _common_offset(pred: np.ndarray, det: np.ndarray, gate_px: float, tol_px: float) -> np.ndarray:
+    """The shift of a group's predictions [k, 2] that lands most members on detections (zero if none is better).
+
+    Candidate shifts are detection - prediction pairs within the gate; a member counts when
+    it lands within tol_px of a detection; ties go to the smaller shift.
+    """
+    off = (det[None, :, :] - pred[:, None, :]).reshape(-1, 2)
+    off = np.concatenate([np.zeros((1, 2)), off[np.linalg.norm(off, axis=1) <= gate_px]])
+    if len(off) == 1:
+        return off[0]
+    moved = pred[None, :, :] + off[:, None, :]
+    d = np.linalg.norm(moved[:, :, None, :] - det[None, None, :, :], axis=3).min(axis=2)
+    score = (d <= tol_px).sum(axis=1) - 1e-4 * np.linalg.norm(off, axis=1)
+    best = int(np.argmax(score))
+    return off[best] if score[best] >= 2 and score[best] > score[0] + 0.5 else np.zeros(2)
+
+
 def _flatness(a, b, c) -> float:
     """Signed area of triangle abc over its longest side squared (NaN when a point is missing)."""
     cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
@@ -123,6 +144,10 @@ class Tracker:
         pred = st.pos[idx] + st.vel[idx] * steps[:, None]
         gate = self.s.gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
         gate = np.where(st.vel_known[idx], gate, self.s.init_gate_px)
+        for g in st.groups:
+            rows = [r for r, m in enumerate(idx) if m in g]
+            if len(rows) >= 2:
+                pred[rows] += _common_offset(pred[rows], det[free, :2], float(gate[rows].max()), self.s.vote_tol_px)
         for r, c in _assign(pred, gate, det[free]):
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
@@ -185,6 +210,43 @@ class Tracker:
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
 
+    def _stage_d(self, det, used, out):
+        """Re-acquire lost members of groups by the group's last seen shape among the free detections.
+
+        Members already matched this frame must keep their detections in the shape match.
+        """
+        from gaitfit.vision.shapes import match_shape
+        st = self.state
+        for g in st.groups:
+            missing = np.isnan(out[list(g), 0])
+            if g not in st.offsets or not missing.any() or not (st.lost[list(g)] < 10 ** 6).all():
+                continue
+            taken = {}
+            for a, k in enumerate(g):
+                if not missing[a]:
+                    taken[a] = int(np.flatnonzero((det[:, :2] == out[k]).all(axis=1))[0])
+            free = np.array(sorted(set(range(len(det))) - used), dtype=int)
+            if len(free) == 0:
+                continue
+            shape = np.array([st.offsets[g][k] for k in g])
+            lost = min(int(st.lost[k]) for k in g)
+            centre = np.nanmean(st.pos[list(g)] + st.vel[list(g)] * (lost + 1), axis=0)
+            speed = float(np.nanmax(np.linalg.norm(st.vel[list(g)], axis=1)))
+            near = free[np.linalg.norm(det[free, :2] - centre, axis=1) <= self.s.search_radius_px + speed * lost]
+            cand = np.concatenate([near, np.array(list(taken.values()), dtype=int)])
+            size = float(np.max(np.linalg.norm(shape[:, None] - shape[None], axis=2)))
+            m = match_shape(shape, det[cand, :2], tol_px=max(3.0, self.s.shape_tolerance * size),
+                            min_members=min(3, len(g)))
+            if m is None or any(cand[m.assignment.get(a, -1)] != j if a in m.assignment else False
+                                for a, j in taken.items()):
+                continue
+            if any(cand[j] in taken.values() and a not in taken for a, j in m.assignment.items()):
+                continue
+            for a, j in m.assignment.items():
+                if a not in taken:
+                    out[g[a]] = det[cand[j], :2]
+                    used.add(int(cand[j]))
+
     # -- consistency --------------------------------------------------------------------
     def _violations(self, g, pts) -> dict:
         bad = {}
@@ -212,7 +274,8 @@ class Tracker:
         st = self.state
         pred = np.array([st.pos[k] + st.vel[k] * (st.lost[k] + 1) if st.lost[k] < 10 ** 6 else (np.nan, np.nan)
                          for k in g])
-        best, best_cost = None, np.inf
+        now = float(np.nansum(np.linalg.norm(pts[seen] - pred[seen], axis=1)))
+        best, best_cost = None, now + self.s.repair_margin_px
         for perm in permutations(seen):
             trial = pts.copy()
             trial[seen] = pts[list(perm)]
@@ -274,6 +337,7 @@ class Tracker:
         self._stage_a(det, used, out)
         self._stage_b_extrapolate(det, used, out, max_extrapolate_frames, self._group_residual(out))
         self._stage_b(det, used, out)
+        self._stage_d(det, used, out)
         ok = all([self._check_group(g, out) for g in st.groups])
         if not ok:
             self.flagged.append(self.frame)
