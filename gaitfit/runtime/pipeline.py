@@ -28,6 +28,7 @@ from gaitfit.speed import SpeedEstimator, SpeedSettings
 MODES = ("lt", "exact")
 DEFAULT_MODE = "lt"
 DEFAULT_SPEED_WINDOW_S = 0.5
+OVERDUE_FACTOR = 1.5       # a row later than this many expected intervals bounds the speed
 KEY_DT_GAIN = 0.2          # running mean gain of the interval between keyframe rows
 MIN_KEY_SPEED_MPS = 0.02   # below this a keyframe interval is not predicted: the pose holds
 _HEEL = {f: MODEL_POINTS.index(f"{f}.heel") for f in "RL"}
@@ -99,7 +100,7 @@ class Runtime:
         self.last_pulse: tuple | None = None   # (t_s, estimator distance)
         self.keys: tuple[_Key, _Key] | None = None
         self._pulses_since_key, self._pin, self._index, self._t_prev = 0, _Pin(), 0, -math.inf
-        self.keyframes, self._key_dt_s, self._t_last_key = 0, 0.0, None
+        self.keyframes, self._key_dt_s, self._t_last_key, self._row_dt_s, self._t_last_row = 0, 0.0, None, 0.0, None
 
     def push(self, seq: int, t_s: float) -> None:
         """One pulse row from the treadmill (timestamps never decrease)."""
@@ -108,10 +109,13 @@ class Runtime:
         if (self.est.distance_m, self.est.pulses) == before and self.last_pulse is not None:
             return                                   # duplicate or bounce: nothing new
         self.last_pulse = (t_s, self.est.distance_m)
+        self._row_dt_s = self._running_interval(self._row_dt_s, self._t_last_row, t_s)
+        self._t_last_row = t_s
         self._pulses_since_key += 1
         if self.mode == "lt" and self.clock.state is not None and self._pulses_since_key >= self.ppk:
             self._pulses_since_key = 0
-            self._note_key_interval(t_s)
+            self._key_dt_s = self._running_interval(self._key_dt_s, self._t_last_key, t_s)
+            self._t_last_key = t_s
             self._new_key(max(t_s, self._t_prev))
 
     def gap(self, t_start_s: float, t_end_s: float = math.inf) -> None:
@@ -147,12 +151,18 @@ class Runtime:
         k1.T_s = now + T - t_key
         self.keys, self.keyframes = (k0, k1), self.keyframes + 1
 
-    def _note_key_interval(self, t_s: float) -> None:
-        """Running mean of the time between keyframe rows (rows may carry several pulses)."""
-        if self._t_last_key is not None and t_s - self._t_last_key < self.est.timeout_s:
-            dt = t_s - self._t_last_key
-            self._key_dt_s = dt if self._key_dt_s == 0 else self._key_dt_s + KEY_DT_GAIN * (dt - self._key_dt_s)
-        self._t_last_key = t_s
+    def _running_interval(self, mean_s: float, t_last_s: float | None, t_s: float) -> float:
+        """Running mean of the time between rows (rows may carry several pulses); stops excluded."""
+        if t_last_s is None or not 0 < t_s - t_last_s < self.est.timeout_s:
+            return mean_s
+        dt = t_s - t_last_s
+        return dt if mean_s == 0 else mean_s + KEY_DT_GAIN * (dt - mean_s)
+
+    def _speed_bound(self, t_s: float, v: float) -> float:
+        """No pulse for longer than expected: the belt is at most as fast as one more row would say."""
+        expected = max(self.delta_s_m / v, self._row_dt_s) if v > 0 else 0.0
+        waited = t_s - self.last_pulse[0]
+        return v if waited <= OVERDUE_FACTOR * expected else v * OVERDUE_FACTOR * expected / waited
 
     def _tick_clock(self, t_s: float):
         v = self._speed(t_s)
@@ -167,6 +177,7 @@ class Runtime:
         if self.last_pulse is None or math.isnan(v):
             return self.clock.advance(t_s, None, v), v
         t_k, d_k = self.last_pulse
+        v = self._speed_bound(t_s, v)
         return self.clock.advance(t_s, self.clock.target_m(t_s, t_k, d_k, v, self.delta_s_m), v), v
 
     def frame(self, t_s: float) -> Frame:
