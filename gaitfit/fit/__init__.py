@@ -1,0 +1,13 @@
+"""Personalised fit: least squares of the differentiable gait chain to marker tracks, events and pulses.
+
+`fit(trials, settings) -> FitResult` (status, laws with 95% intervals, skeleton, profiles,
+per-trial predictions, marker RMSE); `result_to_profile(result)` gives the RunnerProfile.
+"""
+from gaitfit.fit._data import Trial as Trial
+from gaitfit.fit._data import TrialData as TrialData
+from gaitfit.fit._data import events_from_gait_events as events_from_gait_events
+from gaitfit.fit._data import trial_data as trial_data
+from gaitfit.fit._result import FitResult as FitResult
+from gaitfit.fit._settings import FitSettings as FitSettings
+from gaitfit.fit._settings import settings_from_dict as settings_from_dict
+from gaitfit.fit._solve import fit as fit

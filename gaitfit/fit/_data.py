@@ -1,0 +1,162 @@
+"""Trials of one runner, and their device-side form (TrialData) for the residuals.
+
+A Trial is host data: sagittal tracks of model points (MODEL_POINTS names), the belt
+(a constant speed or a pulse log on the same clock as the tracks) and measured gait
+events. `trial_data` turns it into fixed-shape arrays: frames subsampled to the fit
+rate, missing samples as zero with a zero validity, event arrays padded to a multiple
+of EVENT_PAD with zero weight (so trials of equal length reuse one compiled solver).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from gaitfit import _jax  # noqa: F401
+from gaitfit.errors import InputError
+from gaitfit.skeleton import MODEL_POINTS
+
+EVENT_PAD = 16
+MIN_STRIKES = 3
+MAX_FLIGHT_S = 0.4
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One recording: tracks (model points), belt speed or pulses, events {"R"/"L": {strike_s, toe_off_s}}."""
+
+    tracks: object                      # MarkerTracks with model-point names, 2-D or 3-D
+    events: dict
+    belt_speed_mps: float | None = None
+    pulses: object | None = None        # PulseLog on the tracks' clock
+    name: str = "trial"
+    sources: dict = field(default_factory=dict)   # role -> file path, for provenance
+
+    def __post_init__(self):
+        if (self.belt_speed_mps is None) == (self.pulses is None):
+            raise InputError(f"{self.name}: give exactly one of belt_speed_mps or pulses")
+
+
+class TrialData(eqx.Module):
+    t_s: Float[Array, "time"]
+    s_m: Float[Array, "time"]            # belt distance since the first frame
+    v_mps: Float[Array, "time"]
+    obs_m: Float[Array, "time point 2"]  # NaN replaced by 0
+    valid: Float[Array, "time point"]
+    point_idx: Array                     # [point] index into MODEL_POINTS
+    strike_t_s: Array
+    strike_offset: Array                 # 0 right, 0.5 left (phase of the strike)
+    strike_valid: Array
+    toe_t_s: Array
+    toe_offset: Array
+    toe_valid: Array
+    flight_t_s: Array                    # mid-flight time
+    flight_s: Array                      # measured flight duration
+    flight_valid: Array
+    t0_s: Array
+    duration_s: Array
+    points: tuple = eqx.field(static=True)
+    name: str = eqx.field(static=True)
+
+
+def events_from_gait_events(ev) -> dict:
+    """gaitfit.events.GaitEvents -> {"R"/"L": {"strike_s", "toe_off_s"}}, contacts touching gaps dropped."""
+    out = {}
+    for side in ("R", "L"):
+        keep = (np.asarray(ev.side) == side) & ~np.asarray(ev.gap, bool)
+        out[side] = {"strike_s": np.asarray(ev.strike_s)[keep], "toe_off_s": np.asarray(ev.toe_off_s)[keep]}
+    return out
+
+
+def contacts(events: dict) -> list[tuple[str, float, float]]:
+    """(side, strike_s, toe_off_s) in time order (NaN where one event is missing)."""
+    rows = []
+    for side in ("R", "L"):
+        e = events.get(side, {})
+        for a, b in zip(np.asarray(e.get("strike_s", []), float), np.asarray(e.get("toe_off_s", []), float)):
+            rows.append((side, float(a), float(b)))
+    return sorted(rows, key=lambda r: r[1] if np.isfinite(r[1]) else r[2])
+
+
+def flights(events: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(mid time, duration) of each flight: toe-off of one foot to the next strike of the other."""
+    c = contacts(events)
+    mids, durs = [], []
+    for (s0, _, off0), (s1, on1, _) in zip(c, c[1:]):
+        f = on1 - off0
+        if s0 != s1 and np.isfinite(f) and abs(f) < MAX_FLIGHT_S:
+            mids.append(0.5 * (on1 + off0)), durs.append(f)
+    return np.asarray(mids), np.asarray(durs)
+
+
+def _pad(values, fill=0.0):
+    values = np.asarray(values, float)
+    n = max(EVENT_PAD, int(np.ceil(values.size / EVENT_PAD)) * EVENT_PAD)
+    out = np.full(n, fill)
+    out[:values.size] = values
+    valid = np.zeros(n)
+    valid[:values.size] = np.isfinite(values)
+    return np.where(np.isfinite(out), out, fill), valid
+
+
+def _belt(trial: Trial, t: np.ndarray, window_s: float):
+    if trial.pulses is None:
+        v = float(trial.belt_speed_mps)
+        return v * (t - t[0]), np.full(t.shape, v)
+    from gaitfit.speed import analyse_log
+    a = analyse_log(trial.pulses)
+    if a.t_s.size < 2:
+        raise InputError(f"{trial.pulses.source or trial.name}: fewer than 2 usable pulses")
+    if t[0] < a.t_s[0] or t[-1] > a.t_s[-1]:
+        raise InputError(f"{trial.name}: tracks span {t[0]:.2f}-{t[-1]:.2f} s but the pulses only "
+                         f"{a.t_s[0]:.2f}-{a.t_s[-1]:.2f} s (same clock expected)")
+    s = lambda q: np.interp(q, a.t_s, a.dist_m)
+    v = (s(t + window_s / 2) - s(t - window_s / 2)) / window_s
+    return s(t) - s(t[0]), v
+
+
+def _event_arrays(trial: Trial, t0: float, t1: float):
+    times, offsets, toes, toe_offsets = [], [], [], []
+    for side, off in (("R", 0.0), ("L", 0.5)):
+        e = trial.events.get(side, {})
+        st = np.asarray(e.get("strike_s", []), float)
+        to = np.asarray(e.get("toe_off_s", []), float)
+        st, to = st[(st >= t0) & (st <= t1)], to[(to >= t0) & (to <= t1)]
+        times += list(st)
+        offsets += [off] * st.size
+        toes += list(to)
+        toe_offsets += [off] * to.size
+    n_strikes = int(np.isfinite(times).sum())
+    if n_strikes < MIN_STRIKES:
+        raise InputError(f"{trial.name}: {n_strikes} foot strikes inside the tracks' time span; the fit needs "
+                         f"at least {MIN_STRIKES} (give events from forces or foot markers)")
+    mids, durs = flights(trial.events)
+    inside = (mids >= t0) & (mids <= t1)
+    return [_pad(times), _pad(offsets), _pad(toes), _pad(toe_offsets), _pad(mids[inside]), _pad(durs[inside])]
+
+
+def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float) -> TrialData:
+    """Device arrays of one trial: frames subsampled to about fit_rate_hz, model points only."""
+    tr = trial.tracks
+    names = [n for n in MODEL_POINTS if n in tr.names]
+    if not names:
+        raise InputError(f"{tr.source}: no model points among the markers {list(tr.names)[:8]}...; "
+                         f"expected names from {MODEL_POINTS} (use a marker set to build them)")
+    step = max(1, int(round(tr.rate_hz / fit_rate_hz)))
+    sel = tr.select(names)
+    t = sel.times_s[::step]
+    obs = sel.positions_m[::step, :, :2]
+    valid = np.isfinite(obs).all(axis=2)
+    s, v = _belt(trial, t, pulse_speed_window_s)
+    (st, sv), (so, _), (to, tv), (too, _), (fm, _), (fd, fv) = _event_arrays(trial, t[0], t[-1])
+    return TrialData(t_s=jnp.asarray(t), s_m=jnp.asarray(s), v_mps=jnp.asarray(v),
+                     obs_m=jnp.asarray(np.where(valid[..., None], obs, 0.0)), valid=jnp.asarray(valid, float),
+                     point_idx=jnp.asarray([MODEL_POINTS.index(n) for n in names]),
+                     strike_t_s=jnp.asarray(st), strike_offset=jnp.asarray(so), strike_valid=jnp.asarray(sv),
+                     toe_t_s=jnp.asarray(to), toe_offset=jnp.asarray(too), toe_valid=jnp.asarray(tv),
+                     flight_t_s=jnp.asarray(fm), flight_s=jnp.asarray(fd), flight_valid=jnp.asarray(fv),
+                     t0_s=jnp.asarray(t[0]), duration_s=jnp.asarray(t[-1] - t[0]), points=tuple(names), name=trial.name)
+

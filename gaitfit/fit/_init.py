@@ -1,0 +1,215 @@
+"""Robust start: cadence and phase from the events, laws by regression on per-stride points,
+segment lengths from observed point distances, joint profiles by a linear Fourier fit of
+the angles read off the observed points (planar inverse kinematics). Close enough that
+one Levenberg-Marquardt pass at the final number of harmonics converges, with no
+coarse-to-fine recompiles. Also: which parameters the observed points can move.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.errors import InputError
+from gaitfit.laws import PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing, normalization_units
+from gaitfit.motion import DEFAULT_PROFILE_DEG, fourier_basis, series_from_peaks
+from gaitfit.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEG
+from gaitfit.fit._params import LENGTH_PARAMS
+
+MIN_SPEED_SPREAD_MPS = 0.2
+
+
+def _pt(d, name):
+    """[time, 2] observed track of a model point (NaN where missing), or None."""
+    if name not in d.points:
+        return None
+    i = d.points.index(name)
+    x = np.asarray(d.obs_m[:, i])
+    return np.where(np.asarray(d.valid[:, i])[:, None] > 0, x, np.nan)
+
+
+def _hip(d, side):
+    for n in (f"{side}.hip", "pelvis"):
+        if _pt(d, n) is not None:
+            return _pt(d, n)
+    return None
+
+
+def _dist(a, b):
+    if a is None or b is None:
+        return np.nan
+    return float(np.nanmedian(np.linalg.norm(a - b, axis=1)))
+
+
+def initial_lengths(trials) -> np.ndarray:
+    """LENGTH_PARAMS from median observed distances; paper proportions where unobserved."""
+    pairs = {"thigh": lambda d, s: (_hip(d, s), _pt(d, f"{s}.knee")),
+             "shank": lambda d, s: (_pt(d, f"{s}.knee"), _pt(d, f"{s}.ankle")),
+             "foot": lambda d, s: (_pt(d, f"{s}.ankle"), _pt(d, f"{s}.toe")),
+             "trunk": lambda d, s: (_pt(d, "pelvis"), _pt(d, "neck")),
+             "head": lambda d, s: (_pt(d, "neck"), _pt(d, "head")),
+             "upper_arm": lambda d, s: (_pt(d, f"{s}.shoulder") if _pt(d, f"{s}.shoulder") is not None else _pt(d, "neck"), _pt(d, f"{s}.elbow")),
+             "forearm": lambda d, s: (_pt(d, f"{s}.elbow"), _pt(d, f"{s}.wrist"))}
+    est = {k: np.nanmedian([_dist(*f(d, s)) for d in trials for s in "RL"] + [np.nan]) for k, f in pairs.items()}
+    if not np.isfinite(est["thigh"] + est["shank"]):
+        raise InputError(f"{trials[0].name}: the fit needs hip (or pelvis), knee and ankle tracks; found {trials[0].points}")
+    scale = (est["thigh"] + est["shank"]) / (PAPER_LENGTHS[SEG["r_thigh"]] + PAPER_LENGTHS[SEG["r_shank"]])
+    paper = dict(trunk=PAPER_LENGTHS[SEG["trunk"]], upper_arm=PAPER_LENGTHS[SEG["r_upper_arm"]],
+                 forearm=PAPER_LENGTHS[SEG["r_forearm"]], foot=PAPER_LENGTHS[SEG["r_foot"]],
+                 head=PAPER_LENGTHS[SEG["head"]], heel_back=PAPER_EXTRAS["heel_back"], heel_down=PAPER_EXTRAS["heel_down"])
+    hb, hd = _heel(trials)
+    est |= dict(heel_back=hb, heel_down=hd)
+    return np.array([est[n] if np.isfinite(est.get(n, np.nan)) else scale * paper[n] for n in LENGTH_PARAMS])
+
+
+def _heel(trials):
+    hb, hd = [], []
+    for d in trials:
+        for s in "RL":
+            a, t, h = _pt(d, f"{s}.ankle"), _pt(d, f"{s}.toe"), _pt(d, f"{s}.heel")
+            if a is None or t is None or h is None:
+                continue
+            u = (t - a) / np.linalg.norm(t - a, axis=1, keepdims=True)
+            n = np.stack([-u[:, 1], u[:, 0]], axis=1)
+            hb.append(np.nanmedian(-np.sum((h - a) * u, axis=1)))
+            hd.append(np.nanmedian(-np.sum((h - a) * n, axis=1)))
+    return (float(np.median(hb)), float(np.median(hd))) if hb else (np.nan, np.nan)
+
+
+def stride_points(d):
+    """Per-stride (speed, cycle, support) from right/left strikes and toe-offs of one trial."""
+    t, v = np.asarray(d.t_s), np.asarray(d.v_mps)
+    st, so, sv = (np.asarray(x) for x in (d.strike_t_s, d.strike_offset, d.strike_valid))
+    to, too, tv = (np.asarray(x) for x in (d.toe_t_s, d.toe_offset, d.toe_valid))
+    rows = []
+    for off in (0.0, 0.5):
+        s = np.sort(st[(sv > 0) & (so == off)])
+        toes = np.sort(to[(tv > 0) & (too == off)])
+        for a, b in zip(s, s[1:]):
+            after = toes[(toes > a) & (toes < b)]
+            sup = after[0] - a if after.size else np.nan
+            rows.append((float(np.interp(0.5 * (a + b), t, v)), b - a, sup, a))
+    rows = np.asarray(rows)
+    if rows.size == 0:
+        raise InputError(f"{d.name}: no complete stride (two strikes of one foot) among the events")
+    ok = np.abs(rows[:, 1] - np.median(rows[:, 1])) < 0.25 * np.median(rows[:, 1])
+    return rows[ok]
+
+
+def initial_laws(trials, body: BodySize, normalization: str) -> np.ndarray:
+    """a, b, c1, c0, d1, d0 from per-stride points; the paper's slopes where speed does not vary."""
+    rows = np.concatenate([stride_points(d) for d in trials])
+    flights = np.concatenate([np.asarray(d.flight_s)[np.asarray(d.flight_valid) > 0] for d in trials])
+    fl_v = np.concatenate([np.interp(np.asarray(d.flight_t_s), np.asarray(d.t_s), np.asarray(d.v_mps))[np.asarray(d.flight_valid) > 0] for d in trials])
+    length_m, time_s = (float(x) for x in normalization_units(normalization, body))
+    v, tc, ts = rows[:, 0], rows[:, 1], rows[:, 2]
+    vr, lc = v * time_s / length_m, v * tc / length_m
+    P = PAPER_COEFFICIENTS
+    spread = np.ptp(v) >= MIN_SPEED_SPREAD_MPS
+    b = np.polyfit(np.log(vr), np.log(lc), 1)[0] if spread else P["b"]
+    a = float(np.exp(np.median(np.log(lc) - b * np.log(vr))))
+    c1, c0 = _line(tc, ts / time_s, P["c1"], spread)
+    tc_f = length_m * a * (fl_v * time_s / length_m) ** b / fl_v
+    d1, d0 = _line(tc_f, flights / time_s, P["d1"], spread and flights.size > 2)
+    return np.array([a, b, c1, c0, d1, d0])
+
+
+def _line(x, y, slope0, spread):
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    if y.size == 0:
+        raise InputError("no support or flight time could be measured from the events (toe-offs missing?)")
+    slope = np.polyfit(x, y, 1)[0] if spread and y.size > 2 else slope0
+    return float(slope), float(np.median(y - slope * x))
+
+
+def initial_phase(d, laws: GaitLaws, body: BodySize):
+    """(phi0, phase at each frame): the strikes sit at whole (right) and half (left) phases on average."""
+    tm = gait_timing(laws, np.asarray(d.v_mps), body, validate=False)
+    inv = 1.0 / np.asarray(tm.stride_length_m)
+    s = np.asarray(d.s_m)
+    phase = np.concatenate([[0.0], np.cumsum(np.diff(s) * 0.5 * (inv[1:] + inv[:-1]))])
+    st, so, sv = (np.asarray(x) for x in (d.strike_t_s, d.strike_offset, d.strike_valid))
+    ph = np.interp(st, np.asarray(d.t_s), phase) - so
+    ok = sv > 0
+    # circular mean of the strikes' phases: robust to a missed or extra event
+    z = np.mean(np.exp(2j * np.pi * ph[ok]))
+    phi0 = float(-np.angle(z) / (2 * np.pi))
+    return phi0, phase + phi0
+
+
+def default_coef(joint: str, n_harmonics: int) -> np.ndarray:
+    return np.deg2rad(series_from_peaks(*DEFAULT_PROFILE_DEG[joint], n_harmonics))
+
+
+def _wrap_near(x, ref):
+    return ref + np.angle(np.exp(1j * (x - ref)))
+
+
+def _direction(a, b):
+    if a is None or b is None:
+        return None
+    dv = b - a
+    return np.arctan2(dv[:, 1], dv[:, 0])
+
+
+def observed_angles(d, phase) -> dict:
+    """joint -> (phase samples of the right-side profile, angle_rad), from the observed points."""
+    neck = _pt(d, "neck")
+    hips = [h for h in (_hip(d, "R"), _hip(d, "L")) if h is not None]
+    trunk = _direction(np.nanmean(hips, axis=0), neck) if hips and neck is not None else None
+    out = {j: ([], []) for j in PROFILE_JOINTS}
+    if trunk is None:
+        trunk = np.pi / 2 - fourier_basis(phase, 4) @ default_coef("trunk_lean", 4)
+    else:
+        out["trunk_lean"] = ([phase], [np.pi / 2 - trunk])
+    for side, shift in (("R", 0.0), ("L", 0.5)):
+        ph = phase + shift
+        thigh = _direction(_hip(d, side), _pt(d, f"{side}.knee"))
+        shank = _direction(_pt(d, f"{side}.knee"), _pt(d, f"{side}.ankle"))
+        foot = _direction(_pt(d, f"{side}.ankle"), _pt(d, f"{side}.toe"))
+        shoulder = _pt(d, f"{side}.shoulder") if _pt(d, f"{side}.shoulder") is not None else neck
+        upper = _direction(shoulder, _pt(d, f"{side}.elbow"))
+        fore = _direction(_pt(d, f"{side}.elbow"), _pt(d, f"{side}.wrist"))
+        pairs = {"hip": (thigh, lambda: thigh - trunk - np.pi), "knee": (shank, lambda: thigh - shank),
+                 "ankle": (foot, lambda: foot - shank - np.pi / 2),
+                 "shoulder": (upper, lambda: upper - trunk - np.pi), "elbow": (fore, lambda: fore - upper)}
+        for joint, (need, value) in pairs.items():
+            if need is not None and (joint not in ("hip", "knee", "ankle") or thigh is not None and shank is not None):
+                out[joint][0].append(ph), out[joint][1].append(value())
+    return {j: (np.concatenate(p), np.concatenate(a)) for j, (p, a) in out.items() if p}
+
+
+def fit_series(phase, values, n_harmonics: int, ref: float) -> np.ndarray:
+    """Least-squares Fourier coefficients of values(phase); angles wrapped near `ref`."""
+    ok = np.isfinite(values) & np.isfinite(phase)
+    A = np.asarray(fourier_basis(phase[ok], n_harmonics))
+    return np.linalg.lstsq(A, _wrap_near(values[ok], ref), rcond=None)[0]
+
+
+def initial_profile(trials, phases, n_harmonics: int):
+    """(angle_coef [6, C], root_coef [2, C], offsets [trial, 2]) from the observed points."""
+    per_joint = {j: ([], []) for j in PROFILE_JOINTS}
+    for d, ph in zip(trials, phases):
+        for j, (p, a) in observed_angles(d, ph).items():
+            per_joint[j][0].append(p), per_joint[j][1].append(a)
+    angle = []
+    for j in PROFILE_JOINTS:
+        default = default_coef(j, n_harmonics)
+        ps, vs = per_joint[j]
+        angle.append(fit_series(np.concatenate(ps), np.concatenate(vs), n_harmonics, default[0]) if ps else default)
+    offsets, xs, ys, phs = [], [], [], []
+    for d, ph in zip(trials, phases):
+        hips = [h for h in (_hip(d, "R"), _hip(d, "L")) if h is not None]
+        root = np.nanmean(hips, axis=0)
+        offsets.append([float(np.nanmean(root[:, 0])), 0.0])
+        xs.append(root[:, 0] - offsets[-1][0]), ys.append(root[:, 1]), phs.append(ph)
+    ph, x, y = (np.concatenate(v) for v in (phs, xs, ys))
+    rx = _lstsq(ph, x, n_harmonics)
+    rx[0] = 0.0
+    return np.stack(angle), np.stack([rx, _lstsq(ph, y, n_harmonics)]), np.asarray(offsets)
+
+
+def _lstsq(phase, values, n_harmonics):
+    ok = np.isfinite(values)
+    A = np.asarray(fourier_basis(phase[ok], n_harmonics))
+    return np.linalg.lstsq(A, values[ok], rcond=None)[0]

@@ -1,0 +1,100 @@
+"""FitParams: every quantity the fit can move, as one pytree; a flat vector of the free ones.
+
+Left and right segments share one length (a symmetric runner). The pelvis x mean is
+the per-trial offset (the root x series has no constant term); pelvis height is the
+root y constant (lab frames have the belt at y = 0, so the y offset stays frozen).
+"""
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jax.flatten_util import ravel_pytree
+from jaxtyping import Array, Float
+
+from gaitfit import _jax  # noqa: F401
+from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.laws import LAW_COEFFICIENTS, GaitLaws
+from gaitfit.motion import JointProfiles
+from gaitfit.skeleton import PAPER_EXTRAS, Skeleton
+
+# shared (left = right) length parameters, metres
+LENGTH_PARAMS = ("trunk", "upper_arm", "forearm", "thigh", "shank", "foot", "head", "heel_back", "heel_down")
+_SEGMENT_OF = ("trunk", "upper_arm", "forearm", "upper_arm", "forearm", "thigh", "shank", "foot",
+               "thigh", "shank", "foot", "head")   # SEGMENTS order -> LENGTH_PARAMS entry
+ROOT_AXES = ("x", "y")
+
+
+class FitParams(eqx.Module):
+    laws: Float[Array, "6"]              # a, b, c1, c0, d1, d0
+    lengths_m: Float[Array, "9"]         # LENGTH_PARAMS
+    angle_coef_rad: Float[Array, "6 coef"]
+    root_coef_m: Float[Array, "2 coef"]
+    angle_slope_rad: Float[Array, "6 coef"]   # per m/s from the reference speed
+    root_slope_m: Float[Array, "2 coef"]
+    phi0: Float[Array, "trial"]
+    offset_m: Float[Array, "trial 2"]
+    clock_s: Float[Array, "trial"]
+    drift: Float[Array, "trial K"]
+
+
+def template(n_harmonics: int, n_trials: int, n_drift: int) -> FitParams:
+    c = 2 * n_harmonics + 1
+    z = lambda *s: jnp.zeros(s)
+    return FitParams(z(6), z(len(LENGTH_PARAMS)), z(6, c), z(2, c), z(6, c), z(2, c), z(n_trials),
+                     z(n_trials, 2), z(n_trials), z(n_trials, n_drift))
+
+
+def flatten(p: FitParams):
+    return ravel_pytree(p)[0]
+
+
+def unflatten(flat, like: FitParams) -> FitParams:
+    return ravel_pytree(like)[1](flat)
+
+
+def param_names(p: FitParams, trial_names) -> list[str]:
+    """One readable name per entry of the flat vector (same order as `flatten`)."""
+    c = p.angle_coef_rad.shape[1]
+    coef = ["c0"] + [f"{ab}{k}" for k in range(1, (c - 1) // 2 + 1) for ab in ("a", "b")]
+    out = list(f"laws.{k}" for k in LAW_COEFFICIENTS)
+    out += [f"length.{n}_m" for n in LENGTH_PARAMS]
+    out += [f"angle.{j}.{k}" for j in PROFILE_JOINTS for k in coef]
+    out += [f"root.{a}.{k}" for a in ROOT_AXES for k in coef]
+    out += [f"angle_slope.{j}.{k}" for j in PROFILE_JOINTS for k in coef]
+    out += [f"root_slope.{a}.{k}" for a in ROOT_AXES for k in coef]
+    out += [f"{t}.phi0" for t in trial_names]
+    out += [f"{t}.offset_{a}_m" for t in trial_names for a in ROOT_AXES]
+    out += [f"{t}.clock_s" for t in trial_names]
+    out += [f"{t}.drift{k + 1}" for t in trial_names for k in range(p.drift.shape[1])]
+    assert len(out) == flatten(p).size
+    return out
+
+
+def laws_of(p: FitParams, normalization: str) -> GaitLaws:
+    return GaitLaws(*[p.laws[i] for i in range(6)], normalization=normalization)
+
+
+def skeleton_of(p: FitParams, height_scale_m=None) -> Skeleton:
+    L = {n: p.lengths_m[i] for i, n in enumerate(LENGTH_PARAMS)}
+    lengths = jnp.stack([L[s] for s in _SEGMENT_OF])
+    scale = L["thigh"] / 70.0 if height_scale_m is None else height_scale_m
+    return Skeleton(lengths, scale * PAPER_EXTRAS["hip_half_width"], scale * PAPER_EXTRAS["shoulder_half_width"],
+                    L["heel_back"], L["heel_down"])
+
+
+def profile_of(p: FitParams) -> JointProfiles:
+    return JointProfiles(p.angle_coef_rad, p.root_coef_m)
+
+
+def slope_of(p: FitParams) -> JointProfiles:
+    return JointProfiles(p.angle_slope_rad, p.root_slope_m)
+
+
+def lengths_from_skeleton(sk: Skeleton) -> np.ndarray:
+    L = np.asarray(sk.lengths_m)
+    from gaitfit.skeleton import SEG
+    pick = {"trunk": "trunk", "upper_arm": "r_upper_arm", "forearm": "r_forearm", "thigh": "r_thigh",
+            "shank": "r_shank", "foot": "r_foot", "head": "head"}
+    vals = [L[SEG[pick[n]]] for n in LENGTH_PARAMS[:7]]
+    return np.asarray(vals + [float(sk.heel_back_m), float(sk.heel_down_m)])

@@ -1,0 +1,107 @@
+"""Assemble a Problem: start values, which entries are free, priors with their weights."""
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+
+from gaitfit.angles import PROFILE_JOINTS, table1_range_deg
+from gaitfit.laws import LAW_COEFFICIENTS, PAPER_COEFFICIENTS, BodySize, GaitLaws
+from gaitfit.fit._init import initial_laws, initial_lengths, initial_phase, initial_profile
+from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten, param_names
+from gaitfit.fit._residuals import HINGE_JOINTS, Problem, Scales
+
+# which observed model points let each length / joint profile move
+LENGTH_NEEDS = dict(trunk=("neck",), upper_arm=("R.elbow", "L.elbow"), forearm=("R.wrist", "L.wrist"),
+                    thigh=("R.knee", "L.knee"), shank=("R.ankle", "L.ankle"), foot=("R.toe", "L.toe"),
+                    head=("head",), heel_back=("R.heel", "L.heel"), heel_down=("R.heel", "L.heel"))
+JOINT_NEEDS = dict(trunk_lean=("neck",), hip=("R.knee", "L.knee"), knee=("R.ankle", "L.ankle"),
+                   ankle=("R.toe", "L.toe"), shoulder=("R.elbow", "L.elbow"), elbow=("R.wrist", "L.wrist"))
+
+
+def _seen(observed, needs):
+    return any(n in observed for n in needs)
+
+
+def free_mask(observed: set, shape, settings, has_pulses) -> FitParams:
+    h, n, k = shape
+    c = 2 * h + 1
+    rows = np.array([_seen(observed, JOINT_NEEDS[j]) for j in PROFILE_JOINTS])
+    angle = np.repeat(rows[:, None], c, axis=1)
+    root = np.ones((2, c), bool)
+    root[0, 0] = False                     # pelvis x mean = per-trial offset
+    slope = settings.speed_dependent_profile
+    offset = np.zeros((n, 2), bool)
+    offset[:, 0] = True
+    return FitParams(np.ones(6, bool), np.array([_seen(observed, LENGTH_NEEDS[p]) for p in LENGTH_PARAMS]),
+                     angle, root, angle & slope, root & slope, np.ones(n, bool), offset,
+                     np.asarray(has_pulses, bool) & settings.clock_offset, np.ones((n, k), bool))
+
+
+def n_drift_terms(data, settings) -> int:
+    return int(np.ceil(settings.drift_per_s * max(float(d.duration_s) for d in data)))
+
+
+def body_of(lengths: np.ndarray) -> BodySize:
+    L = dict(zip(LENGTH_PARAMS, lengths))
+    return BodySize(L["thigh"] + L["shank"], L["head"] + L["trunk"] + L["thigh"] + L["shank"] + L["heel_down"])
+
+
+def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
+    norm = settings.normalization
+    laws_v = initial_laws(data, body, norm)
+    laws = GaitLaws(*laws_v, normalization=norm)
+    phi0, phases = zip(*[initial_phase(d, laws, body) for d in data])
+    angle, root, offsets = initial_profile(data, phases, settings.n_harmonics)
+    n, c = len(data), 2 * settings.n_harmonics + 1
+    z = jnp.zeros
+    return FitParams(jnp.asarray(laws_v), jnp.asarray(lengths), jnp.asarray(angle), jnp.asarray(root),
+                     z((6, c)), z((2, c)), jnp.asarray(phi0), jnp.asarray(offsets), z(n), z((n, n_drift)))
+
+
+def prior_arrays(start: FitParams, settings):
+    """(mean, 1/SD) as full flat vectors: laws toward the paper, drift/clock/slopes toward 0."""
+    sd = settings.law_prior_sd
+    deg = np.pi / 180
+    mean = FitParams(jnp.asarray([PAPER_COEFFICIENTS[k] for k in LAW_COEFFICIENTS]), *[jnp.zeros_like(x) for x in
+                     (start.lengths_m, start.angle_coef_rad, start.root_coef_m, start.angle_slope_rad,
+                      start.root_slope_m, start.phi0, start.offset_m, start.clock_s, start.drift)])
+    w = lambda x, v: jnp.full_like(x, v)
+    scale = FitParams(jnp.asarray([1.0 / sd[k] for k in LAW_COEFFICIENTS]), w(start.lengths_m, 0.0),
+                      w(start.angle_coef_rad, 0.0), w(start.root_coef_m, 0.0),
+                      w(start.angle_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
+                      w(start.root_slope_m, 1.0 / 0.05), w(start.phi0, 0.0), w(start.offset_m, 0.0),
+                      w(start.clock_s, 1.0 / settings.clock_prior_sd_s), w(start.drift, 1.0 / settings.drift_prior_sd))
+    return flatten(mean), flatten(scale)
+
+
+def hinge_arrays(free: FitParams, settings):
+    lo, hi, sc = [], [], []
+    for j in HINGE_JOINTS:
+        a, b = table1_range_deg(j)
+        lo.append(np.deg2rad(a)), hi.append(np.deg2rad(b))
+        row = PROFILE_JOINTS.index(j)
+        sc.append(1.0 / np.deg2rad(settings.table1_prior_sd_deg) if bool(np.asarray(free.angle_coef_rad)[row].any()) else 0.0)
+    return jnp.asarray(lo), jnp.asarray(hi), jnp.asarray(sc)
+
+
+def unit_scales(d, settings) -> Scales:
+    return Scales(d.valid / settings.marker_sd_m, d.strike_valid / settings.event_sd_s,
+                  d.toe_valid / settings.event_sd_s, d.flight_valid / (np.sqrt(2) * settings.event_sd_s))
+
+
+def build_problem(data, settings, has_pulses):
+    """(Problem, start FitParams, free mask, names of all flat entries)."""
+    observed = set().union(*[set(d.points) for d in data])
+    lengths = initial_lengths(data)
+    body = body_of(lengths)
+    k = n_drift_terms(data, settings)
+    shape = (settings.n_harmonics, len(data), k)
+    start = start_params(data, settings, body, lengths, k)
+    free = free_mask(observed, shape, settings, has_pulses)
+    mean, scale = prior_arrays(start, settings)
+    lo, hi, hs = hinge_arrays(free, settings)
+    free_idx = np.flatnonzero(np.asarray(flatten(free)))
+    v_ref = float(np.mean([float(np.mean(d.v_mps)) for d in data]))
+    pb = Problem(flatten(start), jnp.asarray(free_idx), tuple(data), tuple(unit_scales(d, settings) for d in data), body,
+                 mean, scale, lo, hi, hs, jnp.asarray(v_ref), settings.normalization, shape, settings.table1_prior_phases)
+    return pb, start, free, param_names(start, [d.name for d in data])

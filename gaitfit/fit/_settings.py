@@ -1,0 +1,62 @@
+"""FitSettings: every default of the fit, defined once (the CLI and configs/fit.toml override)."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields, replace
+
+from gaitfit.errors import InputError
+
+# Weak priors toward the paper's coefficients (eq 1-4): SD of each coefficient.
+# c0 and d0 are in the normalisation's time unit (seconds except "froude").
+LAW_PRIOR_SD = dict(a=1.0, b=0.3, c1=0.3, c0=0.1, d1=0.3, d0=0.1)
+
+
+@dataclass(frozen=True)
+class FitSettings:
+    """Settings of one fit. Times in s, lengths in m, angles in degrees at this edge."""
+
+    normalization: str = "leg"
+    n_harmonics: int = 4                 # Fourier harmonics of the joint and pelvis profiles
+    fit_rate_hz: float = 50.0            # marker frames are subsampled to this rate
+    marker_sd_m: float = 0.01            # starting SD of a marker coordinate (re-estimated per point)
+    event_sd_s: float = 0.004            # stated SD of a measured event time (re-estimated)
+    robust_loss: str = "cauchy"          # "cauchy", "huber" or "none" (IRLS through sqrt weights)
+    robust_scale: float = 3.0            # in SDs: where the robust loss starts to bend
+    outer_iterations: int = 3            # IRLS / variance-component passes (1 = plain least squares)
+    max_steps: int = 100                 # Levenberg-Marquardt steps per pass
+    rtol: float = 1e-6
+    atol: float = 1e-6
+    law_prior_sd: dict = field(default_factory=lambda: dict(LAW_PRIOR_SD))
+    table1_prior_sd_deg: float = 10.0    # soft hinge beyond Table 1's running range
+    table1_prior_phases: int = 24
+    drift_per_s: float = 0.0             # sine terms per second of trial for slow phase drift (0 = off)
+    drift_prior_sd: float = 0.05         # cycles
+    clock_offset: bool = False           # fit a video-vs-pulse clock offset per trial (needs speed changes)
+    clock_prior_sd_s: float = 0.1
+    speed_dependent_profile: bool = False  # joint profiles linear in speed (several speeds only)
+    slope_prior_sd_deg: float = 10.0     # per m/s, for the speed-dependent profile
+    pulse_speed_window_s: float = 0.2    # centred window of the belt speed from pulses
+
+    def __post_init__(self):
+        from gaitfit.laws import NORMALIZATIONS
+        if self.normalization not in NORMALIZATIONS:
+            raise InputError(f"fit settings: normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
+        if self.robust_loss not in ("cauchy", "huber", "none"):
+            raise InputError(f"fit settings: robust_loss = {self.robust_loss!r}; expected cauchy, huber or none")
+        if self.n_harmonics < 1 or self.outer_iterations < 1 or self.max_steps < 1:
+            raise InputError(f"fit settings: n_harmonics, outer_iterations and max_steps must be >= 1, got "
+                             f"{self.n_harmonics}, {self.outer_iterations}, {self.max_steps}")
+        for name in ("fit_rate_hz", "marker_sd_m", "event_sd_s", "robust_scale"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"fit settings: {name} must be > 0, got {getattr(self, name)}")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def settings_from_dict(d: dict, *, where: str = "fit settings") -> FitSettings:
+    """FitSettings from a parsed TOML/JSON table; unknown keys are an error."""
+    known = {f.name for f in fields(FitSettings)}
+    unknown = set(d) - known
+    if unknown:
+        raise InputError(f"{where}: unknown keys {sorted(unknown)}; known: {sorted(known)}")
+    return replace(FitSettings(), **d)

@@ -1,0 +1,75 @@
+"""Uncertainty from the Jacobian at the solution, identifiability, and delta-method predictions.
+
+cov = s^2 (J^T J)^-1 with s^2 = RSS / (n - p) over the whitened residuals (priors included:
+a Laplace approximation). A law coefficient is "not determined by the data" when it has a
+sizeable share (> UNDETERMINED_SHARE) in a direction along which the data alone inform
+less than its prior does: eigen-directions of D F D (F the data-only information of the
+law block, the other parameters profiled out; D the prior SDs) with eigenvalue < 1.
+"""
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from gaitfit.laws import LAW_COEFFICIENTS, GaitLaws, gait_timing
+from gaitfit.fit._residuals import n_data_residuals, residuals
+
+Z95 = 1.959963984540054
+UNDETERMINED_SHARE = 0.1
+TIMING_KEYS = ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s", "cadence_spm")
+
+
+@eqx.filter_jit
+def jacobian_and_residuals(theta, pb):
+    return jax.jacfwd(residuals)(theta, pb), residuals(theta, pb)
+
+
+def covariance(J: np.ndarray, r: np.ndarray, n_data: int):
+    """(cov, s^2, dof): rows with a zero Jacobian and residual (masked entries) do not count."""
+    used = np.any(J != 0, axis=1) | (r != 0)
+    n, p = int(used.sum()), J.shape[1]
+    dof = max(n - p, 1)
+    s2 = float(r @ r) / dof
+    JtJ = J.T @ J
+    return s2 * np.linalg.pinv(JtJ, rcond=1e-12, hermitian=True), s2, dof
+
+
+def law_identifiability(J_data: np.ndarray, law_idx, prior_sd, s2: float) -> dict:
+    """Which law coefficients the data (without priors) determine; the determined combinations."""
+    F = J_data.T @ J_data / s2
+    other = np.setdiff1d(np.arange(F.shape[0]), law_idx)
+    FLL = F[np.ix_(law_idx, law_idx)]
+    FLO = F[np.ix_(law_idx, other)]
+    FOO = F[np.ix_(other, other)]
+    schur = FLL - FLO @ np.linalg.pinv(FOO, rcond=1e-12, hermitian=True) @ FLO.T
+    D = np.diag(prior_sd)
+    lam, vec = np.linalg.eigh(D @ schur @ D)
+    weak = lam < 1.0
+    share = (vec[:, weak] ** 2).sum(axis=1)
+    determined = {k: bool(s <= UNDETERMINED_SHARE) for k, s in zip(LAW_COEFFICIENTS, share)}
+    return {"determined": determined, "not_determined": [k for k, v in determined.items() if not v],
+            "information_eigenvalues": lam.tolist(), "weak_directions": vec[:, weak].T.tolist(),
+            "rule": "eigen-directions of prior-scaled data information < 1 (data inform less than the prior)"}
+
+
+def _timing_vector(law_values, speed_mps, body, normalization):
+    t = gait_timing(GaitLaws(*law_values, normalization=normalization), speed_mps, body, validate=False)
+    return jnp.stack([t.stride_length_m, t.cycle_time_s, t.support_time_s, t.flight_time_s, t.cadence_spm])
+
+
+def predict_with_ci(law_values, law_cov, speed_mps: float, body, normalization: str) -> dict:
+    """Predicted timing at one speed with 95% intervals (delta method on the law coefficients)."""
+    x = jnp.asarray(law_values, dtype=jnp.float64)
+    f = lambda z: _timing_vector(z, speed_mps, body, normalization)
+    val, g = np.asarray(f(x)), np.asarray(jax.jacfwd(f)(x))
+    se = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", g, law_cov, g), 0.0))
+    out = {"speed_mps": float(speed_mps)}
+    for k, v, s in zip(TIMING_KEYS, val, se):
+        out[k] = float(v)
+        out[f"{k}_ci95"] = [float(v - Z95 * s), float(v + Z95 * s)]
+    return out
+
+
+__all__ = ["jacobian_and_residuals", "covariance", "law_identifiability", "predict_with_ci", "n_data_residuals", "Z95"]
