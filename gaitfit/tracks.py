@@ -16,6 +16,8 @@ import numpy as np
 from gaitfit.errors import InputError
 
 FRAME_AXES = ("x forward", "y up", "z right")
+GAITFIT_AXES = "x forward, y up, z right"
+FILE_AXES = "file"
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,8 @@ class MarkerTracks:
     filled:      [time, marker] True where a sample was filled by gap filling (not measured)
     pixels:      optional [time, marker, 2] image coordinates (video tracks)
     source_units: length unit found in the source file ("mm", "m", ...)
+    axes:        the frame of positions_m: GAITFIT_AXES (x forward, y up, z right) or, for a
+                 file read as recorded and not yet rotated (to_gaitfit_frame), "file"
     """
 
     times_s: np.ndarray
@@ -41,6 +45,7 @@ class MarkerTracks:
     pixels: np.ndarray | None = None
     source_units: str = "m"
     meta: dict = field(default_factory=dict)
+    axes: str = "x forward, y up, z right"
 
     def __post_init__(self):
         t = np.asarray(self.times_s, dtype=float)
@@ -157,7 +162,7 @@ def to_gaitfit_frame(tracks: MarkerTracks, *, forward: str = "+x", up: str = "+y
     pos = np.einsum("ij,tmj->tmi", rot, tracks.positions_m)
     right = _axis_name(rot[2])
     meta = dict(tracks.meta, axes=f"from file axes forward {forward}, up {up}, right {right}")
-    return replace(tracks, positions_m=pos, meta=meta)
+    return replace(tracks, positions_m=pos, meta=meta, axes=GAITFIT_AXES)
 
 
 def _moving_markers(pos: np.ndarray) -> np.ndarray:

@@ -13,6 +13,8 @@ def add_arguments(p) -> None:
     p.add_argument("--forces", metavar="FILE", help="treadmill force file (rbds format): events from the vertical force")
     p.add_argument("--belt-speed", type=float, metavar="V", help="belt speed in m/s (rbds file names carry it: T252 = 2.5)")
     p.add_argument("--markerset", metavar="NAME", help="marker set name or .toml (default: rbds for rbds files, else model)")
+    p.add_argument("--axes", metavar="FWD,UP",
+                   help="file axes pointing forward and up, e.g. --axes=-y,+z, or 'detect' (default: the marker set's [axes], else detect)")
     p.add_argument("--compare-forces", action="store_true",
                    help="also detect events from the markers and report their agreement with the force events")
     p.add_argument("--json", action="store_true", help="print JSON (strides, summary, dropped) instead of a table")
@@ -31,13 +33,19 @@ def _belt_speed(args, notes: list[str]) -> float:
     return v
 
 
-def _to_gaitfit_axes(tracks, ms, notes: list[str]):
+def _to_gaitfit_axes(tracks, ms, axes_arg, notes: list[str]):
+    from gaitfit.errors import InputError
     from gaitfit.tracks import detect_axes, to_gaitfit_frame
-    if ms.axes is not None:
+    if axes_arg and axes_arg != "detect":
+        parts = axes_arg.split(",")
+        if len(parts) != 2:
+            raise InputError(f"--axes: expected FWD,UP such as -y,+z or 'detect', got {axes_arg!r}")
+        return to_gaitfit_frame(tracks, forward=parts[0], up=parts[1])
+    if ms.axes is not None and axes_arg != "detect":
         return to_gaitfit_frame(tracks, forward=ms.axes[0], up=ms.axes[1])
     found = detect_axes(tracks)
-    notes.append(f"axes detected (marker set {ms.name} declares none): forward {found['forward']}, "
-                 f"up {found['up']}, right {found['right']}" + ("; R/L labels look mirrored" if found["mirrored"] else ""))
+    notes.append(f"axes detected: forward {found['forward']}, up {found['up']}, right {found['right']}"
+                 + ("; R/L labels look mirrored" if found["mirrored"] else ""))
     return to_gaitfit_frame(tracks, forward=found["forward"], up=found["up"])
 
 
@@ -85,7 +93,7 @@ def run(args) -> int:
     if "units_warning" in tracks.meta:
         notes.append(tracks.meta["units_warning"])
     ms = load_markerset(args.markerset or ("rbds" if tracks.meta.get("format") == "rbds" else "model"))
-    tracks = _to_gaitfit_axes(tracks, ms, notes)
+    tracks = _to_gaitfit_axes(tracks, ms, args.axes, notes)
     belt = _belt_speed(args, notes)
     forces = load_rbds_forces(args.forces) if args.forces else None
     if args.compare_forces and forces is None:

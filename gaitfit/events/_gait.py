@@ -20,6 +20,7 @@ class GaitEvents:
     gap:     [contact] True where the foot markers had missing samples around the contact
              (its events may be off or missing; strides touching it are dropped)
     method:  "force" (timing from vertical force, feet from markers) or "markers"
+    gaps_s:  [k, 2] (start, end) times of the foot-marker gaps (either foot) in the trial
     """
 
     side: np.ndarray
@@ -30,8 +31,10 @@ class GaitEvents:
     method: str
     source: str = ""
     meta: dict = field(default_factory=dict)
+    gaps_s: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     def __post_init__(self):
+        object.__setattr__(self, "gaps_s", np.asarray(self.gaps_s, dtype=float).reshape(-1, 2))
         n = len(self.side)
         for name in ("strike_s", "toe_off_s", "gap"):
             if np.shape(getattr(self, name)) != (n,):
@@ -59,6 +62,17 @@ def _gap_near(missing: np.ndarray, times_s: np.ndarray, t0: float, t1: float) ->
         return True
     near = (times_s >= t0 - GAP_MARGIN_S) & (times_s <= t1 + GAP_MARGIN_S)
     return bool(missing[near].any())
+
+
+def foot_gaps_s(tracks, markerset) -> np.ndarray:
+    """[k, 2] start and end times of the runs of frames where any foot marker is missing."""
+    missing = np.zeros(tracks.n_frames, dtype=bool)
+    for side in SIDES:
+        for name in sum(markerset.foot_markers(side), ()):
+            missing |= np.isnan(tracks.marker(name)).any(axis=1)
+    d = np.diff(np.concatenate([[0], missing.astype(np.int8), [0]]))
+    start, stop = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    return np.column_stack([tracks.times_s[start], tracks.times_s[stop]]) if start.size else np.zeros((0, 2))
 
 
 def _sorted_events(sides, strikes, toe_offs, gaps, **kw) -> GaitEvents:
@@ -93,7 +107,7 @@ def marker_events(tracks, *, markerset, belt_speed_mps: float) -> GaitEvents:
             sides.append(side), strikes.append(a), toe_offs.append(b)
             gaps.append(_gap_near(missing, t, a if np.isfinite(a) else b, b if np.isfinite(b) else a))
     return _sorted_events(sides, strikes, toe_offs, gaps, belt_speed_mps=float(belt_speed_mps),
-                          method="markers", source=tracks.source)
+                          method="markers", source=tracks.source, gaps_s=foot_gaps_s(tracks, markerset))
 
 
 def _assign_foot(tracks, markerset, t_mid_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -118,7 +132,7 @@ def force_events(tracks, forces: TreadmillForces, *, markerset, belt_speed_mps: 
     on, off = on[inside], off[inside]
     side, gap = _assign_foot(tracks, markerset, 0.5 * (on + off))
     return _sorted_events(side, on, off, gap, belt_speed_mps=float(belt_speed_mps), method="force",
-                          source=forces.source,
+                          source=forces.source, gaps_s=foot_gaps_s(tracks, markerset),
                           meta={"force_baseline_n": baseline, "force_threshold_n": threshold_n})
 
 

@@ -4,8 +4,9 @@ A stride starts at a foot strike and ends at the next strike of the same foot (s
 feet give strides). Per stride: cycle time T_c, stride length = belt speed x T_c,
 support time t_s of the starting contact, flight time t_f from its toe-off to the
 other foot's strike, step time, cadence = 120 / T_c steps per minute (two steps per
-stride) and duty factor t_s / T_c. A stride is dropped (and counted) when any of its
-contacts touches a marker gap, an event is missing, or the feet do not alternate.
+stride) and duty factor t_s / T_c. A stride is dropped (and counted) when a foot-marker
+gap (either foot) falls within it or within GAP_MARGIN_S of its ends, an event is
+missing, or the feet do not alternate.
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitfit.events._gait import GaitEvents
+from gaitfit.events._gait import GAP_MARGIN_S, GaitEvents
 
 SUMMARY_KEYS = ("cycle_time_s", "stride_length_m", "support_time_s", "flight_time_s",
                 "step_time_s", "cadence_spm", "duty_factor")
@@ -61,13 +62,18 @@ def _row(ev: GaitEvents, i: int, k: int, j: int) -> dict:
             "cadence_spm": float(120.0 / t_c), "duty_factor": float(t_s / t_c)}
 
 
+def _touches_gap(ev: GaitEvents, t0: float, t1: float) -> bool:
+    g = ev.gaps_s
+    return bool(np.any((g[:, 0] <= t1 + GAP_MARGIN_S) & (g[:, 1] >= t0 - GAP_MARGIN_S))) if g.size else False
+
+
 def _reason(ev: GaitEvents, i: int, k: int | None, j: int | None) -> str | None:
     """Why the stride starting at contact i cannot be used (k: other foot's next, j: same foot's next)."""
     if j is None or k is None:
         return "end of trial"
     if k != i + 1 or j != i + 2:
         return "feet do not alternate"
-    if ev.gap[i] or ev.gap[k] or ev.gap[j]:
+    if ev.gap[i] or ev.gap[k] or ev.gap[j] or _touches_gap(ev, ev.strike_s[i], ev.strike_s[j]):
         return "marker gap"
     if not np.all(np.isfinite((ev.strike_s[i], ev.toe_off_s[i], ev.strike_s[k], ev.strike_s[j]))):
         return "event not found"

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.tracks import MarkerTracks
+from gaitfit.tracks import FILE_AXES, MarkerTracks
 
 UNIT_TO_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1}
 _BLOCK = 512
@@ -95,7 +95,7 @@ def load_c3d_markers(path) -> MarkerTracks:
     unit = _units(path, c)
     times = (head["first_frame"] - 1 + np.arange(pts.shape[2])) / rate
     return MarkerTracks(times_s=times, positions_m=xyz * UNIT_TO_M[unit], names=tuple(labels), rate_hz=rate,
-                        source=str(path), source_units=unit, meta={"format": "c3d"})
+                        source=str(path), source_units=unit, meta={"format": "c3d"}, axes=FILE_AXES)
 
 
 def save_c3d_markers(path, tracks: MarkerTracks, *, units: str = "mm") -> Path:

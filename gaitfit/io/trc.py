@@ -20,7 +20,7 @@ import numpy as np
 
 from gaitfit.errors import InputError, where
 from gaitfit.io.atomic import write_atomic
-from gaitfit.tracks import MarkerTracks
+from gaitfit.tracks import FILE_AXES, MarkerTracks
 
 UNIT_TO_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1}
 HEADER_KEYS = ("DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units",
@@ -104,7 +104,7 @@ def load_trc(path) -> MarkerTracks:
         raise InputError(f"{path}: every marker sample of the {len(rows)} frames is empty or NaN; "
                          f"expected at least one measured marker")
     return MarkerTracks(times_s=times, positions_m=pos, names=tuple(names), rate_hz=head["rate_hz"],
-                        source=str(path), source_units=head["units"], meta={"format": "trc"})
+                        source=str(path), source_units=head["units"], meta={"format": "trc"}, axes=FILE_AXES)
 
 
 def trc_text(tracks: MarkerTracks, *, units: str = "m", name: str = "markers.trc") -> str:

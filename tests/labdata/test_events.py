@@ -142,3 +142,19 @@ def test_marker_events_at_faster_speeds_are_regular(rbds_dir, name, belt):
         2 * (s["support_time_s"]["mean"] + s["flight_time_s"]["mean"]), rel=0.01)
     assert s["cycle_time_s"]["sd"] < 0.03 * s["cycle_time_s"]["mean"]
     assert 0.2 < s["duty_factor"]["mean"] < 0.45
+
+
+def test_swing_gap_drops_the_strides_spanning_it(model_set):
+    tracks, truth = synthetic_run(cycle_s=0.72, support_s=0.25, belt_mps=3.0)
+    # a short gap of the L heel while the L foot swings: no L event is disturbed
+    t_on, t_off = truth["L"]
+    k = np.searchsorted(t_on, 4.0)
+    mid_swing = 0.5 * (t_off[k] + t_on[k + 1])
+    pos = tracks.positions_m.copy()
+    gap = np.abs(tracks.times_s - mid_swing) < 0.02
+    pos[gap, tracks.index("L.heel")] = np.nan
+    ev = marker_events(replace(tracks, positions_m=pos), markerset=model_set, belt_speed_mps=3.0)
+    assert ev.gaps_s.shape == (1, 2)
+    tab = stride_table(ev)
+    spanning = [r for r in tab.rows if r["strike_s"] - 0.02 <= mid_swing <= r["next_strike_s"] + 0.02]
+    assert spanning == [] and tab.dropped["marker gap"] == 2      # the L and the R stride around it

@@ -62,3 +62,19 @@ def test_bad_input_exit_2(tmp_path, capsys):
     assert main(["events", str(trc), "--belt-speed", "3", "--compare-forces"]) == 2
     assert "needs --forces" in capsys.readouterr().err
     assert main(["events", str(tmp_path / "none.trc"), "--belt-speed", "3"]) == 2
+
+
+def test_axes_option_on_a_lab_frame_file(tmp_path, capsys):
+    from dataclasses import replace
+
+    import numpy as np
+
+    from gaitfit.tracks import rotation_to_gaitfit
+    tracks, _ = synthetic_run(duration_s=6.0, cycle_s=0.72, support_s=0.25, belt_mps=3.0)
+    rot = rotation_to_gaitfit(forward="-y", up="+z")
+    lab = replace(tracks, positions_m=np.einsum("ji,tmj->tmi", rot, tracks.positions_m))
+    trc = save_trc(tmp_path / "lab.trc", lab)
+    ref = _json(capsys, ["events", str(save_trc(tmp_path / "g.trc", tracks)), "--belt-speed", "3", "--json"])
+    out = _json(capsys, ["events", str(trc), "--belt-speed", "3", "--axes=-y,+z", "--json"])
+    assert out["summary"] == ref["summary"]
+    assert main(["events", str(trc), "--belt-speed", "3", "--axes", "up"]) == 2
