@@ -20,7 +20,8 @@ class GaitEvents:
     gap:     [contact] True where the foot markers had missing samples around the contact
              (its events may be off or missing; strides touching it are dropped)
     method:  "force" (timing from vertical force, feet from markers) or "markers"
-    gaps_s:  [k, 2] (start, end) times of the foot-marker gaps (either foot) in the trial
+    gaps_s:  [k, 2] (start, end) times of the foot-marker gaps (either foot) in the trial;
+             marker events only (force timing does not use markers between contacts)
     """
 
     side: np.ndarray
@@ -132,7 +133,7 @@ def force_events(tracks, forces: TreadmillForces, *, markerset, belt_speed_mps: 
     on, off = on[inside], off[inside]
     side, gap = _assign_foot(tracks, markerset, 0.5 * (on + off))
     return _sorted_events(side, on, off, gap, belt_speed_mps=float(belt_speed_mps), method="force",
-                          source=forces.source, gaps_s=foot_gaps_s(tracks, markerset),
+                          source=forces.source,
                           meta={"force_baseline_n": baseline, "force_threshold_n": threshold_n})
 
 
