@@ -8,6 +8,7 @@ names model points ("R.knee", "pelvis", ...) and says how each is made:
   standing static trial (e.g. knee = midpoint of the epicondyles), expressed in the
   technical frame of the `cluster` markers and carried into every frame of a trial by
   a rigid least-squares fit of the cluster (CAST). Needs at least 3 cluster markers;
+  an optional `fallback_cluster` takes over in frames where the cluster has fewer;
 - `regression = "harrington"` + `cluster`: hip joint centre from the pelvis markers of
   the static trial (Harrington et al. 2007, J Biomech 40:595), carried the same way.
 
@@ -35,6 +36,7 @@ class PointDef:
     static: tuple[str, ...] = ()
     cluster: tuple[str, ...] = ()
     regression: str = ""
+    fallback_cluster: tuple[str, ...] = ()     # used in frames where `cluster` has < 3 markers
 
 
 @dataclass(frozen=True)
@@ -61,15 +63,19 @@ def _expand(names, side: str) -> tuple[str, ...]:
 
 
 def _point(name: str, spec: dict, where: str) -> PointDef:
-    unknown = set(spec) - {"mean", "static", "cluster", "regression"}
+    unknown = set(spec) - {"mean", "static", "cluster", "regression", "fallback_cluster"}
     if unknown:
         raise InputError(f"{where}: point {name!r}: unknown keys {sorted(unknown)}; "
                          f"expected mean, static + cluster, or regression + cluster")
     p = PointDef(name, tuple(spec.get("mean", ())), tuple(spec.get("static", ())),
-                 tuple(spec.get("cluster", ())), str(spec.get("regression", "")))
+                 tuple(spec.get("cluster", ())), str(spec.get("regression", "")),
+                 tuple(spec.get("fallback_cluster", ())))
     kinds = bool(p.mean) + bool(p.static) + bool(p.regression)
     if kinds != 1:
         raise InputError(f"{where}: point {name!r} needs exactly one of mean, static, regression; got {spec}")
+    if p.fallback_cluster and len(p.fallback_cluster) < MIN_CLUSTER_MARKERS:
+        raise InputError(f"{where}: point {name!r}: fallback_cluster needs at least {MIN_CLUSTER_MARKERS} "
+                         f"markers, got {list(p.fallback_cluster)}")
     if (p.static or p.regression) and len(p.cluster) < MIN_CLUSTER_MARKERS:
         raise InputError(f"{where}: point {name!r} needs a cluster of at least {MIN_CLUSTER_MARKERS} "
                          f"markers, got {list(p.cluster)}")
@@ -173,9 +179,20 @@ def _point_track(p: PointDef, tracks: MarkerTracks, static, ms: MarkerSet) -> np
     if static is None:
         raise InputError(f"{tracks.source}: point {p.name!r} of marker set {ms.name} is built from the "
                          f"static trial; pass static=<standing trial tracks>")
-    ref = _static_positions(static, p.cluster, f"the cluster of {p.name}")
-    rot, d, _ = rigid_fit(ref, np.stack([tracks.marker(n) for n in p.cluster], axis=1))
-    return np.einsum("tij,j->ti", rot, _static_point(p, static, ms)) + d
+    point = _static_point(p, static, ms)
+    out = _carry(point, p.cluster, tracks, static, p.name)
+    if p.fallback_cluster:
+        gap = np.isnan(out).any(axis=1)
+        if gap.any():
+            out[gap] = _carry(point, p.fallback_cluster, tracks, static, p.name)[gap]
+    return out
+
+
+def _carry(point: np.ndarray, cluster, tracks: MarkerTracks, static: MarkerTracks, name: str) -> np.ndarray:
+    """A static-trial point carried into every frame by the rigid fit of `cluster`."""
+    ref = _static_positions(static, cluster, f"the cluster of {name}")
+    rot, d, _ = rigid_fit(ref, np.stack([tracks.marker(n) for n in cluster], axis=1))
+    return np.einsum("tij,j->ti", rot, point) + d
 
 
 def joint_centres(tracks: MarkerTracks, markerset: MarkerSet, *, static: MarkerTracks | None = None,

@@ -100,3 +100,23 @@ def test_running_joint_centres_keep_segment_lengths(rbds_static_and_run):
             assert np.isfinite(d).mean() > 0.99
             # soft-tissue artefact moves clusters: the length stays within 2 cm, 1 cm SD
             assert abs(np.nanmean(d) - seg[f"{side}.{key}_m"]) < 0.02 and np.nanstd(d) < 0.01
+
+
+def test_fallback_cluster_fills_frames_the_cluster_cannot():
+    static, trial, truth, _ = _cast_case()
+    pos = trial.positions_m.copy()
+    pos[10:15, 0] = np.nan                                  # c1 lost: c1-c3 has only 2 markers there
+    ms = markerset_from_dict({"points": {"knee": {"static": ["lat", "med"], "cluster": ["c1", "c2", "c3"],
+                                                  "fallback_cluster": ["c2", "c3", "c4"]}}})
+    only = markerset_from_dict({"points": {"knee": {"static": ["lat", "med"], "cluster": ["c1", "c2", "c3"]}}})
+    lost = replace(trial, positions_m=pos)
+    assert np.isnan(joint_centres(lost, only, static=static).marker("knee")[10:15]).all()
+    np.testing.assert_allclose(joint_centres(lost, ms, static=static).marker("knee"), truth, atol=1e-12)
+
+
+def test_4_5_m_s_knee_survives_thigh_marker_dropout(rbds_dir):
+    from gaitfit.io.rbds import load_rbds_markers
+    ms = load_markerset("rbds")
+    jc = joint_centres(load_rbds_markers(rbds_dir / "RBDS0041runT452.txt"), ms,
+                       static=load_rbds_markers(rbds_dir / "RBDS0041static.txt"))
+    assert jc.missing_fraction()["L.knee"] == 0.0 and jc.missing_fraction()["pelvis"] == 0.0
