@@ -14,6 +14,8 @@ from gaitfit.runtime.metrics import RunMetrics
 from gaitfit.runtime.pipeline import Frame, Runtime
 from gaitfit.runtime.sources import event_time_s
 
+DEFAULT_SPIN_S = 0.001   # the last millisecond before a tick is waited by polling the clock
+
 
 def _apply(runtimes: Sequence[Runtime], event: tuple) -> None:
     for rt in runtimes:
@@ -47,9 +49,21 @@ def render_offline(runtimes: Sequence[Runtime], events: list[tuple], *, fps: flo
         n += 1
 
 
+def wait_until(due_s: float, *, clock=time.perf_counter, sleep=time.sleep, spin_s: float = DEFAULT_SPIN_S) -> float:
+    """Sleep until spin_s before due_s, then poll the clock (sleep alone overshoots by ~0.1-5 ms)."""
+    now = clock()
+    if due_s - now > spin_s:
+        sleep(due_s - now - spin_s)
+        now = clock()
+    while now < due_s:
+        now = clock()
+    return now
+
+
 def render_realtime(runtimes: Sequence[Runtime], source, *, fps: float, speedup: float = 1.0,
                     duration_s: float | None = None, metrics: Sequence[RunMetrics] = (), stop=lambda: False,
-                    clock=time.perf_counter, sleep=time.sleep, t0_wall_s: float | None = None) -> Iterator[tuple[Frame, ...]]:
+                    clock=time.perf_counter, sleep=time.sleep, t0_wall_s: float | None = None,
+                    spin_s: float = DEFAULT_SPIN_S) -> Iterator[tuple[Frame, ...]]:
     """A tick every 1 / (fps * speedup) wall seconds; frame n at source time n / fps.
 
     source.poll(t) gives the events arrived by source time t; a pulse at source time t_p
@@ -63,10 +77,7 @@ def render_realtime(runtimes: Sequence[Runtime], source, *, fps: float, speedup:
         if duration_s is not None and t > duration_s:
             break
         due = t0 + t / speedup
-        now = clock()
-        if now < due:
-            sleep(due - now)
-            now = clock()
+        now = wait_until(due, clock=clock, sleep=sleep, spin_s=spin_s)
         events = source.poll(t)
         arrivals = []
         for e in events:

@@ -7,12 +7,15 @@ import numpy as np
 from gaitfit.runtime.pipeline import Frame, Runtime
 
 
-def _stats_ms(values) -> dict:
+def _stats_ms(values, within_s: float | None = None) -> dict:
     x = np.asarray(values, dtype=float) * 1e3
     if x.size == 0:
         return {"n": 0}
-    return {"n": int(x.size), "p50_ms": float(np.percentile(x, 50)), "p99_ms": float(np.percentile(x, 99)),
-            "max_ms": float(x.max()), "mean_ms": float(x.mean())}
+    out = {"n": int(x.size), "p50_ms": float(np.percentile(x, 50)), "p99_ms": float(np.percentile(x, 99)),
+           "max_ms": float(x.max()), "mean_ms": float(x.mean())}
+    if within_s is not None:
+        out["within_ms"], out["fraction_within"] = within_s * 1e3, float(np.mean(x <= within_s * 1e3))
+    return out
 
 
 class FootSlide:
@@ -56,10 +59,13 @@ class RunMetrics:
         self.slide = FootSlide()
         self.max_pin_m = 0.0
         self.frames = 0
+        self._t: list[float] = []
 
     def add_frame(self, f: Frame, *, pulse_arrivals_s=(), pose_done_s: float | None = None,
                   lateness_s: float | None = None) -> None:
         self.frames += 1
+        if len(self._t) < 3:
+            self._t.append(f.t_s)
         self.compute_s.append(f.compute_s)
         done = f.t_s + f.compute_s if pose_done_s is None else pose_done_s
         self.latency_s += [done - a for a in pulse_arrivals_s]
@@ -72,13 +78,16 @@ class RunMetrics:
         self.slide.add(f)
         self.max_pin_m = max(self.max_pin_m, abs(f.pin_offset_m))
 
+    def _frame_period_s(self) -> float | None:
+        return float(np.median(np.diff(self._t))) if len(self._t) > 1 else None
+
     def summary(self) -> dict:
         lt = np.asarray(self.lt_error_deg)
         rt = self.runtime
         return {
             "runner": rt.model.name, "mode": rt.mode, "pin_feet": rt.pin_feet, "frames": self.frames,
             "clock": self.clock, "keyframes": rt.keyframes,
-            "pulse_to_pose_latency": _stats_ms(self.latency_s),
+            "pulse_to_pose_latency": _stats_ms(self.latency_s, self._frame_period_s()),
             "tick_lateness": _stats_ms(self.lateness_s),
             "pose_compute": _stats_ms(self.compute_s),
             "foot_sliding_per_stance": self.slide.summary(),
@@ -92,7 +101,10 @@ class RunMetrics:
 def format_summary(s: dict) -> str:
     """A few lines for the terminal."""
     def ms(d):
-        return "-" if not d.get("n") else f"p50 {d['p50_ms']:.3f} / p99 {d['p99_ms']:.3f} / max {d['max_ms']:.3f} ms"
+        if not d.get("n"):
+            return "-"
+        within = f" ({100 * d['fraction_within']:.1f} % within one frame)" if "fraction_within" in d else ""
+        return f"p50 {d['p50_ms']:.3f} / p99 {d['p99_ms']:.3f} / max {d['max_ms']:.3f} ms{within}"
     lines = [f"{s['runner']} ({s['mode']}, {s['frames']} frames, {s['keyframes']} keyframes, clock {s['clock']}):",
              f"  pulse-to-pose latency  {ms(s['pulse_to_pose_latency'])}",
              f"  render tick lateness   {ms(s['tick_lateness'])}",

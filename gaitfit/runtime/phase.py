@@ -25,7 +25,7 @@ from dataclasses import dataclass
 class PhaseSettings:
     """The one place of the display clock's defaults."""
 
-    tau_position_s: float = 0.25
+    tau_position_s: float = 0.12
     tau_rate_s: float = 0.08
     reanchor_m: float = 0.5
     max_rate_factor: float = 1.5     # catch-up rate at most this times the speed, plus max_rate_extra_mps

@@ -27,7 +27,7 @@ from gaitfit.speed import SpeedEstimator, SpeedSettings
 
 MODES = ("lt", "exact")
 DEFAULT_MODE = "lt"
-DEFAULT_SPEED_WINDOW_S = 0.5
+DEFAULT_SPEED_WINDOW_S = 0.2
 OVERDUE_FACTOR = 1.5       # a row later than this many expected intervals bounds the speed
 KEY_DT_GAIN = 0.2          # running mean gain of the interval between keyframe rows
 MIN_KEY_SPEED_MPS = 0.02   # below this a keyframe interval is not predicted: the pose holds

@@ -1,0 +1,214 @@
+"""Benchmark of the avatar runtime (not a test).
+
+1. Per-frame pose computation: gaitfit's NumPy runtime vs a baseline that evaluates the
+   JAX core per frame (jitted pose_angles + planar_points, one dispatch per frame), and a
+   jitted batched evaluation of a whole chunk, all in this process.
+2. Pulse-to-pose latency and render-tick lateness at 120 Hz over a real-time replay of a
+   simulated 60 s log (3 m/s, delta_s 1 cm, i.e. 300 pulses/s), gaitfit then baseline.
+
+3. Accuracy (--accuracy): replaying simulated logs with the simulator's true profile,
+   the angle error against the true trajectories (pose_angles at the true phase), exact
+   and L-theta modes, for 5 ... 80 keyframes per stride, with and without pulse jitter,
+   and across speed steps; and the foot sliding per stance with and without pinning.
+
+    .venv/bin/python bench/bench_runtime.py [--duration 60] [--fps 120] [--accuracy]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+
+
+def machine() -> str:
+    cpu = platform.processor() or "?"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(l.split(":", 1)[1].strip() for l in fh if l.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    import jax
+    return (f"{platform.system()} {platform.machine()}, {cpu}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+            f"numpy {np.__version__}, jax {jax.__version__} ({jax.default_backend()})")
+
+
+class JaxPoseModel:
+    """Baseline: the runtime's model with the pose evaluated by the jitted JAX core per call."""
+
+    def __init__(self, profile, numpy_model):
+        import jax
+        import jax.numpy as jnp
+
+        from gaitfit.motion import pose_angles, root_position
+        from gaitfit.skeleton import planar_points
+
+        self._m, self.name = numpy_model, numpy_model.name + " (JAX per frame)"
+        self._angles = jax.jit(lambda p: pose_angles(profile.profile, p))
+        self._root = jax.jit(lambda p: root_position(profile.profile, p))
+        self._points = jax.jit(lambda a, r: planar_points(profile.skeleton, a, r))
+        self._jnp = jnp
+        self.points_m(self.angles_rad(0.1), self.root_xy_m(0.1))       # compile outside the timings
+
+    def __getattr__(self, name):
+        return getattr(self._m, name)
+
+    def angles_rad(self, phase):
+        return np.asarray(self._angles(phase))
+
+    def root_xy_m(self, phase):
+        return np.asarray(self._root(phase))
+
+    def points_m(self, angles, root):
+        return np.array(self._points(self._jnp.asarray(angles), self._jnp.asarray(root)))
+
+
+def per_frame(profile, model, n=3000) -> dict:
+    import jax
+    import jax.numpy as jnp
+
+    from gaitfit.motion import pose_points_2d
+
+    phases = np.linspace(0.0, 5.0, n)
+    out = {}
+    for label, m in (("gaitfit numpy", model), ("baseline JAX per frame", JaxPoseModel(profile, model))):
+        t0 = time.perf_counter()
+        for p in phases:
+            m.points_m(m.angles_rad(p), m.root_xy_m(p))
+        out[label] = (time.perf_counter() - t0) / n
+    batched = jax.jit(jax.vmap(lambda p: pose_points_2d(profile.skeleton, profile.profile, p)))
+    chunk = jnp.asarray(phases[:120])
+    batched(chunk).block_until_ready()
+    t0 = time.perf_counter()
+    for _ in range(n // 120):
+        np.asarray(batched(chunk))
+    out["JAX jitted chunk of 120 (per frame)"] = (time.perf_counter() - t0) / (n // 120 * 120)
+    return out
+
+
+def realtime(profile, model, log, fps, duration_s) -> dict:
+    from gaitfit.runtime.loop import render_realtime
+    from gaitfit.runtime.metrics import RunMetrics
+    from gaitfit.runtime.pipeline import Runtime
+    from gaitfit.runtime.sources import PacedLog
+
+    rt = Runtime(model, delta_s_m=log.delta_s_m, mode="lt")
+    metrics = RunMetrics(rt, clock="wall clock")
+    for _ in render_realtime([rt], PacedLog(log), fps=fps, duration_s=duration_s, metrics=[metrics]):
+        pass
+    return metrics.summary()
+
+
+def _true_phase(profile, schedule, t, dt=1e-4):
+    import jax.numpy as jnp
+
+    from gaitfit.laws import gait_timing
+
+    grid = np.arange(0.0, float(np.max(t)) + 2 * dt, dt)
+    v = schedule.speed_at(grid)
+    f = v / np.asarray(gait_timing(profile.laws, jnp.asarray(v), profile.body).stride_length_m)
+    return np.interp(t, grid, np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * dt)]))
+
+
+def _errors(profile, log, schedule, mode, fps, warmup_s=1.0):
+    import jax.numpy as jnp
+
+    from gaitfit.motion import pose_angles
+    from gaitfit.runtime.render import replay_frames
+
+    stream, metrics = replay_frames([profile], log, mode=mode, fps=fps)
+    frames = [f[0] for f in stream]
+    t = np.array([f.t_s for f in frames])
+    truth = np.asarray(pose_angles(profile.profile, jnp.asarray(_true_phase(profile, schedule, t))))
+    err = np.rad2deg(np.abs(np.stack([f.angles_rad for f in frames]) - truth))[t >= warmup_s]
+    return float(np.sqrt(np.mean(err ** 2))), float(err.max()), metrics[0].summary()
+
+
+def accuracy(profile, runner, fps) -> None:
+    from gaitfit.laws import gait_timing
+    from gaitfit.simulate import SpeedSchedule, simulate_run
+
+    v = 3.0
+    stride = float(gait_timing(profile.laws, v, profile.body).stride_length_m)
+    steady = SpeedSchedule.constant(v)
+    print(f"\naccuracy against the simulator's true joint angles ({fps:g} fps, 8 s at {v} m/s, stride {stride:.3f} m, "
+          f"first 1 s excluded; deg, rms / max over the 11 angles):")
+    print(f"  {'keyframes/stride':>16} {'delta_s m':>9} | {'exact, no jitter':>17} | {'exact, jitter':>17} | "
+          f"{'L-theta, no jitter':>18} | {'L-theta, jitter':>17}")
+    for n in (5, 10, 20, 40, 80):
+        cells = []
+        for mode in ("exact", "lt"):
+            for jitter in (0.0, 1e-4):
+                log = simulate_run(runner, steady, duration_s=8.0, seed=0, delta_s_m=stride / n,
+                                   pulse_jitter_s=jitter, marker_rate_hz=1.0).pulses
+                rms, mx, _ = _errors(profile, log, steady, mode, fps)
+                cells.append(f"{rms:7.3f} / {mx:7.3f}")
+        print(f"  {n:16d} {stride / n:9.4f} | " + " | ".join(f"{c:>17}" for c in cells))
+    step = SpeedSchedule((0.0, 3.0, 6.0), (2.5, 4.0, 3.0))
+    log = simulate_run(runner, step, duration_s=9.0, seed=0, marker_rate_hz=1.0).pulses
+    for mode in ("exact", "lt"):
+        rms, mx, _ = _errors(profile, log, step, mode, fps)
+        print(f"  speed steps 2.5 -> 4.0 -> 3.0 m/s at 3 s and 6 s, delta_s 0.01 m, jitter 1e-4 s, {mode:5s}: "
+              f"rms {rms:.3f} / max {mx:.3f} deg")
+    print("\nfoot sliding per stance (sole midpoint, world frame), exact mode, 8 s at 3 m/s:")
+    from gaitfit.profile import paper_default_profile
+    from gaitfit.runtime.render import replay_frames
+    log = simulate_run(runner, steady, duration_s=8.0, seed=0, marker_rate_hz=1.0).pulses
+    for prof in (profile, paper_default_profile()):
+        for pin in (False, True):
+            stream, metrics = replay_frames([prof], log, mode="exact", fps=fps, pin_feet=pin)
+            for _ in stream:
+                pass
+            s = metrics[0].summary()
+            fs = s["foot_sliding_per_stance"]
+            shown = fs["pinned_mean_m"] if pin else fs["raw_mean_m"]
+            shown_max = fs["pinned_max_m"] if pin else fs["raw_max_m"]
+            print(f"  {prof.name:20s} pin {'on ' if pin else 'off'}: {fs['stances']} stances, mean {shown * 100:6.2f} cm, "
+                  f"max {shown_max * 100:6.2f} cm; body shift up to {s['max_pin_offset_m'] * 100:5.1f} cm")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=60.0, help="seconds of real-time replay per runtime")
+    ap.add_argument("--fps", type=float, default=120.0)
+    ap.add_argument("--accuracy", action="store_true", help="only the accuracy tables (no timing)")
+    args = ap.parse_args()
+
+    from gaitfit.profile import RunnerProfile
+    from gaitfit.runtime.model import RuntimeModel
+    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+
+    r = sample_runner(3)
+    profile = RunnerProfile(r.laws, r.skeleton, r.profile, name="simulated runner 3")
+    model = RuntimeModel.from_profile(profile)
+    if args.accuracy:
+        accuracy(profile, r, args.fps)
+        return
+    print(f"machine: {machine()}, load average {os.getloadavg()[0]:.1f}")
+    pf = per_frame(profile, model)
+    base = pf["baseline JAX per frame"]
+    print("\nper-frame pose computation (angles + root + 19 points):")
+    for k, v in pf.items():
+        print(f"  {k:38s} {v * 1e6:9.1f} us   ({base / v:5.1f}x faster than the baseline)")
+    log = simulate_run(r, SpeedSchedule.constant(3.0), duration_s=args.duration + 0.5, seed=0,
+                       marker_rate_hz=1.0).pulses
+    print(f"\nreal-time replay, {args.duration:g} s at {args.fps:g} Hz (frame period {1e3 / args.fps:.2f} ms), "
+          f"{log.t_s.size} pulses, lt mode:")
+    rows = {}
+    for label, m in (("gaitfit numpy", model), ("baseline JAX per frame", JaxPoseModel(profile, model))):
+        s = realtime(profile, m, log, args.fps, args.duration)
+        rows[label] = s
+        lat, late, comp = s["pulse_to_pose_latency"], s["tick_lateness"], s["pose_compute"]
+        print(f"  {label:24s} latency p50 {lat['p50_ms']:.3f} p99 {lat['p99_ms']:.3f} max {lat['max_ms']:.3f} ms | "
+              f"tick lateness p50 {late['p50_ms']:.3f} p99 {late['p99_ms']:.3f} max {late['max_ms']:.3f} ms | "
+              f"frame compute p50 {comp['p50_ms']:.3f} p99 {comp['p99_ms']:.3f} ms | "
+              f"{100 * lat['fraction_within']:.1f} % of pulses posed within one frame period")
+    g, b = rows["gaitfit numpy"], rows["baseline JAX per frame"]
+    print(f"  ratios baseline/gaitfit: frame compute p50 {b['pose_compute']['p50_ms'] / g['pose_compute']['p50_ms']:.1f}x, "
+          f"latency p99 {b['pulse_to_pose_latency']['p99_ms'] / g['pulse_to_pose_latency']['p99_ms']:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
