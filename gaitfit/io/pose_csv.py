@@ -51,5 +51,14 @@ def load_pose_csv(path) -> dict:
         rows = list(csv.reader(fh))
     if not rows or tuple(rows[0]) != COLUMNS:
         raise InputError(f"{path}, line 1: not a gaitfit pose CSV header (expected {COLUMNS[:3]}...)")
-    data = np.asarray(rows[1:], dtype=float).reshape(-1, len(COLUMNS))
+    values = []
+    for lineno, row in enumerate(rows[1:], start=2):
+        try:
+            if len(row) != len(COLUMNS):
+                raise ValueError
+            values.append([float(v) for v in row])
+        except ValueError:
+            raise InputError(f"{path}, line {lineno}: expected {len(COLUMNS)} numbers, found {len(row)} fields "
+                             f"starting {row[:3]!r}") from None
+    data = np.asarray(values, dtype=float).reshape(-1, len(COLUMNS))
     return {c: data[:, i] for i, c in enumerate(COLUMNS)}

@@ -23,6 +23,9 @@ _P = {name: i for i, name in enumerate(MODEL_POINTS)}
 _ANGLE_SOURCES = tuple((n, "trunk_lean" if n == "trunk_lean" else n.split("_", 1)[1],
                         0.5 if n.startswith("l_") else 0.0) for n in POSE_ANGLES)
 
+_SIDE_IDX = np.array([1 if off else 0 for _, _, off in _ANGLE_SOURCES])
+_JOINT_IDX = np.array([_J[j] for _, j, _ in _ANGLE_SOURCES])
+
 
 @dataclass(frozen=True)
 class RuntimeModel:
@@ -79,9 +82,8 @@ class RuntimeModel:
 
     def angles_rad(self, phase: float) -> np.ndarray:
         """POSE_ANGLES (radians) at one phase."""
-        right = self.angle_coef_rad @ self._basis(phase)
-        left = self.angle_coef_rad @ self._basis(phase + 0.5)
-        return np.array([(left if off else right)[_J[j]] for _, j, off in _ANGLE_SOURCES])
+        both = np.stack([self.angle_coef_rad @ self._basis(phase), self.angle_coef_rad @ self._basis(phase + 0.5)])
+        return both[_SIDE_IDX, _JOINT_IDX]
 
     def root_xy_m(self, phase: float) -> np.ndarray:
         """Pelvis (fore-aft offset, height above the belt) at one phase."""
