@@ -41,3 +41,15 @@ def test_live_reader_converts_messages_and_holds_future_events():
     rest = src.poll(math.inf)
     assert rest[0][:2] == ("pulse", 3) and rest[1][0] == "gap" and rest[1][2] == math.inf and rest[2][:2] == ("pulse", 4)
     assert src.unplugs == 1 and src.reconnects == 1 and src.finished and src.why.startswith("end")
+
+
+def test_simulator_source_drives_the_paper_runner_at_its_speed():
+    from gaitfit.profile import paper_default_profile
+    from gaitfit.runtime.sources import simulated_log
+
+    paper = paper_default_profile()
+    log = simulated_log(paper, speed_mps=2.5, duration_s=2.0, seed=4, marker_rate_hz=1.0)
+    stream, metrics = replay_frames([paper], log, mode="exact", fps=30.0)
+    frames = [f[0] for f in stream]
+    assert abs(frames[-1].speed_mps - 2.5) < 0.05
+    assert abs(frames[-1].stride_length_m - metrics[0].runtime.model.stride_length_m(2.5)) < 0.02
