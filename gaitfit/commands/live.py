@@ -61,7 +61,8 @@ def run(args) -> int:
     config = load_treadmill_config(args.treadmill)
     settings = SpeedSettings(debounce_s=config.debounce_s, infer_dropouts=config.infer_dropouts)
     runtimes = make_runtimes([runner], config.delta_s_m, mode=args.mode, pin_feet=args.pin_feet,
-                             pulses_per_keyframe=args.pulses_per_keyframe, speed_settings=settings)
+                             pulses_per_keyframe=args.pulses_per_keyframe,
+                             keyframes_per_stride=args.keyframes_per_stride, speed_settings=settings)
     metrics = [RunMetrics(runtimes[0], clock="wall clock (live)")]
     stop: list = []
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)   # the spawned reader inherits "ignore"

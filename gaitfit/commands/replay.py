@@ -15,6 +15,9 @@ def add_runtime_arguments(parser) -> None:
     parser.add_argument("--pin-feet", action="store_true", help="pin the stance foot to the belt")
     parser.add_argument("--pulses-per-keyframe", type=int, default=1,
                         help="lt mode: one keyframe every N pulses (default 1, the paper's)")
+    parser.add_argument("--keyframes-per-stride", type=int, default=None, metavar="N",
+                        help="lt mode: one keyframe per 1/N of the current stride, whatever the belt's delta_s "
+                             "(overrides --pulses-per-keyframe)")
     parser.add_argument("--metrics-json", metavar="FILE", default=None, help="also write the run's metrics as JSON")
 
 
@@ -58,7 +61,8 @@ def run(args) -> int:
     runner = load_runner(args.profile)
     log = load_pulse_log(args.pulses)
     summary = replay_to_file(runner, log, args.out, mode=args.mode, fps=args.fps, pin_feet=args.pin_feet,
-                             speedup=args.speedup, pulses_per_keyframe=args.pulses_per_keyframe)
+                             speedup=args.speedup, pulses_per_keyframe=args.pulses_per_keyframe,
+                             keyframes_per_stride=args.keyframes_per_stride)
     print(f"wrote {args.out} ({summary['frames']} frames at {args.fps:g} fps)")
     print(format_summary(summary))
     if args.metrics_json:

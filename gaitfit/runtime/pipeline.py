@@ -87,14 +87,16 @@ class Runtime:
     """Feed pulses with push() (and gap() when the treadmill goes away), ask frame(t)."""
 
     def __init__(self, model: RuntimeModel, *, delta_s_m: float, mode: str = DEFAULT_MODE, pin_feet: bool = False,
-                 pulses_per_keyframe: int = 1, speed_window_s: float = DEFAULT_SPEED_WINDOW_S,
+                 pulses_per_keyframe: int = 1, keyframes_per_stride: int | None = None, speed_window_s: float = DEFAULT_SPEED_WINDOW_S,
                  speed_settings: SpeedSettings = SpeedSettings(), phase_settings: PhaseSettings = PhaseSettings()):
         if mode not in MODES:
             raise InputError(f"mode = {mode!r}; expected one of {MODES}")
         if pulses_per_keyframe < 1:
             raise InputError(f"pulses_per_keyframe = {pulses_per_keyframe}; expected an integer >= 1")
         self.model, self.mode, self.pin_feet, self.delta_s_m = model, mode, pin_feet, float(delta_s_m)
-        self.ppk = int(pulses_per_keyframe)
+        if keyframes_per_stride is not None and keyframes_per_stride < 1:
+            raise InputError(f"keyframes_per_stride = {keyframes_per_stride}; expected an integer >= 1")
+        self.ppk, self.keyframes_per_stride = int(pulses_per_keyframe), keyframes_per_stride
         self.est = SpeedEstimator(delta_s_m=delta_s_m, settings=speed_settings, window_s=speed_window_s)
         self.clock = PhaseIntegrator(model.stride_length_m, settings=phase_settings)
         self.last_pulse: tuple | None = None   # (t_s, estimator distance)
@@ -112,7 +114,7 @@ class Runtime:
         self._row_dt_s = self._running_interval(self._row_dt_s, self._t_last_row, t_s)
         self._t_last_row = t_s
         self._pulses_since_key += 1
-        if self.mode == "lt" and self.clock.state is not None and self._pulses_since_key >= self.ppk:
+        if self.mode == "lt" and self.clock.state is not None and self._pulses_since_key >= self._pulses_per_key():
             self._pulses_since_key = 0
             self._key_dt_s = self._running_interval(self._key_dt_s, self._t_last_key, t_s)
             self._t_last_key = t_s
@@ -143,13 +145,20 @@ class Runtime:
             if not v > MIN_KEY_SPEED_MPS:
                 self.keys = (k0, _Key(t_key, 0.0, k0.distance_m, k0.phase, k0.root_xy_m, k0.theta_rad))
                 return
-            T_s = max(self.ppk * self.delta_s_m / v, self._key_dt_s)
+            T_s = max(self._pulses_per_key() * self.delta_s_m / v, self._key_dt_s)
         T = T_s
         r = pred.rate_mps
         phase1 = max(k0.phase, pred.phase + r * T / self.model.stride_length_m(r))
         k1 = self._pose_key(now + T, max(k0.distance_m, pred.distance_m + r * T), phase1)
         k1.T_s = now + T - t_key
         self.keys, self.keyframes = (k0, k1), self.keyframes + 1
+
+    def _pulses_per_key(self) -> int:
+        """pulses_per_keyframe, or (with keyframes_per_stride N) the pulses in 1/N of the current stride."""
+        if self.keyframes_per_stride is None:
+            return self.ppk
+        stride = self.model.stride_length_m(self.clock.state.rate_mps if self.clock.state else 0.0)
+        return max(1, round(stride / (self.keyframes_per_stride * self.delta_s_m)))
 
     def _running_interval(self, mean_s: float, t_last_s: float | None, t_s: float) -> float:
         """Running mean of the time between rows (rows may carry several pulses); stops excluded."""

@@ -27,7 +27,8 @@ def make_runtimes(profiles: Sequence[RunnerProfile], delta_s_m: float, *, mode: 
 
 def replay_frames(profiles: Sequence[RunnerProfile], log: PulseLog, *, mode: str = DEFAULT_MODE,
                   fps: float = DEFAULT_FPS, pin_feet: bool = False, speedup: float | None = None,
-                  pulses_per_keyframe: int = 1) -> tuple[Iterator[tuple[Frame, ...]], list[RunMetrics]]:
+                  pulses_per_keyframe: int = 1, keyframes_per_stride: int | None = None
+                  ) -> tuple[Iterator[tuple[Frame, ...]], list[RunMetrics]]:
     """The pose stream (a generator of frame tuples, one Frame per profile) and its metrics.
 
     speedup None: offline, frames at n / fps of the log clock, as fast as possible.
@@ -36,7 +37,7 @@ def replay_frames(profiles: Sequence[RunnerProfile], log: PulseLog, *, mode: str
     if log.t_s.size < 2:
         raise InputError(f"{log.source or 'pulse log'}: needs at least 2 pulses to replay, found {log.t_s.size}")
     runtimes = make_runtimes(profiles, log.delta_s_m, mode=mode, pin_feet=pin_feet,
-                             pulses_per_keyframe=pulses_per_keyframe)
+                             pulses_per_keyframe=pulses_per_keyframe, keyframes_per_stride=keyframes_per_stride)
     t0 = float(log.t_s[0])
     if speedup is None:
         metrics = [RunMetrics(rt, clock="offline (log clock)") for rt in runtimes]
@@ -55,13 +56,14 @@ def _first(stream):
 
 
 def replay_to_file(profile: RunnerProfile, log: PulseLog, out, *, mode: str = DEFAULT_MODE, fps: float = DEFAULT_FPS,
-                   pin_feet: bool = False, speedup: float | None = None, pulses_per_keyframe: int = 1) -> dict:
+                   pin_feet: bool = False, speedup: float | None = None, pulses_per_keyframe: int = 1,
+                   keyframes_per_stride: int | None = None) -> dict:
     """Replay one runner into out (.csv pose stream, .bvh or .mp4); returns the metrics summary."""
     out = Path(out)
     if out.suffix.lower() not in OUTPUT_SUFFIXES:
         raise InputError(f"{out}: output must end in one of {OUTPUT_SUFFIXES}")
     stream, metrics = replay_frames([profile], log, mode=mode, fps=fps, pin_feet=pin_feet, speedup=speedup,
-                                    pulses_per_keyframe=pulses_per_keyframe)
+                                    pulses_per_keyframe=pulses_per_keyframe, keyframes_per_stride=keyframes_per_stride)
     _write(out, stream, [profile], [profile.name], fps)
     return metrics[0].summary()
 

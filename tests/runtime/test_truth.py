@@ -62,3 +62,21 @@ def test_runtime_lerp_is_eq_13_14_of_the_core():
         assert mine.distance_m + mine.root_xy_m[0] == pytest.approx(float(core.L_m), abs=1e-12)
         assert mine.root_xy_m[1] == pytest.approx(float(core.height_m), abs=1e-12)
         assert mine.phase == pytest.approx(float(core.phase), abs=1e-12)
+
+
+def test_keyframes_per_stride_on_a_fine_belt_matches_a_coarse_belt(sim, runner3):
+    """1 cm pulses with one keyframe per 1/10 stride behave like a belt with delta_s = stride / 10."""
+    v, schedule = 3.0, SpeedSchedule.constant(3.0)
+    stride = float(gait_timing(runner3.laws, v, runner3.body).stride_length_m)
+    fine = sim.simulate(runner3, schedule, 3.0, delta_s_m=0.01, pulse_jitter_s=0.0).pulses
+    coarse = sim.simulate(runner3, schedule, 3.0, delta_s_m=stride / 10, pulse_jitter_s=0.0).pulses
+    errs = []
+    for log, kw in ((fine, dict(keyframes_per_stride=10)), (coarse, {})):
+        stream, metrics = replay_frames([runner3], log, mode="lt", fps=120.0, **kw)
+        frames = [f[0] for f in stream]
+        t = np.array([f.t_s for f in frames])
+        truth = np.asarray(pose_angles(runner3.profile, jnp.asarray(sim.true_phase(runner3, schedule, t))))
+        errs.append(np.rad2deg(np.abs(np.stack([f.angles_rad for f in frames]) - truth))[t > WARMUP_S].max())
+        strides = frames[-1].phase - frames[0].phase
+        assert metrics[0].runtime.keyframes == pytest.approx(10 * strides, rel=0.1)
+    assert errs[0] == pytest.approx(errs[1], rel=0.35)
