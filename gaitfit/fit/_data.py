@@ -22,6 +22,7 @@ from gaitfit.skeleton import MODEL_POINTS
 EVENT_PAD = 16
 MIN_STRIKES = 3
 MAX_FLIGHT_S = 0.4
+PULSE_END_TOLERANCE_S = 0.05   # frames this close outside the pulses' span use the end distance
 
 
 @dataclass(frozen=True)
@@ -110,11 +111,13 @@ def _belt(trial: Trial, t: np.ndarray, window_s: float):
     a = analyse_log(trial.pulses)
     if a.t_s.size < 2:
         raise InputError(f"{trial.pulses.source or trial.name}: fewer than 2 usable pulses")
-    if t[0] < a.t_s[0] or t[-1] > a.t_s[-1]:
+    tol = PULSE_END_TOLERANCE_S
+    if t[0] < a.t_s[0] - tol or t[-1] > a.t_s[-1] + tol:
         raise InputError(f"{trial.name}: tracks span {t[0]:.2f}-{t[-1]:.2f} s but the pulses only "
                          f"{a.t_s[0]:.2f}-{a.t_s[-1]:.2f} s (same clock expected)")
     s = lambda q: np.interp(q, a.t_s, a.dist_m)
-    v = (s(t + window_s / 2) - s(t - window_s / 2)) / window_s
+    lo, hi = np.maximum(t - window_s / 2, a.t_s[0]), np.minimum(t + window_s / 2, a.t_s[-1])
+    v = (s(hi) - s(lo)) / np.maximum(hi - lo, 1e-9)     # centred window, one-sided at the ends
     return s(t) - s(t[0]), v
 
 

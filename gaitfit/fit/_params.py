@@ -36,13 +36,14 @@ class FitParams(eqx.Module):
     offset_m: Float[Array, "trial 2"]
     clock_s: Float[Array, "trial"]
     drift: Float[Array, "trial K"]
+    cadence_eps: Float[Array, "trial"]   # trial cadence / law cadence - 1 (law misfit nuisance)
 
 
 def template(n_harmonics: int, n_trials: int, n_drift: int) -> FitParams:
     c = 2 * n_harmonics + 1
     z = lambda *s: jnp.zeros(s)
     return FitParams(z(6), z(len(LENGTH_PARAMS)), z(6, c), z(2, c), z(6, c), z(2, c), z(n_trials),
-                     z(n_trials, 2), z(n_trials), z(n_trials, n_drift))
+                     z(n_trials, 2), z(n_trials), z(n_trials, n_drift), z(n_trials))
 
 
 def flatten(p: FitParams):
@@ -67,6 +68,7 @@ def param_names(p: FitParams, trial_names) -> list[str]:
     out += [f"{t}.offset_{a}_m" for t in trial_names for a in ROOT_AXES]
     out += [f"{t}.clock_s" for t in trial_names]
     out += [f"{t}.drift{k + 1}" for t in trial_names for k in range(p.drift.shape[1])]
+    out += [f"{t}.cadence_eps" for t in trial_names]
     assert len(out) == flatten(p).size
     return out
 

@@ -60,7 +60,7 @@ def trial_phase(p: FitParams, k: int, d, pb: Problem):
     timing = gait_timing(laws, d.v_mps, pb.body, validate=False)
     s = d.s_m + d.v_mps * p.clock_s[k]
     inv = 1.0 / timing.stride_length_m
-    inc = jnp.diff(s) * 0.5 * (inv[1:] + inv[:-1])
+    inc = jnp.diff(s) * 0.5 * (inv[1:] + inv[:-1]) * (1.0 + p.cadence_eps[k])
     phase = p.phi0[k] + jnp.concatenate([jnp.zeros(1), jnp.cumsum(inc)])
     n_drift = p.drift.shape[1]
     if n_drift:

@@ -35,6 +35,7 @@ class FitSettings:
     speed_dependent_profile: bool = False  # joint profiles linear in speed (several speeds only)
     slope_prior_sd_deg: float = 10.0     # per m/s, for the speed-dependent profile
     pulse_speed_window_s: float = 0.2    # centred window of the belt speed from pulses
+    trial_cadence_sd: float = 0.0        # >0: each trial's cadence may leave eq 1-2 by this relative SD
 
     def __post_init__(self):
         from gaitfit.laws import NORMALIZATIONS

@@ -1,0 +1,177 @@
+"""gaitfit fit: personalise the gait laws, skeleton and joint profiles of one runner.
+
+--trial MARKERS[,pulses=LOG|,belt_speed=V][,forces=FILE][,events=CSV]   (repeat per trial)
+
+MARKERS: an rbds .txt, a gaitfit markers CSV (model point names, as `gaitfit simulate`
+writes), or TRC/C3D. Lab markers become model points through the marker set (--markerset,
+default "rbds" for rbds files, else "model") and the standing trial (--static). Events come
+from events=CSV (foot,event,t_s), else from forces=FILE (vertical force), else from the foot
+markers. The belt: pulses=LOG (same clock as the markers) or belt_speed=V (m/s; rbds file
+names T252/T352/T452 give it).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from gaitfit.errors import InputError
+
+HELP = "fit a runner's gait laws (eq 1-4), skeleton and joint profiles to marker tracks, events and pulses"
+TRIAL_KEYS = ("pulses", "belt_speed", "forces", "events")
+
+
+def add_arguments(p):
+    p.add_argument("--trial", action="append", required=True, metavar="MARKERS[,key=value...]",
+                   help="one trial: MARKERS[,pulses=LOG|,belt_speed=V][,forces=FILE][,events=CSV]; repeat per trial")
+    p.add_argument("--static", help="standing calibration trial (needed for lab marker sets with joint centres)")
+    p.add_argument("--markerset", help="marker set name or .toml (default: rbds for rbds files, else model)")
+    p.add_argument("--config", help="fit settings TOML (default configs/fit.toml if present)")
+    p.add_argument("--normalization", choices=("si", "leg", "height", "froude"), help="normalisation of eq 1 V_R")
+    p.add_argument("--harmonics", type=int, help="Fourier harmonics of the joint profiles")
+    p.add_argument("--name", default="runner", help="runner name in the profile")
+    p.add_argument("--out", required=True, help="profile file to write (JSON)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--report", help="also write the report figures to this folder")
+
+
+def parse_trial(spec: str) -> tuple[str, dict]:
+    parts = spec.split(",")
+    opts = {}
+    for part in parts[1:]:
+        key, sep, value = part.partition("=")
+        if not sep or key not in TRIAL_KEYS:
+            raise InputError(f"--trial {spec!r}: expected key=value with key one of {TRIAL_KEYS}, found {part!r}")
+        opts[key] = value
+    if "pulses" in opts and "belt_speed" in opts:
+        raise InputError(f"--trial {spec!r}: give pulses= or belt_speed=, not both")
+    if "belt_speed" in opts:
+        try:
+            opts["belt_speed"] = float(opts["belt_speed"])
+        except ValueError:
+            raise InputError(f"--trial {spec!r}: belt_speed must be a number in m/s, found {opts['belt_speed']!r}") from None
+    return parts[0], opts
+
+
+def _load_tracks(path: str):
+    from gaitfit.io.markers_csv import MAGIC, load_markers_csv
+    with open(path, "rb") as f:
+        head = f.read(len(MAGIC))
+    if head.decode("utf-8", "replace") == MAGIC:
+        return load_markers_csv(path), "csv"
+    from gaitfit.io.markers import load_markers
+    tracks = load_markers(path)
+    return tracks, tracks.meta.get("format", "")
+
+
+def model_tracks(raw, markerset, static):
+    """Model points of a trial (joint centres of the marker set); the hip centres stand for O."""
+    from gaitfit.markerset import joint_centres
+    from gaitfit.skeleton import MODEL_POINTS
+    names = [n for n in markerset.points if n in MODEL_POINTS]
+    if "R.hip" in names and "pelvis" in names:
+        names.remove("pelvis")          # the model's root O is the hip centre, not the pelvis markers' mean
+    if markerset.needs_static() and static is None:
+        raise InputError(f"marker set {markerset.name} builds joint centres from a standing trial: give --static FILE")
+    return joint_centres(raw, markerset, static=static, names=names)
+
+
+def load_trial(spec: str, *, markerset_name=None, static=None):
+    """A gaitfit.fit.Trial from a --trial spec (all file reading happens here)."""
+    from gaitfit.events import detect_events
+    from gaitfit.fit import Trial, events_from_gait_events
+    from gaitfit.io.markers import load_markerset
+    path, opts = parse_trial(spec)
+    raw, fmt = _load_tracks(path)
+    ms = load_markerset(markerset_name or ("rbds" if fmt == "rbds" else "model"))
+    speed = opts.get("belt_speed")
+    pulses = None
+    if "pulses" in opts:
+        from gaitfit.io.pulselog import load_pulse_log
+        pulses = load_pulse_log(opts["pulses"])
+    elif speed is None:
+        from gaitfit.io.rbds import belt_speed_from_name
+        speed = belt_speed_from_name(path)
+        if speed is None:
+            raise InputError(f"--trial {spec!r}: no belt speed: add belt_speed=V (m/s) or pulses=LOG")
+    ev_speed = speed if speed is not None else float(pulses.distance_m / max(pulses.duration_s, 1e-9))
+    sources = {"markers": path, **{k: v for k, v in opts.items() if k in ("pulses", "forces", "events")}}
+    if "events" in opts:
+        from gaitfit.io.simfiles import load_events_csv
+        events, method = load_events_csv(opts["events"]), "file"
+    else:
+        forces = None
+        if "forces" in opts:
+            from gaitfit.io.rbds import load_rbds_forces
+            forces = load_rbds_forces(opts["forces"])
+        ge = detect_events(raw, markerset=ms, belt_speed_mps=ev_speed, forces=forces)
+        events, method = events_from_gait_events(ge), ge.method
+    tracks = model_tracks(raw, ms, static) if fmt != "csv" or ms.name != "model" else raw
+    name = Path(path).stem
+    return Trial(tracks, events, belt_speed_mps=None if pulses is not None else speed, pulses=pulses, name=name,
+                 sources=sources), method
+
+
+DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "fit.toml"
+
+
+def load_fit_config(path) -> dict:
+    """The [fit] table of a settings TOML ({} when the default file is absent)."""
+    import tomllib
+    p = Path(path) if path else DEFAULT_CONFIG
+    if not p.is_file():
+        if path:
+            raise InputError(f"{p}: no such fit settings file")
+        return {}
+    try:
+        with open(p, "rb") as f:
+            return dict(tomllib.load(f).get("fit", {}))
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{p}: not valid TOML: {exc}") from None
+
+
+def provenance_inputs(paths) -> list[dict]:
+    """Each input file with its size and SHA-256."""
+    import hashlib
+    out = []
+    for p in paths:
+        data = Path(p).read_bytes()
+        out.append({"path": str(p), "bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()})
+    return out
+
+
+def load_settings(args):
+    from gaitfit.fit import FitSettings, settings_from_dict
+    base = load_fit_config(args.config)
+    over = {k: v for k, v in (("normalization", args.normalization), ("n_harmonics", args.harmonics)) if v is not None}
+    return settings_from_dict({**base, **over}) if (base or over) else FitSettings()
+
+
+def run(args) -> int:
+    import json
+
+    from gaitfit.fit import fit
+    from gaitfit.fit._profile import fit_json, result_to_profile
+    from gaitfit.io.markers import load_markers
+    from gaitfit.io.profile_file import save_profile
+
+    settings = load_settings(args)
+    static = load_markers(args.static) if args.static else None
+    loaded = [load_trial(s, markerset_name=args.markerset, static=static) for s in args.trial]
+    trials = [t for t, _ in loaded]
+    result = fit(trials, settings)
+    files = [p for t in trials for p in t.sources.values()] + ([args.static] if args.static else [])
+    profile = result_to_profile(result, name=args.name, inputs=provenance_inputs(files),
+                                event_methods=[m for _, m in loaded])
+    out = save_profile(args.out, profile)
+    if args.report:
+        from gaitfit.plots.report import write_report
+        write_report(profile, args.report)
+    if args.json:
+        print(json.dumps(fit_json(result), indent=2))
+    else:
+        print(f"fit {result.status}: {result.message}\nprofile -> {out}")
+        for t in fit_json(result)["trials"]:
+            p = t["predicted"]
+            print(f"  {t['name']}: {p['speed_mps']:.2f} m/s stride {p['stride_length_m']:.3f} m, cycle "
+                  f"{p['cycle_time_s']:.3f} s, support {p['support_time_s']:.3f} s, flight {p['flight_time_s']:.3f} s, "
+                  f"cadence {p['cadence_spm']:.1f} steps/min; marker RMSE {1000 * t['marker_rmse_m']:.1f} mm")
+    return 0 if result.status == "ok" else 1

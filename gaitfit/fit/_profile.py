@@ -1,0 +1,70 @@
+"""FitResult -> RunnerProfile (fit quality, intervals, report data in .fit) and the --json dict."""
+from __future__ import annotations
+
+import numpy as np
+
+from gaitfit import __version__
+from gaitfit.laws import LAW_COEFFICIENTS
+from gaitfit.profile import RunnerProfile
+from gaitfit.fit._report_data import report_data
+
+FIT_FORMAT_VERSION = 1
+
+
+def _laws_json(result) -> dict:
+    ci = result.ci95()
+    vals = dict(zip(LAW_COEFFICIENTS, result.law_values().tolist()))
+    out = {k: vals[k] for k in LAW_COEFFICIENTS}
+    out["normalization"] = result.laws.normalization
+    out["ci95"] = ci
+    out |= {f"{k}_ci95": ci[k] for k in LAW_COEFFICIENTS}
+    return out
+
+
+def fit_json(result) -> dict:
+    """What `gaitfit fit --json` prints."""
+    trials = []
+    for t in result.trials:
+        trials.append({"name": t["name"], "predicted": result.predict(t["predicted"]["speed_mps"]),
+                       "measured": t["measured"], "marker_rmse_m": t["marker_rmse_all_m"],
+                       "marker_rmse_per_point_m": t["marker_rmse_m"]})
+    allr = [t["marker_rmse_all_m"] ** 2 * t["n_frames"] for t in result.trials]
+    return {"status": result.status, "message": result.message, "laws": _laws_json(result),
+            "identifiability": {"not_determined": result.identifiability["not_determined"],
+                                "determined": result.identifiability["determined"]},
+            "trials": trials,
+            "marker_rmse_m": float(np.sqrt(sum(allr) / sum(t["n_frames"] for t in result.trials))),
+            "marker_rmse_per_point_m": result.marker_rmse_m, "event_errors_s": result.event_errors_s,
+            "solve_s": result.solve_s}
+
+
+def frozen_parameters(result) -> list[str]:
+    from gaitfit.fit._params import param_names
+    all_names = param_names(result.params, [d.name for d in result.problem.trials])
+    free = set(result.free_names)
+    groups = sorted({n.rsplit(".", 1)[0] for n in all_names if n not in free and not n.startswith(
+        ("angle_slope", "root_slope")) and ".clock" not in n and ".drift" not in n and "cadence_eps" not in n})
+    return groups
+
+
+def result_to_profile(result, *, name="runner", inputs=(), event_methods=()) -> RunnerProfile:
+    """The profile file's content: laws, skeleton, profile at the reference speed, fit, provenance."""
+    j = fit_json(result)
+    s = result.settings
+    p = result.params
+    fit = {"fit_format_version": FIT_FORMAT_VERSION, "status": result.status, "message": result.message,
+           "normalization": result.laws.normalization, "ci95": result.ci95(), "se": result.se(),
+           "correlation": result.correlation().tolist(), "identifiability": result.identifiability,
+           "marker_rmse_m": result.marker_rmse_m, "marker_rmse_all_m": j["marker_rmse_m"],
+           "event_errors_s": result.event_errors_s, "trials": j["trials"],
+           "body": {"leg_length_m": float(result.body.leg_length_m), "height_m": float(result.body.height_m)},
+           "reference_speed_mps": float(result.problem.v_ref_mps),
+           "frozen": frozen_parameters(result), "event_methods": list(event_methods),
+           "residual_sd": float(np.sqrt(result.s2)), "solve_s": result.solve_s,
+           "passes": [dict(q) for q in result.passes], "report": report_data(result)}
+    if s.speed_dependent_profile:
+        fit["profile_slope_per_mps"] = {"angle_coef_deg": np.rad2deg(np.asarray(p.angle_slope_rad)).tolist(),
+                                        "root_coef_m": np.asarray(p.root_slope_m).tolist()}
+    prov = {"gaitfit_version": __version__, "inputs": list(inputs), "settings": s.to_dict(),
+            "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
+    return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=fit, provenance=prov)

@@ -1,0 +1,141 @@
+"""The fit report: figures a sports scientist looks at, and a short text summary (matplotlib, Agg).
+
+Reads only the profile: laws, skeleton, profiles and profile.fit (intervals, per-trial
+summaries and the compact cycle averages in fit["report"], see gaitfit.fit._report_data).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from gaitfit.io.atomic import write_atomic
+
+FIGURES = ("markers_cycle.png", "joint_angles.png", "laws_vs_speed.png", "residuals_time.png", "marker_rmse.png")
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _arr(x):
+    return np.asarray([np.nan if v is None else v for v in np.ravel(x)], float).reshape(np.shape(x))
+
+
+def _markers_figure(plt, rep, path):
+    trials = rep["trials"]
+    fig, axes = plt.subplots(len(trials), 1, figsize=(9, 3.2 * len(trials)), squeeze=False)
+    for ax, t in zip(axes[:, 0], trials):
+        obs, fit = np.asarray(_arr(t["observed_xy_m"])), np.asarray(_arr(t["fitted_xy_m"]))
+        for i, name in enumerate(t["points"]):
+            line, = ax.plot(obs[:, i, 0], obs[:, i, 1], ".", ms=3)
+            ax.plot(fit[:, i, 0], fit[:, i, 1], "-", color=line.get_color(), lw=1, label=name)
+        ax.set_title(f"{t['name']}: cycle-averaged points, measured (dots) vs fitted (lines)")
+        ax.set_xlabel("x forward [m]"), ax.set_ylabel("y up [m]"), ax.set_aspect("equal")
+        ax.legend(fontsize=6, ncol=2, loc="upper right")
+    fig.tight_layout(), fig.savefig(path, dpi=110), plt.close(fig)
+
+
+def _angles_figure(plt, profile, rep, path):
+    from gaitfit.angles import PROFILE_JOINTS, table1_range_deg
+    from gaitfit.motion import fourier_basis
+    phase = np.linspace(0, 1, 101)
+    fitted = np.rad2deg(np.asarray(fourier_basis(phase, profile.profile.n_harmonics)) @ np.asarray(profile.profile.angle_coef_rad).T)
+    fig, axes = plt.subplots(2, 3, figsize=(12, 6))
+    for ax, j, col in zip(axes.ravel(), PROFILE_JOINTS, fitted.T):
+        ax.plot(phase, col, "k-", lw=2, label="fitted")
+        for t in rep["trials"]:
+            obs = t["observed_angle_deg"].get(j)
+            if obs is not None:
+                ax.plot((np.arange(t["phase_bins"]) + 0.5) / t["phase_bins"], _arr(obs), ".", ms=4, label=t["name"])
+        if j != "trunk_lean":
+            lo, hi = table1_range_deg(j)
+            ax.axhspan(lo, hi, color="g", alpha=0.08, label="Table 1 running range")
+        ax.set_title(j), ax.set_xlabel("phase (0 = right strike)"), ax.set_ylabel("deg")
+    axes[0, 0].legend(fontsize=6)
+    fig.tight_layout(), fig.savefig(path, dpi=110), plt.close(fig)
+
+
+def _laws_figure(plt, profile, path):
+    from gaitfit.laws import GaitLaws, gait_timing
+    fit = profile.fit
+    speeds = [t["predicted"]["speed_mps"] for t in fit["trials"]]
+    v = np.linspace(max(1.5, min(speeds) - 1.0), max(speeds) + 1.0, 60)
+    body = profile.body
+    fitted = gait_timing(profile.laws, v, body, validate=False)
+    paper = gait_timing(GaitLaws(normalization=profile.laws.normalization), v, body, validate=False)
+    keys = ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s")
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
+    for ax, k in zip(axes, keys):
+        ax.plot(v, np.asarray(getattr(fitted, k)), "b-", label="fitted")
+        ax.plot(v, np.asarray(getattr(paper, k)), "r--", label="paper's coefficients")
+        for t in fit["trials"]:
+            p = t["predicted"]
+            ax.errorbar(p["speed_mps"], p[k], yerr=[[p[k] - p[f"{k}_ci95"][0]], [p[f"{k}_ci95"][1] - p[k]]], fmt="bo", ms=3)
+            m = t["measured"].get(k)
+            if m is not None:
+                ax.plot(p["speed_mps"], m, "ks", ms=5, label="measured (mean)" if t is fit["trials"][0] else None)
+        ax.set_xlabel("speed [m/s]"), ax.set_title(k)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"eq 1-4, normalisation {profile.laws.normalization!r}: fitted with 95% intervals at the trials")
+    fig.tight_layout(), fig.savefig(path, dpi=110), plt.close(fig)
+
+
+def _residuals_figure(plt, rep, path):
+    fig, ax = plt.subplots(figsize=(10, 3.5))
+    for t in rep["trials"]:
+        ax.plot(_arr(t["residual_time_s"]), 1000 * _arr(t["residual_rms_m"]), label=t["name"])
+    ax.set_xlabel("time [s]"), ax.set_ylabel("marker residual RMS [mm]"), ax.legend(fontsize=7)
+    ax.set_title("residuals over time (0.2 s bins, all model points)")
+    fig.tight_layout(), fig.savefig(path, dpi=110), plt.close(fig)
+
+
+def _rmse_figure(plt, rmse, path):
+    names = sorted(rmse, key=rmse.get, reverse=True)
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    ax.bar(names, [1000 * rmse[n] for n in names])
+    ax.axhline(20, color="r", ls="--", label="2 cm (lab IK level)")
+    ax.set_ylabel("RMSE [mm]"), ax.set_title("per-point marker RMSE (worst first)"), ax.legend()
+    ax.tick_params(axis="x", rotation=60, labelsize=7)
+    fig.tight_layout(), fig.savefig(path, dpi=110), plt.close(fig)
+
+
+def summary_text(profile) -> str:
+    fit = profile.fit
+    rmse = fit.get("marker_rmse_m", {})
+    worst = sorted(rmse, key=rmse.get, reverse=True)[:3]
+    lines = [f"gaitfit fit report: {profile.name}", f"status: {fit.get('status')} ({fit.get('message')})",
+             f"normalisation: {profile.laws.normalization}", "laws (95% intervals):"]
+    for k, (lo, hi) in fit.get("ci95", {}).items():
+        lines.append(f"  {k:3s} = {float(getattr(profile.laws, k)):.4f}  [{lo:.4f}, {hi:.4f}]")
+    nd = fit.get("identifiability", {}).get("not_determined", [])
+    lines.append("not determined by the data: " + (", ".join(nd) if nd else "none"))
+    for t in fit.get("trials", []):
+        p, m = t["predicted"], t["measured"]
+        lines.append(f"  {t['name']}: {p['speed_mps']:.2f} m/s  cycle {p['cycle_time_s']:.3f} s (measured {m['cycle_time_s']:.3f}), "
+                     f"support {p['support_time_s']:.3f} s ({m['support_time_s']:.3f}), flight {p['flight_time_s']:.3f} s "
+                     f"({m['flight_time_s']:.3f}), marker RMSE {1000 * t['marker_rmse_m']:.1f} mm")
+    lines.append("worst points: " + ", ".join(f"{n} {1000 * rmse[n]:.1f} mm" for n in worst))
+    lines.append(f"frozen (not observed): {', '.join(fit.get('frozen', [])) or 'none'}")
+    return "\n".join(lines) + "\n"
+
+
+def write_report(profile, out_dir) -> Path:
+    """All figures and summary.txt into out_dir; returns the folder."""
+    plt = _plt()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rep = profile.fit.get("report")
+    if not rep:
+        from gaitfit.errors import InputError
+        raise InputError(f"profile {profile.name!r} has no fit report data (fit['report']); refit with gaitfit fit")
+    _markers_figure(plt, rep, out / FIGURES[0])
+    _angles_figure(plt, profile, rep, out / FIGURES[1])
+    _laws_figure(plt, profile, out / FIGURES[2])
+    _residuals_figure(plt, rep, out / FIGURES[3])
+    _rmse_figure(plt, profile.fit.get("marker_rmse_m", {}), out / FIGURES[4])
+    write_atomic(out / "summary.txt", summary_text(profile))
+    return out
