@@ -37,21 +37,37 @@ class VideoTrackResult:
 
 
 def _decoded(reader: VideoReader, depth: int = 8):
-    """Frames from a background thread (cv2 releases the GIL while decoding)."""
+    """Frames from a background thread (cv2 releases the GIL while decoding); stops cleanly when closed."""
     q: queue.Queue = queue.Queue(maxsize=depth)
-    stop = object()
+    done = object()
+    stop = threading.Event()
 
     def work():
         try:
             for f in reader:
-                q.put(f)
+                while not stop.is_set():
+                    try:
+                        q.put(f, timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if stop.is_set():
+                    return
         finally:
-            q.put(stop)
+            q.put(done)
     th = threading.Thread(target=work, daemon=True)
     th.start()
-    while (item := q.get()) is not stop:
-        yield item
-    th.join()
+    try:
+        while (item := q.get()) is not done:
+            yield item
+    finally:
+        stop.set()
+        while th.is_alive():
+            try:
+                q.get(timeout=0.1)
+            except queue.Empty:
+                pass
+        th.join()
 
 
 def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectSettings(),

@@ -12,12 +12,13 @@ markers are dropped (NaN) and the frame is flagged. Unmatched markers are NaN.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from itertools import combinations, permutations
+from itertools import permutations
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from gaitfit.errors import InputError
+from gaitfit.vision.groups import GroupModel
 
 BIG = 1e9
 
@@ -30,6 +31,7 @@ class TrackSettings:
     reacquire_gate_px: float = 25.0    # stage B gate around a group-based prediction
     length_tolerance: float = 0.4      # relative change of a group distance counted as broken
     length_tolerance_px: float = 4.0   # ... or this many pixels, whichever is larger
+    lost_cost_factor: float = 1.5      # cost weight of markers lost for longer than recent_frames
     vote_tol_px: float = 4.0           # group shift vote: a member lands when this close to a detection
     repair_margin_px: float = 2.0      # a repairing permutation must sit this close to the predictions
     init_gate_px: float = 40.0         # gate for a marker whose velocity is not known yet (just labelled)
@@ -46,9 +48,7 @@ class TrackState:
     vel: np.ndarray = field(init=False)
     lost: np.ndarray = field(init=False)
     diam: np.ndarray = field(init=False)
-    ref: dict = field(default_factory=dict)      # (i, j) -> reference distance px
     offsets: dict = field(default_factory=dict)  # group -> {marker: reference position}
-    tri: dict = field(default_factory=dict)      # (i, j, k) -> sign of the triangle's orientation
 
     def __post_init__(self):
         m = len(self.names)
@@ -59,12 +59,17 @@ class TrackState:
         self.vel_known = np.zeros(m, dtype=bool)
 
 
-def _assign(pred: np.ndarray, gate: np.ndarray, det: np.ndarray):
-    """Pairs (marker row, detection col) of the optimal assignment within each row's gate."""
+def _assign(pred: np.ndarray, gate: np.ndarray, det: np.ndarray, weight: np.ndarray | None = None):
+    """Pairs (row, detection) of the optimal assignment inside each row's gate.
+
+    Forbidden pairs cost BIG, so the solver first matches as many rows as the gates
+    allow, then minimises the (weighted) distance.
+    """
     if len(pred) == 0 or len(det) == 0:
         return []
+    w = np.ones(len(pred)) if weight is None else weight
     d = np.linalg.norm(pred[:, None, :] - det[None, :, :2], axis=2)
-    cost = np.where(d <= gate[:, None], d, BIG)
+    cost = np.where(d <= gate[:, None], d * w[:, None], BIG)
     rows, cols = linear_sum_assignment(cost)
     return [(r, c) for r, c in zip(rows, cols) if cost[r, c] < BIG]
 
@@ -103,13 +108,6 @@ def _common_offset(pred: np.ndarray, det: np.ndarray, gate_px: float, tol_px: fl
     return off[best] if score[best] >= 2 and score[best] > score[0] + 0.5 else np.zeros(2)
 
 
-def _flatness(a, b, c) -> float:
-    """Signed area of triangle abc over its longest side squared (NaN when a point is missing)."""
-    cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-    longest = max(np.sum((b - a) ** 2), np.sum((c - a) ** 2), np.sum((c - b) ** 2))
-    return float(cross / longest) if longest > 0 else float("nan")
-
-
 class Tracker:
     """Frame-by-frame labelled tracker. Feed detections with `step`; positions come back per frame."""
 
@@ -121,6 +119,9 @@ class Tracker:
         self.frame = 0
         self.repaired = 0
         self.flagged: list[int] = []
+        self.model = GroupModel(groups, length_tolerance=settings.length_tolerance,
+                                length_tolerance_px=settings.length_tolerance_px,
+                                min_area_fraction=settings.min_area_fraction)
 
     # -- stages -------------------------------------------------------------------------
     def _take_labels(self, det, used, out):
@@ -134,32 +135,48 @@ class Tracker:
                     out[m] = det[j, :2]
                     self.state.diam[m] = det[j, 2]
 
-    def _stage_a(self, det, used, out):
+    def _stage_a(self, det, used, out, max_lost: int):
+        """One optimal assignment for every marker seen within max_lost frames.
+
+        Recently seen markers have tight, speed-scaled gates; markers lost for longer have
+        wider gates and pay lost_cost_factor per pixel, so that they only take a detection
+        no tracked marker explains better.
+        """
         st = self.state
-        idx = np.flatnonzero((st.lost < self.s.recent_frames + 1) & np.isnan(out[:, 0]))
+        idx = np.flatnonzero((st.lost <= max_lost) & np.isnan(out[:, 0]))
         free = np.array(sorted(set(range(len(det))) - used), dtype=int)
         if len(idx) == 0 or len(free) == 0:
             return
         steps = st.lost[idx] + 1
         pred = st.pos[idx] + st.vel[idx] * steps[:, None]
-        gate = self.s.gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
-        gate = np.where(st.vel_known[idx], gate, self.s.init_gate_px)
+        speed = np.linalg.norm(st.vel[idx], axis=1)
+        recent = st.lost[idx] <= self.s.recent_frames
+        gate = np.where(recent, self.s.gate_px, self.s.reacquire_gate_px) + self.s.gate_speed_factor * speed * steps
+        gate = np.where(st.vel_known[idx], gate, np.maximum(gate, self.s.init_gate_px))
+        d = np.linalg.norm(pred[:, None, :] - det[None, free, :2], axis=2)
+        close = d.min(axis=1) <= self.s.vote_tol_px
+        in_idx = {m: r for r, m in enumerate(idx)}
         for g in st.groups:
-            rows = [r for r, m in enumerate(idx) if m in g]
-            if len(rows) >= 2:
+            rows = [in_idx[m] for m in g if m in in_idx]
+            if len(rows) >= 2 and not close[rows].all():
                 pred[rows] += _common_offset(pred[rows], det[free, :2], float(gate[rows].max()), self.s.vote_tol_px)
-        for r, c in _assign(pred, gate, det[free]):
+        weight = np.where(recent, 1.0, self.s.lost_cost_factor)
+        for r, c in _assign(pred, gate, det[free], weight):
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
 
     def _group_residual(self, out) -> dict:
         """Group -> mean innovation (measured - predicted) of its members tracked without a break."""
         st = self.state
+        ok = (st.lost == 0) & st.vel_known & ~np.isnan(out[:, 0])
+        if not ok.any():
+            return {}
+        innov = out - st.pos - st.vel
         res = {}
         for g in st.groups:
-            ks = [k for k in g if st.lost[k] == 0 and st.vel_known[k] and not np.isnan(out[k]).any()]
+            ks = [k for k in g if ok[k]]
             if ks:
-                res[g] = np.mean([out[k] - st.pos[k] - st.vel[k] for k in ks], axis=0)
+                res[g] = innov[ks].mean(axis=0)
         return res
 
     def _group_prediction(self, m, out):
@@ -247,29 +264,11 @@ class Tracker:
                     out[g[a]] = det[cand[j], :2]
                     used.add(int(cand[j]))
 
-    # -- consistency --------------------------------------------------------------------
-    def _violations(self, g, pts) -> dict:
-        bad = {}
-        for a in range(len(g)):
-            for b in range(a + 1, len(g)):
-                d0 = self.state.ref.get((g[a], g[b]))
-                if d0 is None or np.isnan(pts[a]).any() or np.isnan(pts[b]).any():
-                    continue
-                err = abs(np.linalg.norm(pts[a] - pts[b]) - d0)
-                if err > max(self.s.length_tolerance * d0, self.s.length_tolerance_px):
-                    bad[(a, b)] = err
-        for (a, b, c) in combinations(range(len(g)), 3):
-            sign = self.state.tri.get((g[a], g[b], g[c]))
-            if sign is not None:
-                f = _flatness(pts[a], pts[b], pts[c])
-                if not np.isnan(f) and f * sign < -self.s.min_area_fraction / 2:
-                    bad[(a, b)] = bad[(a, c)] = bad[(b, c)] = abs(f)
-        return bad
-
-    def _check_group(self, g, out) -> bool:
-        pts = np.array([out[k] for k in g])
-        if not self._violations(g, pts):
-            return True
+    # -- consistency ---------------------------------------------------------------------
+    def _check_group(self, gi, out) -> bool:
+        """Repair (if a permutation fits and sits as close to the predictions) or drop doubtful markers."""
+        g = self.state.groups[gi]
+        pts = out[list(g)].copy()
         seen = [a for a in range(len(g)) if not np.isnan(pts[a]).any()]
         st = self.state
         pred = np.array([st.pos[k] + st.vel[k] * (st.lost[k] + 1) if st.lost[k] < 10 ** 6 else (np.nan, np.nan)
@@ -277,41 +276,26 @@ class Tracker:
         now = float(np.nansum(np.linalg.norm(pts[seen] - pred[seen], axis=1)))
         best, best_cost = None, now + self.s.repair_margin_px
         for perm in permutations(seen):
-            trial = pts.copy()
-            trial[seen] = pts[list(perm)]
-            if self._violations(g, trial):
+            trial = out.copy()
+            trial[[g[a] for a in seen]] = pts[list(perm)]
+            if self.model.violation_counts(gi, trial):
                 continue
-            cost = float(np.nansum(np.linalg.norm(trial[seen] - pred[seen], axis=1)))
+            cost = float(np.nansum(np.linalg.norm(pts[list(perm)] - pred[seen], axis=1)))
             if cost < best_cost:
                 best, best_cost = perm, cost
         if best is not None:
-            for a, p in zip(seen, best):
-                out[g[a]] = pts[p]
+            out[[g[a] for a in seen]] = pts[list(best)]
             self.repaired += 1
             return True
-        while True:
-            v = self._violations(g, np.array([out[k] for k in g]))
-            if not v:
-                return False
-            count = np.zeros(len(g))
-            for a, b in v:
-                count[a] += 1
-                count[b] += 1
-            out[g[int(np.argmax(count))]] = np.nan
+        while count := self.model.violation_counts(gi, out):
+            out[max(count, key=count.get)] = np.nan
+        return False
 
     def _learn(self, out):
         st = self.state
+        self.model.learn(out)
         for g in st.groups:
-            for a in g:
-                for b in g:
-                    if a < b and not np.isnan(out[a]).any() and not np.isnan(out[b]).any():
-                        d = float(np.linalg.norm(out[a] - out[b]))
-                        st.ref[(a, b)] = d if (a, b) not in st.ref else 0.9 * st.ref[(a, b)] + 0.1 * d
-            for tri in combinations(g, 3):
-                f = _flatness(*(out[k] for k in tri))
-                if tri not in st.tri and abs(f) > self.s.min_area_fraction:
-                    st.tri[tri] = float(np.sign(f))
-            if all(not np.isnan(out[k]).any() for k in g):
+            if not np.isnan(out[list(g), 0]).any():
                 st.offsets[g] = {k: out[k].copy() for k in g}
 
     def _update(self, out, max_lost: int):
@@ -334,11 +318,11 @@ class Tracker:
         out = np.full((len(st.names), 2), np.nan)
         used: set[int] = set()
         self._take_labels(det, used, out)
-        self._stage_a(det, used, out)
+        self._stage_a(det, used, out, max_extrapolate_frames)
         self._stage_b_extrapolate(det, used, out, max_extrapolate_frames, self._group_residual(out))
         self._stage_b(det, used, out)
         self._stage_d(det, used, out)
-        ok = all([self._check_group(g, out) for g in st.groups])
+        ok = all([self._check_group(int(gi), out) for gi in self.model.broken_groups(out)])
         if not ok:
             self.flagged.append(self.frame)
         self._learn(out)
