@@ -25,6 +25,7 @@ from gaitfit.errors import InputError, where
 from gaitfit.hardware.transport import DeviceInfo
 
 MAGIC = "# gaitfit reports 1"
+EPS_S = 1e-7
 INFO_KEYS = ("vendor_id", "product_id", "serial_number", "manufacturer", "product", "interface_number",
              "usage_page", "usage")
 
@@ -187,7 +188,8 @@ class FakeTransport:
         bus, reps = self.bus, self.bus.script.reports
         deadline = bus.now() + timeout_ms / 1000.0
         while True:
-            tau = bus.now()
+            now = bus.now()
+            tau = now + EPS_S                        # a sleep may land a rounding error short
             if self.dead or tau >= self.unplug_s:
                 self.dead = True
                 raise OSError("read error (fake bus: device unplugged)")
@@ -201,9 +203,9 @@ class FakeTransport:
                 bus._cursor += 1
                 return reps[bus._cursor - 1][1][:max_len]
             if nxt > deadline:
-                bus.sleep(max(0.0, deadline - tau))
+                bus.sleep(max(0.0, deadline - now))
                 return b""
-            bus.sleep(max(0.0, nxt - tau))
+            bus.sleep(max(EPS_S, nxt - now))
 
     def close(self) -> None:
         self.dead = True
