@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from gaitfit.errors import InputError
@@ -107,6 +107,7 @@ def test_reports_file_round_trip_and_errors():
 @given(st.integers(0, 20), st.sampled_from(["0.1 1 02", "x 01", "0.5 unplug", "0.5 unplug -1", "-1 01", "0.1 zz",
                                             "0.0 01 02"]))
 def test_a_bad_reports_line_is_named(at, junk):
+    assume(not (junk == "0.0 01 02" and at == 0))            # a time going backwards needs a line before it
     lines = ["# gaitfit reports 1", "# vendor_id = 1", "# product_id = 2"]
     body = [f"{0.1 + 0.01 * i:.6f} 01 {i:02x}" for i in range(20)]
     body.insert(at, junk)
