@@ -51,8 +51,12 @@ def _orient(corners: np.ndarray, board: Checkerboard) -> np.ndarray:
     return corners
 
 
-def calibrate_intrinsics(frames, board: Checkerboard, size_px: tuple[int, int]) -> Calibration:
-    """Calibrate from an iterable of grey frames; frames without a whole board are skipped."""
+def calibrate_intrinsics(frames, board: Checkerboard, size_px: tuple[int, int], *, fix_k3: bool = True) -> Calibration:
+    """Calibrate from an iterable of grey frames; frames without a whole board are skipped.
+
+    fix_k3 keeps the sixth-order radial term at 0 (OpenCV's advice for ordinary lenses:
+    without wide-angle views it is not identifiable and trades off against k2).
+    """
     import cv2
     obj = np.concatenate([board.corners_m(), np.zeros((board.rows * board.cols, 1))], axis=1).astype(np.float32)
     objs, imgs = [], []
@@ -64,7 +68,8 @@ def calibrate_intrinsics(frames, board: Checkerboard, size_px: tuple[int, int]) 
     if len(imgs) < 4:
         raise InputError(f"calibration: found the {board.cols}x{board.rows} board in {len(imgs)} frames, "
                          "need at least 4 views at different angles")
-    rms, k, dist, _, _ = cv2.calibrateCamera(objs, imgs, size_px, None, None)
+    flags = cv2.CALIB_FIX_K3 if fix_k3 else 0
+    rms, k, dist, _, _ = cv2.calibrateCamera(objs, imgs, size_px, None, None, flags=flags)
     d = dist.ravel()[:5]
     cam = Camera(fx_px=k[0, 0], fy_px=k[1, 1], cx_px=k[0, 2], cy_px=k[1, 2], width_px=size_px[0],
                  height_px=size_px[1], dist=tuple(float(x) for x in d))

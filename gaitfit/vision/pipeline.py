@@ -93,6 +93,8 @@ def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectS
     if not rows:
         raise InputError(f"{path}: the video has no decodable frames (header says {expected})")
     pixels = np.array(rows)
+    if max_frames is None and expected > len(rows):
+        pixels[-1] = np.nan    # truncated file: its last frame is only partly decoded, so it reports nothing
     late = [f for f in labels if f >= len(rows)]
     if late:
         raise InputError(f"{path}: labels given for frame {min(late)} but the video has {len(rows)} frames")

@@ -31,7 +31,8 @@ class TrackSettings:
     reacquire_gate_px: float = 25.0    # stage B gate around a group-based prediction
     length_tolerance: float = 0.4      # relative change of a group distance counted as broken
     length_tolerance_px: float = 4.0   # ... or this many pixels, whichever is larger
-    lost_cost_factor: float = 1.5      # cost weight of markers lost for longer than recent_frames
+    lost_cost_factor: float = 1.5      # cost weight of markers not seen in the previous frame
+    ambiguity_px: float = 3.0          # rival predictions this close to a detection make it ambiguous
     vote_tol_px: float = 4.0           # group shift vote: a member lands when this close to a detection
     repair_margin_px: float = 2.0      # a repairing permutation must sit this close to the predictions
     init_gate_px: float = 40.0         # gate for a marker whose velocity is not known yet (just labelled)
@@ -149,6 +150,7 @@ class Tracker:
             return
         steps = st.lost[idx] + 1
         pred = st.pos[idx] + st.vel[idx] * steps[:, None]
+        self._rigid_for_lost(idx, pred)
         speed = np.linalg.norm(st.vel[idx], axis=1)
         recent = st.lost[idx] <= self.s.recent_frames
         gate = np.where(recent, self.s.gate_px, self.s.reacquire_gate_px) + self.s.gate_speed_factor * speed * steps
@@ -159,11 +161,48 @@ class Tracker:
         for g in st.groups:
             rows = [in_idx[m] for m in g if m in in_idx]
             if len(rows) >= 2 and not close[rows].all():
-                pred[rows] += _common_offset(pred[rows], det[free, :2], float(gate[rows].max()), self.s.vote_tol_px)
-        weight = np.where(recent, 1.0, self.s.lost_cost_factor)
-        for r, c in _assign(pred, gate, det[free], weight):
+                reach = max(2 * float(gate[rows].max()), self.s.init_gate_px)
+                pred[rows] += _common_offset(pred[rows], det[free, :2], reach, self.s.vote_tol_px)
+        weight = np.where(st.lost[idx] == 0, 1.0, self.s.lost_cost_factor)
+        pairs = _assign(pred, gate, det[free], weight)
+        taken = {r for r, _ in pairs}
+        rival = [r for r in range(len(idx)) if r not in taken and st.lost[idx[r]] <= 1]
+        for r, c in pairs:
+            if self._ambiguous(idx, r, c, rival, pred, det[free, :2]):
+                continue
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
+
+    def _ambiguous(self, idx, r, c, rival, pred, det) -> bool:
+        """True when an unmatched marker of another group, seen until just now, explains detection c about as well.
+
+        That is the moment a far-side marker slips behind a near-side one: the detection is
+        given to neither, rather than risk a swap.
+        """
+        mine = np.linalg.norm(pred[r] - det[c])
+        for q in rival:
+            if not any(idx[r] in g and idx[q] in g for g in self.state.groups):
+                if np.linalg.norm(pred[q] - det[c]) < mine + self.s.ambiguity_px:
+                    return True
+        return False
+
+    def _rigid_for_lost(self, idx, pred) -> None:
+        """Predict lost members of a group from its members seen last frame and the group's last full shape."""
+        st = self.state
+        row = {m: r for r, m in enumerate(idx)}
+        for g in st.groups:
+            if g not in st.offsets:
+                continue
+            lost = [m for m in g if m in row and st.lost[m] > 0]
+            seen = [m for m in g if st.lost[m] == 0 and st.vel_known[m]]
+            if not lost or len(seen) < 2:
+                continue
+            ref = np.array([st.offsets[g][k] for k in seen + lost])
+            cur = np.full_like(ref, np.nan)
+            cur[:len(seen)] = st.pos[seen] + st.vel[seen]
+            p = _rigid_predict(ref, cur)
+            for i, m in enumerate(lost):
+                pred[row[m]] = p[len(seen) + i]
 
     def _group_residual(self, out) -> dict:
         """Group -> mean innovation (measured - predicted) of its members tracked without a break."""
@@ -287,8 +326,8 @@ class Tracker:
             out[[g[a] for a in seen]] = pts[list(best)]
             self.repaired += 1
             return True
-        while count := self.model.violation_counts(gi, out):
-            out[max(count, key=count.get)] = np.nan
+        count = self.model.violation_counts(gi, out)
+        out[list(count)] = np.nan
         return False
 
     def _learn(self, out):
