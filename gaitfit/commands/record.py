@@ -20,14 +20,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--replay-reports", metavar="FILE", default=None,
                         help="replay a recorded reports file through the fake transport instead of a USB device "
                              "(testing and demos; format in docs/treadmill.md)")
+    parser.add_argument("--save-reports", metavar="FILE", default=None,
+                        help="also save every raw HID report (with arrival times) for a later --replay-reports")
     parser.add_argument("--progress-interval", type=float, default=0.5, help="seconds between progress lines")
 
 
 class _Session:
     """The recorder's side: writes what the reader sends, keeps the live speed, prints progress."""
 
-    def __init__(self, writer, estimator, t0_s: float):
-        self.writer, self.est, self.t0 = writer, estimator, t0_s
+    def __init__(self, writer, estimator, t0_s: float, reports=None):
+        self.writer, self.est, self.t0, self.reports = writer, estimator, t0_s, reports
         self.unplugged_at, self.gaps, self.events, self.end = None, 0, {}, None
 
     def handle(self, msg) -> None:
@@ -41,8 +43,12 @@ class _Session:
             self.unplugged_at = msg[1] - self.t0
             self.est.mark_gap(self.unplugged_at, math.inf)
             print(f"\ntreadmill unplugged ({msg[2]}); waiting for it to come back", file=sys.stderr)
+        elif kind == "report" and self.reports is not None:
+            self.reports.report(msg[1], msg[2])
         elif kind == "gap":
             self.writer.mark_gap(msg[1] - self.t0, msg[2] - self.t0, msg[3])
+            if self.reports is not None:
+                self.reports.unplug(msg[1], msg[2])
             self.unplugged_at, self.gaps = None, self.gaps + 1
         elif kind == "events":
             self.events = msg[1]
@@ -64,7 +70,8 @@ def _open_reader(args, config):
         from gaitfit.hardware.fake import load_report_script
 
         load_report_script(args.replay_reports)          # fail early on a bad file
-    spec = ReaderSpec(config, serial_number=args.serial, replay_path=args.replay_reports)
+    spec = ReaderSpec(config, serial_number=args.serial, replay_path=args.replay_reports,
+                      forward_reports=bool(args.save_reports))
     reader = ReaderProcess(spec).start()
     first = reader.get(timeout_s=30.0)
     if first is None or first[0] != "connected":
@@ -114,7 +121,14 @@ def _record(args, config, reader, identity, t0, stop) -> int:
         reader.stop()
         raise
     settings = SpeedSettings(debounce_s=config.debounce_s, infer_dropouts=config.infer_dropouts)
-    session = _Session(writer, SpeedEstimator(delta_s_m=config.delta_s_m, settings=settings), t0)
+    reports = None
+    if args.save_reports:
+        from gaitfit.hardware.fake import ReportScriptWriter
+        from gaitfit.hardware.transport import DeviceInfo
+
+        ident = {k: v for k, v in identity.items() if k != "path"}
+        reports = ReportScriptWriter(args.save_reports, DeviceInfo(**ident), t0)
+    session = _Session(writer, SpeedEstimator(delta_s_m=config.delta_s_m, settings=settings), t0, reports)
     tty, reason, next_print = sys.stdout.isatty(), "stopped", t0
     try:
         while session.end is None:
@@ -138,6 +152,8 @@ def _record(args, config, reader, identity, t0, stop) -> int:
         if session.end is not None and session.end[0] == "end" and session.end[1] == "replay finished":
             reason = "replay finished"
         writer.close(reason, pulses=session.est.pulses, gaps=session.gaps, report_events=session.events)
+        if reports is not None:
+            reports.close()
     print(("\r" if tty else "") + session.progress(time.perf_counter()), flush=True)
     print(f"{reason}: wrote {writer.rows} rows to {args.out} ({session.gaps} gap(s); "
           f"report events {session.events}); summary: gaitfit pulses {args.out}")

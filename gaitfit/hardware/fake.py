@@ -109,6 +109,36 @@ def format_report_script(script: ReportScript) -> str:
     return "\n".join(head + [e[2] for e in sorted(events)]) + "\n"
 
 
+class ReportScriptWriter:
+    """Append raw reports to a reports file as they arrive (`gaitfit record --save-reports`).
+    Times are seconds since t0_s, kept non-decreasing."""
+
+    def __init__(self, path, info: DeviceInfo, t0_s: float):
+        self.path, self.t0, self.last_s = Path(path), float(t0_s), 0.0
+        self._f = open(self.path, "w", encoding="utf-8", newline="\n")
+        self._f.write(format_report_script(ReportScript(info)))
+        self._f.flush()
+
+    def _time(self, t_s: float) -> float:
+        self.last_s = max(self.last_s, round(t_s - self.t0, 6))
+        return self.last_s
+
+    def report(self, t_s: float, data: bytes) -> None:
+        self._f.write(f"{self._time(t_s):.6f} " + " ".join(f"{b:02x}" for b in data) + "\n")
+        self._f.flush()
+
+    def unplug(self, t_start_s: float, t_end_s: float) -> None:
+        """The reader sends a gap before the first report after it, so times stay in order."""
+        start = self._time(t_start_s) + 1e-6                      # after the last report before the gap
+        dur = round(t_end_s - self.t0, 6) - start - 1e-6          # before the first report after it
+        if dur > 0:
+            self._f.write(f"{start:.6f} unplug {dur:.6f}\n")
+            self._f.flush()
+
+    def close(self) -> None:
+        self._f.close()
+
+
 def counter_script(pulse_t_s, *, layout, info: DeviceInfo, report_interval_s: float = 0.01,
                    counter_start: int = 0, unplugs=(), garbage_at_s=(), duration_s: float | None = None) -> ReportScript:
     """Reports a counter device would send for true pulse times: every report_interval_s
@@ -185,23 +215,24 @@ class FakeTransport:
         self.unplug_s = min(later) if later else float("inf")
 
     def read(self, max_len: int, timeout_ms: int) -> bytes:
+        """Events in time order: reports sent before the unplug are still read, then OSError."""
         bus, reps = self.bus, self.bus.script.reports
         deadline = bus.now() + timeout_ms / 1000.0
         while True:
             now = bus.now()
             tau = now + EPS_S                        # a sleep may land a rounding error short
-            if self.dead or tau >= self.unplug_s:
-                self.dead = True
+            if self.dead:
                 raise OSError("read error (fake bus: device unplugged)")
-            if bus._cursor >= len(reps):
-                if self.unplug_s == float("inf"):
-                    raise EOFError("replay finished")
-                nxt = self.unplug_s
-            else:
-                nxt = min(reps[bus._cursor][0], self.unplug_s)
-            if nxt <= tau and bus._cursor < len(reps) and reps[bus._cursor][0] <= tau:
+            r_t = reps[bus._cursor][0] if bus._cursor < len(reps) else float("inf")
+            if r_t <= tau and r_t < self.unplug_s:
                 bus._cursor += 1
                 return reps[bus._cursor - 1][1][:max_len]
+            if tau >= self.unplug_s:
+                self.dead = True
+                raise OSError("read error (fake bus: device unplugged)")
+            nxt = min(r_t, self.unplug_s)
+            if nxt == float("inf"):
+                raise EOFError("replay finished")
             if nxt > deadline:
                 bus.sleep(max(0.0, deadline - now))
                 return b""

@@ -8,6 +8,7 @@ messages to the recording process through a queue. Messages (plain tuples):
     ("connected", t_s, identity_dict)     ("pulses", [(seq, t_s), ...])
     ("unplugged", t_s, why)               ("gap", t_start_s, t_end_s, reason)
     ("events", counts_dict)               ("end", why)          ("fatal", why)
+    ("report", t_s, bytes)                only with ReaderSpec.forward_reports
 
 seq counts every pulse the decoder saw since the first report (the first pulse is 0);
 t_s are on the shared monotonic clock (time.perf_counter).
@@ -23,7 +24,7 @@ from gaitfit.hardware.transport import find_device
 
 READ_TIMEOUT_MS = 100
 BACKOFF_INITIAL_S = 0.05
-BACKOFF_MAX_S = 2.0
+BACKOFF_MAX_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,7 @@ class ReaderSpec:
     read_timeout_ms: int = READ_TIMEOUT_MS
     backoff_initial_s: float = BACKOFF_INITIAL_S
     backoff_max_s: float = BACKOFF_MAX_S
+    forward_reports: bool = False          # also send every raw report: ("report", t_s, bytes)
 
 
 def _connect(bus, spec: ReaderSpec):
@@ -127,6 +129,8 @@ class _LoopState:
         if dec.kind == "baseline" and self.gap_start is not None:
             emit(("gap", self.gap_start, t_arrival, "unplugged"))
             self.gap_start = None
+        if self.spec.forward_reports:
+            emit(("report", t_arrival, bytes(data)))
         if dec.pulses:
             self.seq += dec.pulses
             emit(("pulses", [(self.seq, dec.t_s)]))

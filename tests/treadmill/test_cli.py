@@ -137,3 +137,15 @@ def test_devices_on_this_machine_answers():
     pytest.importorskip("hid")
     res = gaitfit("devices")
     assert res.returncode == 0 and res.stdout.strip()
+
+
+def test_saved_reports_replay_to_the_same_pulses(tmp_path):
+    write_script(tmp_path / "s.reports", 1.5, garbage_at_s=[0.5005], counter_start=2 ** 32 - 100)
+    first = gaitfit("record", "--replay-reports", tmp_path / "s.reports", "--out", tmp_path / "a.csv",
+                    "--save-reports", tmp_path / "saved.reports")
+    assert first.returncode == 0, first.stderr
+    again = gaitfit("record", "--replay-reports", tmp_path / "saved.reports", "--out", tmp_path / "b.csv")
+    assert again.returncode == 0, again.stderr
+    a, b = load_pulse_log(tmp_path / "a.csv"), load_pulse_log(tmp_path / "b.csv")
+    assert a.seq.tolist() == b.seq.tolist() and a.seq.size > 100
+    assert b.meta["device"]["serial_number"] == "FAKE-CLI"
