@@ -24,7 +24,8 @@ def add_arguments(p):
                    help="one trial: MARKERS[,pulses=LOG|,belt_speed=V][,forces=FILE][,events=CSV]; repeat per trial")
     p.add_argument("--static", help="standing calibration trial (needed for lab marker sets with joint centres)")
     p.add_argument("--markerset", help="marker set name or .toml (default: rbds for rbds files, else model)")
-    p.add_argument("--config", help="fit settings TOML (default configs/fit.toml if present)")
+    p.add_argument("--config", help="fit settings TOML with a [fit] table (e.g. configs/fit.toml: lab trials); "
+                                    "default: the FitSettings defaults")
     p.add_argument("--normalization", choices=("si", "leg", "height", "froude"), help="normalisation of eq 1 V_R")
     p.add_argument("--harmonics", type=int, help="Fourier harmonics of the joint profiles")
     p.add_argument("--name", default="runner", help="runner name in the profile")
@@ -110,17 +111,14 @@ def load_trial(spec: str, *, markerset_name=None, static=None):
                  sources=sources), method
 
 
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "fit.toml"
-
-
 def load_fit_config(path) -> dict:
-    """The [fit] table of a settings TOML ({} when the default file is absent)."""
+    """The [fit] table of a settings TOML ({} without a file: the FitSettings defaults)."""
     import tomllib
-    p = Path(path) if path else DEFAULT_CONFIG
-    if not p.is_file():
-        if path:
-            raise InputError(f"{p}: no such fit settings file")
+    if not path:
         return {}
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: no such fit settings file")
     try:
         with open(p, "rb") as f:
             return dict(tomllib.load(f).get("fit", {}))

@@ -57,6 +57,9 @@ class TrialData(eqx.Module):
     flight_t_s: Array                    # mid-flight time
     flight_s: Array                      # measured flight duration
     flight_valid: Array
+    cycle_t_s: Array                     # mid-stride time (strike to next strike of the same foot)
+    cycle_s: Array                       # measured stride (cycle) time
+    cycle_valid: Array
     t0_s: Array
     duration_s: Array
     points: tuple = eqx.field(static=True)
@@ -91,6 +94,19 @@ def flights(events: dict) -> tuple[np.ndarray, np.ndarray]:
         if s0 != s1 and np.isfinite(f) and abs(f) < MAX_FLIGHT_S:
             mids.append(0.5 * (on1 + off0)), durs.append(f)
     return np.asarray(mids), np.asarray(durs)
+
+
+def strides(events: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(mid time, cycle time) of each stride: a strike to the next strike of the same foot."""
+    mids, dur = [], []
+    for side in ("R", "L"):
+        s = np.sort(np.asarray(events.get(side, {}).get("strike_s", []), float))
+        s = s[np.isfinite(s)]
+        mids += list(0.5 * (s[1:] + s[:-1]))
+        dur += list(np.diff(s))
+    mids, dur = np.asarray(mids), np.asarray(dur)
+    ok = np.abs(dur - np.median(dur)) < 0.25 * np.median(dur) if dur.size else np.zeros(0, bool)
+    return mids[ok], dur[ok]
 
 
 def _pad(values, fill=0.0):
@@ -138,7 +154,10 @@ def _event_arrays(trial: Trial, t0: float, t1: float):
                          f"at least {MIN_STRIKES} (give events from forces or foot markers)")
     mids, durs = flights(trial.events)
     inside = (mids >= t0) & (mids <= t1)
-    return [_pad(times), _pad(offsets), _pad(toes), _pad(toe_offsets), _pad(mids[inside]), _pad(durs[inside])]
+    cm, cd = strides(trial.events)
+    keep = (cm >= t0) & (cm <= t1)
+    return [_pad(times), _pad(offsets), _pad(toes), _pad(toe_offsets), _pad(mids[inside]), _pad(durs[inside]),
+            _pad(cm[keep]), _pad(cd[keep])]
 
 
 def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float) -> TrialData:
@@ -154,12 +173,13 @@ def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float)
     obs = sel.positions_m[::step, :, :2]
     valid = np.isfinite(obs).all(axis=2)
     s, v = _belt(trial, t, pulse_speed_window_s)
-    (st, sv), (so, _), (to, tv), (too, _), (fm, _), (fd, fv) = _event_arrays(trial, t[0], t[-1])
+    (st, sv), (so, _), (to, tv), (too, _), (fm, _), (fd, fv), (cm, _), (cd, cv) = _event_arrays(trial, t[0], t[-1])
     return TrialData(t_s=jnp.asarray(t), s_m=jnp.asarray(s), v_mps=jnp.asarray(v),
                      obs_m=jnp.asarray(np.where(valid[..., None], obs, 0.0)), valid=jnp.asarray(valid, float),
                      point_idx=jnp.asarray([MODEL_POINTS.index(n) for n in names]),
                      strike_t_s=jnp.asarray(st), strike_offset=jnp.asarray(so), strike_valid=jnp.asarray(sv),
                      toe_t_s=jnp.asarray(to), toe_offset=jnp.asarray(too), toe_valid=jnp.asarray(tv),
                      flight_t_s=jnp.asarray(fm), flight_s=jnp.asarray(fd), flight_valid=jnp.asarray(fv),
+                     cycle_t_s=jnp.asarray(cm), cycle_s=jnp.asarray(cd), cycle_valid=jnp.asarray(cv),
                      t0_s=jnp.asarray(t[0]), duration_s=jnp.asarray(t[-1] - t[0]), points=tuple(names), name=trial.name)
 

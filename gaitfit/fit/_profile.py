@@ -6,6 +6,7 @@ import numpy as np
 from gaitfit import __version__
 from gaitfit.laws import LAW_COEFFICIENTS
 from gaitfit.profile import RunnerProfile
+from gaitfit.fit._compare import compare_normalizations
 from gaitfit.fit._report_data import report_data
 
 FIT_FORMAT_VERSION = 1
@@ -29,13 +30,13 @@ def fit_json(result) -> dict:
                        "measured": t["measured"], "marker_rmse_m": t["marker_rmse_all_m"],
                        "marker_rmse_per_point_m": t["marker_rmse_m"]})
     allr = [t["marker_rmse_all_m"] ** 2 * t["n_frames"] for t in result.trials]
-    return {"status": result.status, "message": result.message, "laws": _laws_json(result),
+    return json_safe({"status": result.status, "message": result.message, "laws": _laws_json(result),
             "identifiability": {"not_determined": result.identifiability["not_determined"],
                                 "determined": result.identifiability["determined"]},
             "trials": trials,
             "marker_rmse_m": float(np.sqrt(sum(allr) / sum(t["n_frames"] for t in result.trials))),
             "marker_rmse_per_point_m": result.marker_rmse_m, "event_errors_s": result.event_errors_s,
-            "solve_s": result.solve_s}
+            "solve_s": result.solve_s})
 
 
 def frozen_parameters(result) -> list[str]:
@@ -45,6 +46,23 @@ def frozen_parameters(result) -> list[str]:
     groups = sorted({n.rsplit(".", 1)[0] for n in all_names if n not in free and not n.startswith(
         ("angle_slope", "root_slope")) and ".clock" not in n and ".drift" not in n and "cadence_eps" not in n})
     return groups
+
+
+def json_safe(obj):
+    """Plain JSON types with NaN/inf as None (profile files are strict JSON)."""
+    if isinstance(obj, dict):
+        return {str(k): json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, np.ndarray):
+        return json_safe(obj.tolist())
+    return obj
 
 
 def result_to_profile(result, *, name="runner", inputs=(), event_methods=()) -> RunnerProfile:
@@ -61,10 +79,12 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=()) -> 
            "reference_speed_mps": float(result.problem.v_ref_mps),
            "frozen": frozen_parameters(result), "event_methods": list(event_methods),
            "residual_sd": float(np.sqrt(result.s2)), "solve_s": result.solve_s,
-           "passes": [dict(q) for q in result.passes], "report": report_data(result)}
+           "passes": [dict(q) for q in result.passes], "report": report_data(result),
+           "normalization_comparison": compare_normalizations(result)}
     if s.speed_dependent_profile:
         fit["profile_slope_per_mps"] = {"angle_coef_deg": np.rad2deg(np.asarray(p.angle_slope_rad)).tolist(),
                                         "root_coef_m": np.asarray(p.root_slope_m).tolist()}
     prov = {"gaitfit_version": __version__, "inputs": list(inputs), "settings": s.to_dict(),
             "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
-    return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=fit, provenance=prov)
+    return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=json_safe(fit),
+                         provenance=json_safe(prov))

@@ -30,6 +30,7 @@ class Scales(eqx.Module):
     strike: Array
     toe: Array
     flight: Array
+    cycle: Array          # zero unless trial cadences are free (FitSettings.trial_cadence_sd > 0)
 
 
 class Problem(eqx.Module):
@@ -82,17 +83,20 @@ def _wrap(x):
     return x - jax.lax.stop_gradient(jnp.round(x))
 
 
-def event_residuals(d, phase, laws, pb: Problem):
-    """Raw event errors in seconds: strike, toe-off (phase error x T_c) and flight (eq 4 - measured)."""
+def event_residuals(d, phase, laws, pb: Problem, eps):
+    """Raw event errors in seconds: strike, toe-off (phase error x trial cycle), flight and cycle
+    (eq 4 and eq 1-2 minus measured). eps: the trial's cadence / the laws' cadence - 1."""
     def at(t):
         return jnp.interp(t, d.t_s, phase), gait_timing(laws, jnp.interp(t, d.t_s, d.v_mps), pb.body, validate=False)
     ph, tm = at(d.strike_t_s)
     strike = _wrap(ph - d.strike_offset) * tm.cycle_time_s
     ph, tm = at(d.toe_t_s)
-    toe = _wrap(ph - d.toe_offset - tm.duty_factor) * tm.cycle_time_s
+    cycle = tm.cycle_time_s / (1.0 + eps)
+    toe = _wrap(ph - d.toe_offset - tm.support_time_s / cycle) * cycle
     _, tm = at(d.flight_t_s)
     flight = tm.flight_time_s - d.flight_s
-    return strike, toe, flight
+    _, tm = at(d.cycle_t_s)
+    return strike, toe, flight, tm.cycle_time_s - d.cycle_s
 
 
 def data_residuals(p: FitParams, pb: Problem):
@@ -101,7 +105,7 @@ def data_residuals(p: FitParams, pb: Problem):
     for k, d in enumerate(pb.trials):
         phase, laws = trial_phase(p, k, d, pb)
         pts = predict_points(p, k, d, pb, phase)
-        out.append((pts - d.obs_m, *event_residuals(d, phase, laws, pb)))
+        out.append((pts - d.obs_m, *event_residuals(d, phase, laws, pb, p.cadence_eps[k])))
     return out
 
 
@@ -119,11 +123,12 @@ def residuals(theta, pb: Problem):
     """The whitened residual vector the solver minimises (markers, events, priors)."""
     p = params_of(theta, pb)
     parts = []
-    for (m, st, to, fl), sc in zip(data_residuals(p, pb), pb.scales):
-        parts += [(m * sc.markers[..., None]).ravel(), st * sc.strike, to * sc.toe, fl * sc.flight]
+    for (m, st, to, fl, cy), sc in zip(data_residuals(p, pb), pb.scales):
+        parts += [(m * sc.markers[..., None]).ravel(), st * sc.strike, to * sc.toe, fl * sc.flight, cy * sc.cycle]
     parts.append(prior_residuals(theta, p, pb))
     return jnp.concatenate(parts)
 
 
 def n_data_residuals(pb: Problem) -> int:
-    return sum(d.obs_m.size + d.strike_t_s.size + d.toe_t_s.size + d.flight_t_s.size for d in pb.trials)
+    return sum(d.obs_m.size + d.strike_t_s.size + d.toe_t_s.size + d.flight_t_s.size + d.cycle_t_s.size
+               for d in pb.trials)

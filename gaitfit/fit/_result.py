@@ -67,7 +67,8 @@ def _rms(x, w):
 
 def _event_stats(raw, pb) -> dict:
     out = {}
-    for j, (kind, vk) in enumerate((("strike", "strike_valid"), ("toe_off", "toe_valid"), ("flight", "flight_valid"))):
+    for j, (kind, vk) in enumerate((("strike", "strike_valid"), ("toe_off", "toe_valid"), ("flight", "flight_valid"),
+                                       ("cycle", "cycle_valid"))):
         r = np.concatenate([np.asarray(t[1 + j]) for t in raw])
         v = np.concatenate([np.asarray(getattr(d, vk)) for d in pb.trials]) > 0
         r = r[v]

@@ -59,14 +59,16 @@ def _group_sd(r, valid, w, floor):
 def reweight(pb, raw, settings: FitSettings):
     """New Scales from the residuals of the last pass (variance components + robust weights)."""
     out = []
-    for d, (m, st, to, fl) in zip(pb.trials, raw):
+    for d, sc, (m, st, to, fl, cy) in zip(pb.trials, pb.scales, raw):
         m = np.asarray(m)
         dist = np.linalg.norm(m, axis=2) / np.sqrt(2)
         valid = np.asarray(d.valid)
         sd = np.array([_group_sd(dist[:, i], valid[:, i], 1.0, MIN_MARKER_SD_M) for i in range(valid.shape[1])])
         w = robust_weight(dist / sd, settings.robust_loss, settings.robust_scale)
         ev = []
-        for r, v, f in ((st, d.strike_valid, 1.0), (to, d.toe_valid, 1.0), (fl, d.flight_valid, np.sqrt(2))):
+        on = np.asarray(sc.cycle) != 0
+        for r, v, f in ((st, d.strike_valid, 1.0), (to, d.toe_valid, 1.0), (fl, d.flight_valid, np.sqrt(2)),
+                        (cy, d.cycle_valid * on, np.sqrt(2))):
             r, v = np.asarray(r), np.asarray(v)
             s = _group_sd(r, v, 1.0, MIN_EVENT_SD_S * f)
             ev.append(v * np.sqrt(robust_weight(r / s, settings.robust_loss, settings.robust_scale)) / s)

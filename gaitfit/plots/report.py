@@ -113,11 +113,13 @@ def summary_text(profile) -> str:
         lines.append(f"  {k:3s} = {float(getattr(profile.laws, k)):.4f}  [{lo:.4f}, {hi:.4f}]")
     nd = fit.get("identifiability", {}).get("not_determined", [])
     lines.append("not determined by the data: " + (", ".join(nd) if nd else "none"))
+    f3 = lambda x: "n/a" if x is None else f"{x:.3f}"
     for t in fit.get("trials", []):
         p, m = t["predicted"], t["measured"]
-        lines.append(f"  {t['name']}: {p['speed_mps']:.2f} m/s  cycle {p['cycle_time_s']:.3f} s (measured {m['cycle_time_s']:.3f}), "
-                     f"support {p['support_time_s']:.3f} s ({m['support_time_s']:.3f}), flight {p['flight_time_s']:.3f} s "
-                     f"({m['flight_time_s']:.3f}), marker RMSE {1000 * t['marker_rmse_m']:.1f} mm")
+        lines.append(f"  {t['name']}: {p['speed_mps']:.2f} m/s  cycle {f3(p['cycle_time_s'])} s (measured "
+                     f"{f3(m['cycle_time_s'])}), support {f3(p['support_time_s'])} s ({f3(m['support_time_s'])}), "
+                     f"flight {f3(p['flight_time_s'])} s ({f3(m['flight_time_s'])}), "
+                     f"marker RMSE {1000 * t['marker_rmse_m']:.1f} mm")
     lines.append("worst points: " + ", ".join(f"{n} {1000 * rmse[n]:.1f} mm" for n in worst))
     lines.append(f"frozen (not observed): {', '.join(fit.get('frozen', [])) or 'none'}")
     return "\n".join(lines) + "\n"

@@ -30,11 +30,12 @@ def test_true_parameters_reproduce_noiseless_markers_and_events():
     pb, start, _, _ = build_problem([d], FitSettings(), [False])
     truth = _true_params(runner, start, 0.0)
     pb = eqx.tree_at(lambda q: q.body, pb, runner.body)
-    m, st, to, fl = data_residuals(truth, pb)[0]
+    m, st, to, fl, cy = data_residuals(truth, pb)[0]
     assert np.max(np.abs(np.asarray(m))) < 1e-4       # simulator integrates phase on a 0.2 ms grid
     valid = np.asarray(d.strike_valid) > 0
     assert np.max(np.abs(np.asarray(st)[valid])) < 1e-3
     assert np.max(np.abs(np.asarray(fl)[np.asarray(d.flight_valid) > 0])) < 1e-3
+    assert np.max(np.abs(np.asarray(cy)[np.asarray(d.cycle_valid) > 0])) < 1e-3
 
 
 def test_start_values_are_close_to_the_truth():
