@@ -6,6 +6,7 @@ visible (0.5 px clicks from the truth, as a person would), track, and compare wi
 true pixel tracks. Run from the repo root:
 
     .venv/bin/python bench/eval_tracking.py [--seconds 30] [--fps 150 60] [--max-gap-frames 5] [--reuse]
+                                            [--auto-labels]
 """
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TRIALS = ("RBDS0041runT252", "RBDS0041runT352", "RBDS0041runT452")
 
 
-def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Path, reuse: bool) -> dict:
+def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Path, reuse: bool, auto: bool) -> dict:
     tracks = load_rbds_markers(ROOT.parent / "shared" / "data" / "rbds" / f"{trial}.txt").select(ms["names"])
     s = RenderSettings(fps=fps, seconds=seconds, marker_diameter_m=ms["marker_diameter_m"])
     truth, blur, caps, pos = render_truth(tracks, s)
@@ -41,7 +42,11 @@ def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Pat
             for k in range(len(truth.times_s)):
                 w.write(painter.frame(k))
     t_render = time.perf_counter() - t0
-    labels = labels_from_truth(truth.pixels, ms["names"])
+    if auto:
+        from gaitfit.vision.autolabel import labels_from_template
+        labels = labels_from_template(video, ms)
+    else:
+        labels = labels_from_truth(truth.pixels, ms["names"])
     r = track_video(video, ms["names"], ms["groups"], labels, max_gap_frames=max_gap)
     st = compare_tracks(r.pixels, r.filled, truth.pixels, truth.hidden)
     st.update(trial=trial, fps=fps, track_fps=len(truth.times_s) / r.elapsed_s, render_fps=len(truth.times_s) / max(t_render, 1e-9),
@@ -56,18 +61,23 @@ def main() -> None:
     ap.add_argument("--max-gap-frames", type=int, default=5)
     ap.add_argument("--trials", nargs="+", default=list(TRIALS))
     ap.add_argument("--reuse", action="store_true", help="reuse videos already rendered under out/vision/")
+    ap.add_argument("--auto-labels", action="store_true",
+                    help="label from the marker set's template (as `gaitfit track` without --labels)")
     a = ap.parse_args()
     ms = load_video_markerset("video_side")
     out = ROOT / "out" / "vision"
     out.mkdir(parents=True, exist_ok=True)
-    print(f"machine: {platform.machine()} {platform.processor() or ''} python {platform.python_version()}")
+    import os
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}; "
+          f"labels: {'template (automatic)' if a.auto_labels else 'first-visible clicks from the truth (0.5 px)'}; "
+          f"gap filling up to {a.max_gap_frames} frames")
     print("| trial | fps | frames | RMS px | p99 px | max px | swaps | hidden | hidden reported unflagged | "
           "filled | coverage | flagged frames | track fps |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     rows = []
     for trial in a.trials:
         for fps in a.fps:
-            st = one(trial, fps, a.seconds, a.max_gap_frames, ms, out, a.reuse)
+            st = one(trial, fps, a.seconds, a.max_gap_frames, ms, out, a.reuse, a.auto_labels)
             rows.append(st)
             print(f"| {trial} | {fps:g} | {st['frames']} | {st['rms_px']:.3f} | {st['p99_px']:.3f} | {st['max_px']:.3f} | "
                   f"{st['swap_events']} | {st['hidden_samples']} | {st['hidden_reported_unflagged']} | "

@@ -168,6 +168,16 @@ def load_video_markerset(name_or_path) -> dict:
     for a, b in data.get("links", []):
         if a not in names or b not in names:
             raise InputError(f"{p}: link {a!r}-{b!r} names a marker not in 'markers'")
-    return {"name": data.get("name", p.stem), "names": tuple(names), "groups": tuple(groups),
+    template = data.get("template", {})
+    bad = [n for n in template if n not in names]
+    if bad:
+        raise InputError(f"{p}: [template] names markers not in 'markers': {bad}")
+    try:
+        template = {n: tuple(float(v) for v in xy) for n, xy in template.items()}
+    except (TypeError, ValueError):
+        raise InputError(f"{p}: [template] values must be [x, y] metres") from None
+    if any(len(xy) != 2 for xy in template.values()):
+        raise InputError(f"{p}: [template] values must be [x, y] metres")
+    return {"name": data.get("name", p.stem), "names": tuple(names), "groups": tuple(groups), "template": template,
             "links": tuple(tuple(x) for x in data.get("links", [])), "detection": dict(data.get("detection", {})),
             "marker_diameter_m": float(data.get("marker_diameter_m", 0.014)), "path": str(p)}

@@ -41,3 +41,31 @@ def test_tracking_a_rendered_clip_at_150fps_with_gap_filling(clip252_150, marker
     assert st["hidden_reported_unflagged"] == 0            # every hidden sample is NaN or flagged filled
     gaps = np.isnan(r.pixels[..., 0])
     assert not (gaps & r.filled).any()
+
+
+def test_template_labels_match_the_truth(clip452, markerset):
+    from gaitfit.vision.autolabel import labels_from_template
+    truth, video = clip452
+    labels = labels_from_template(video, markerset)
+    (frame, lab), = labels.items()
+    assert len(lab) == len(markerset["names"])
+    for m, xy in lab.items():
+        assert np.linalg.norm(np.array(xy) - truth.pixels[frame, m]) < 0.5
+
+
+def test_template_labelling_refuses_a_frame_with_a_missing_marker(clip452, markerset):
+    from gaitfit.vision.autolabel import label_frame
+    truth, video = clip452
+    with VideoReader(video) as r:
+        frames = [f for _, f in zip(range(40), r)]
+    for k, f in enumerate(frames):
+        det = detect_markers(f)
+        if label_frame(det, markerset) is not None:
+            # drop the detection of one marker: the frame must not be labelled wrongly
+            m = markerset["names"].index("R.Thigh.Top.Lateral")
+            keep = np.linalg.norm(det[:, :2] - truth.pixels[k, m], axis=1) > 1
+            lab = label_frame(det[keep], markerset)
+            assert lab is None or all(np.linalg.norm(np.array(xy) - truth.pixels[k, i]) < 0.5
+                                      for i, xy in lab.items())
+            return
+    raise AssertionError("no frame of the clip could be labelled from the template")

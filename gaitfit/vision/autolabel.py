@@ -1,0 +1,89 @@
+"""Automatic labels from the marker set's template: group shapes, one common scale, order along the body.
+
+In the first seconds of the video, find a frame where every group's standing shape
+(template, metres, turned into image axes: forward = right, up = up) fits a set of
+detections with a rotation and a scale shared by all groups, where the groups lie in
+the template's top-to-bottom order (pelvis above thigh above shank above feet), and
+where no other placement fits as well. Its detections become the labels.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from gaitfit.errors import InputError
+from gaitfit.vision.detect import DetectSettings, detect_markers
+from gaitfit.vision.shapes import match_shape
+
+SCALE_RANGE_PX_PER_M = (80.0, 4000.0)
+MAX_ROTATION_RAD = np.radians(110)
+SCALE_SPREAD = 0.2          # groups' scales may differ by this fraction (depth, plate turning)
+SHAPE_TOLERANCE = 0.15      # of the group's size
+UNIQUE_MARGIN_PX = 1.0      # the runner-up placement must be this much worse
+
+
+def _shapes(ms: dict):
+    names, tpl = ms["names"], ms.get("template", {})
+    out = []
+    for g in ms["groups"]:
+        if not all(names[k] in tpl for k in g):
+            raise InputError(f"{ms['path']}: automatic labelling needs a [template] position for every "
+                             f"grouped marker; give --labels instead")
+        xy = np.array([tpl[names[k]] for k in g], float)
+        out.append(np.stack([xy[:, 0], -xy[:, 1]], axis=1))   # image axes: y down
+    return out
+
+
+def label_frame(det: np.ndarray, ms: dict) -> dict[int, tuple[float, float]] | None:
+    """Labels {marker index: (x, y)} for one frame's detections [n, 3], or None when not sure."""
+    shapes = _shapes(ms)
+    order = sorted(range(len(shapes)), key=lambda i: -len(shapes[i]))
+    free = np.ones(len(det), dtype=bool)
+    found: dict[int, tuple] = {}
+    for gi in order:
+        shape = shapes[gi]
+        size = float(np.max(np.linalg.norm(shape[:, None] - shape[None], axis=2)))
+        cand = np.flatnonzero(free)
+        if found:
+            s0 = np.median([f[1] for f in found.values()])
+            scale_range = (s0 * (1 - SCALE_SPREAD), s0 * (1 + SCALE_SPREAD))
+        else:
+            scale_range = SCALE_RANGE_PX_PER_M
+        tol = max(2.0, SHAPE_TOLERANCE * size * scale_range[0])
+        m = match_shape(shape, det[cand, :2], tol_px=tol, scale_range=scale_range,
+                        max_rotation_rad=MAX_ROTATION_RAD, min_members=len(shape))
+        if m is None or (m.runner_up and m.runner_up[0] == len(shape)
+                         and m.runner_up[1] < m.residual_px + UNIQUE_MARGIN_PX):
+            return None
+        assign = {a: int(cand[j]) for a, j in m.assignment.items()}
+        free[list(assign.values())] = False
+        found[gi] = (assign, m.scale)
+    centre_y = [np.mean([det[j, 1] for j in found[gi][0].values()]) for gi in range(len(shapes))]
+    tpl_y = [-np.mean(s[:, 1]) for s in shapes]                      # template height of each group
+    for a in range(len(shapes)):
+        for b in range(len(shapes)):
+            if tpl_y[a] - tpl_y[b] > 0.2 and centre_y[a] >= centre_y[b]:   # clearly higher groups stay higher
+                return None
+    labels = {}
+    for gi, (assign, _) in found.items():
+        for a, j in assign.items():
+            labels[ms["groups"][gi][a]] = (float(det[j, 0]), float(det[j, 1]))
+    return labels
+
+
+def labels_from_template(video, ms: dict, *, max_seconds: float = 3.0, tries_per_s: float = 15.0) -> dict:
+    """{frame: {marker: (x, y)}} for the first frame (within max_seconds) that labels unambiguously."""
+    from gaitfit.vision.video import VideoReader
+    detect = DetectSettings(**ms.get("detection", {}))
+    with VideoReader(video) as r:
+        limit = int(max_seconds * r.fps)
+        every = max(1, int(round(r.fps / tries_per_s)))
+        for k, frame in enumerate(r):
+            if k >= limit:
+                break
+            if k % every:
+                continue
+            labels = label_frame(detect_markers(frame, detect), ms)
+            if labels is not None:
+                return {k: labels}
+    raise InputError(f"{video}: could not label the markers from the template in the first {max_seconds:g} s "
+                     "(markers missing, extra blobs, or an ambiguous pose); give --labels marker,frame,x_px,y_px")
