@@ -40,8 +40,8 @@ class ReaderSpec:
     forward_reports: bool = False          # also send every raw report: ("report", t_s, bytes)
 
 
-def _connect(bus, spec: ReaderSpec):
-    info = find_device(bus, spec.config, spec.serial_number)
+def _connect(bus, spec: ReaderSpec, serial_number: str | None = None):
+    info = find_device(bus, spec.config, serial_number or spec.serial_number)
     if info is None:
         return None, None
     try:
@@ -62,7 +62,7 @@ def run_reader(bus, spec: ReaderSpec, emit, should_stop, *, clock=time.perf_coun
         emit(("fatal", why))
         return why
     emit(("connected", clock(), info.identity()))
-    state = _LoopState(spec)
+    state = _LoopState(spec, info.serial_number or None)    # come back to this very device
     while not should_stop():
         if transport is None:
             transport = state.reconnect(bus, emit, clock, sleep)
@@ -99,8 +99,8 @@ class _LoopState:
     the reconnect (the new baseline): exactly the time in which pulses went uncounted.
     """
 
-    def __init__(self, spec: ReaderSpec):
-        self.spec, self.seq, self.delay = spec, -1, spec.backoff_initial_s
+    def __init__(self, spec: ReaderSpec, serial_number: str | None):
+        self.spec, self.serial, self.seq, self.delay = spec, serial_number, -1, spec.backoff_initial_s
         self.gap_start = self.last_report_t = None
         self.seen: dict = {}
 
@@ -111,7 +111,7 @@ class _LoopState:
         return None
 
     def reconnect(self, bus, emit, clock, sleep):
-        transport, info = _connect(bus, self.spec)
+        transport, info = _connect(bus, self.spec, self.serial)
         if transport is None:
             sleep(self.delay)
             self.delay = min(2 * self.delay, self.spec.backoff_max_s)

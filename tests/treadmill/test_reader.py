@@ -130,3 +130,29 @@ def test_reader_runs_in_a_spawned_process(tmp_path):
     assert msgs[0][0] == "connected" and msgs[-1] == ("end", "replay finished")
     seqs = [s for m in msgs if m[0] == "pulses" for s, _ in m[1]]
     assert seqs == sorted(seqs) and seqs[-1] >= 100
+
+
+class _SecondTreadmillAppears:
+    """A fake bus on which a second treadmill of the same model shows up (listed first) after a while."""
+
+    def __init__(self, bus, after_s):
+        self.bus, self.after_s = bus, after_s
+        self.other = DeviceInfo(INFO.vendor_id, INFO.product_id, serial_number="OTHER")
+
+    def enumerate(self):
+        extra = [self.other] if self.bus.now() >= self.after_s else []
+        return extra + self.bus.enumerate()
+
+    def open(self, info):
+        assert info != self.other, "reconnected to another treadmill"
+        return self.bus.open(info)
+
+
+def test_reconnect_comes_back_to_the_same_serial_number():
+    script = counter_script(pulses_at(duration_s=3.0), layout=CONFIG.report, info=INFO, unplugs=[(1.0, 0.5)])
+    clock = VirtualClock(0.0)
+    bus = _SecondTreadmillAppears(FakeBus(script, clock=clock, sleep=clock.sleep), after_s=0.5)
+    msgs = []
+    run_reader(bus, ReaderSpec(CONFIG), msgs.append, lambda: False, clock=clock, sleep=clock.sleep)
+    connected = [m[2]["serial_number"] for m in msgs if m[0] == "connected"]
+    assert connected == ["FAKE-1", "FAKE-1"] and msgs[-1] == ("end", "replay finished")
