@@ -80,8 +80,12 @@ class HidBus:
     """Real USB HID devices through the `hidapi` package (module `hid`)."""
 
     def __init__(self):
-        import hid
+        try:
+            import hid
+        except ImportError as exc:
+            from gaitfit.errors import InputError
 
+            raise InputError(f"USB HID needs the hidapi package (module 'hid'): {exc}") from None
         self._hid = hid
 
     def enumerate(self) -> list[DeviceInfo]:
