@@ -130,3 +130,24 @@ def test_garbage_anywhere_in_the_body_is_an_error_at_its_line(tmp_path_factory, 
     path.write_text(HEADER + "\n".join(rows) + "\n")
     with pytest.raises(InputError, match=f"line {at + 5}:"):
         load_pulse_log(path)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(0, 10**6), st.booleans())
+def test_a_file_cut_at_any_byte_keeps_every_complete_row(tmp_path_factory, cut_seed, with_end):
+    rows = [(i, 0.0033 * i) for i in range(30)]
+    path = tmp_path_factory.mktemp("cut") / "c.csv"
+    w = PulseLogWriter(path, delta_s_m=0.01, meta={"device": "x"})
+    for s, t in rows:
+        w.write([s], [t])
+    if with_end:
+        w.close()
+    data = path.read_bytes()
+    header_len = data.index(b"seq,t_s\n") + len(b"seq,t_s\n")
+    cut = header_len + cut_seed % (len(data) - header_len + 1)
+    path.write_bytes(data[:cut])                                  # what a crash at that byte leaves
+    log = load_pulse_log(path)
+    complete = data[header_len:cut].count(b"\n")
+    n_rows = min(complete, len(rows))
+    assert log.seq.tolist() == [s for s, _ in rows[:n_rows]]
+    assert (cut < len(data) and not data[:cut].endswith(b"\n")) == any("truncated" in n for n in log.notes)
