@@ -6,12 +6,13 @@ survives unplugging (close, back off, re-enumerate by vendor/product/serial, go 
 messages to the recording process through a queue. Messages (plain tuples):
 
     ("connected", t_s, identity_dict)     ("pulses", [(seq, t_s), ...])
-    ("unplugged", t_s, why)               ("gap", t_start_s, t_end_s, reason)
+    ("unplugged", t_start_s, why)         ("gap", t_start_s, t_end_s, reason)
     ("events", counts_dict)               ("end", why)          ("fatal", why)
     ("report", t_s, bytes)                only with ReaderSpec.forward_reports
 
 seq counts every pulse the decoder saw since the first report (the first pulse is 0);
-t_s are on the shared monotonic clock (time.perf_counter).
+t_s are on the shared monotonic clock (time.perf_counter). "unplugged" is sent when a
+read fails; its t_start_s, like the gap's, is the arrival of the last report decoded.
 """
 from __future__ import annotations
 
@@ -107,7 +108,7 @@ class _LoopState:
     def unplugged(self, t: float, why: str, emit):
         if self.gap_start is None:
             self.gap_start = t if self.last_report_t is None else self.last_report_t
-            emit(("unplugged", t, why))
+            emit(("unplugged", self.gap_start, why))
         return None
 
     def reconnect(self, bus, emit, clock, sleep):

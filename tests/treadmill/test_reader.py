@@ -156,3 +156,11 @@ def test_reconnect_comes_back_to_the_same_serial_number():
     run_reader(bus, ReaderSpec(CONFIG), msgs.append, lambda: False, clock=clock, sleep=clock.sleep)
     connected = [m[2]["serial_number"] for m in msgs if m[0] == "connected"]
     assert connected == ["FAKE-1", "FAKE-1"] and msgs[-1] == ("end", "replay finished")
+
+
+def test_unplugged_message_and_gap_agree_on_when_data_stopped():
+    script = counter_script(pulses_at(duration_s=2.0), layout=CONFIG.report, info=INFO, unplugs=[(1.0, 0.3)])
+    _, msgs, _ = replay(script)
+    (unplugged,) = [m for m in msgs if m[0] == "unplugged"]
+    (gap,) = [m for m in msgs if m[0] == "gap"]
+    assert unplugged[1] == gap[1] and gap[2] > gap[1]
