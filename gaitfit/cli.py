@@ -43,6 +43,9 @@ def main(argv: list[str] | None = None) -> int:
     except (FileNotFoundError, IsADirectoryError, ValueError) as exc:
         print(f"gaitfit {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. `gaitfit pulses --json | head`
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print(f"gaitfit {args.command}: interrupted", file=sys.stderr)
         return 130

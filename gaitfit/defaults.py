@@ -5,3 +5,13 @@ SIM_MARKER_RATE_HZ = 150.0      # marker sampling rate of the simulator (the sha
 SIM_PULSE_JITTER_S = 1e-4       # SD of pulse timestamp jitter
 SIM_DURATION_S = 20.0
 DEMO_OUT_DIR = "out/demo"
+
+
+def config_dir():
+    """The configs/ folder (marker sets, treadmill layouts, fit settings) of this checkout.
+
+    gaitfit runs from a checkout installed in editable mode (the quick start does this);
+    configs/ sits beside the package.
+    """
+    from pathlib import Path
+    return Path(__file__).resolve().parents[1] / "configs"

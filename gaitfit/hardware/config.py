@@ -5,9 +5,10 @@ import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+from gaitfit.defaults import config_dir
 from gaitfit.errors import InputError
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs" / "treadmills"
+CONFIG_DIR = config_dir() / "treadmills"
 
 
 @dataclass(frozen=True)

@@ -14,13 +14,14 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitfit.defaults import config_dir
 from gaitfit.errors import InputError
 from gaitfit.markerset import MarkerSet, markerset_from_dict
 from gaitfit.tracks import MarkerTracks
 
 FORMATS = ("c3d", "trc", "rbds", "gaitfit-csv")
 BODY_EXTENT_M = (0.05, 10.0)    # plausible spread of a runner's markers in one frame
-MARKERSET_DIR = Path(__file__).resolve().parents[2] / "configs" / "markersets"
+MARKERSET_DIR = config_dir() / "markersets"
 
 
 def sniff_format(path) -> str:
