@@ -1,16 +1,33 @@
-"""gaitfit demo: the whole path on the embedded sample data."""
+"""gaitfit demo: the whole path on the embedded sample (data/rbds_sample), into one folder.
+
+1. the paper's laws next to a simulated runner's; a stick figure of a stride
+2. the real runner's strides (events from the foot markers and the treadmill force)
+   against the paper's laws at the same belt speeds
+3. a pulse log for the treadmill session
+4. the fitted runner and the paper's runner replayed side by side from the same pulses
+"""
 from __future__ import annotations
 
 from pathlib import Path
 
-HELP = "run the demo on the embedded sample: laws of the paper vs a runner, stick figure of a stride"
+HELP = "run the whole path on the embedded sample: laws, real strides, pulses, fit, replay (MP4 + BVH)"
 DEMO_SPEEDS_MPS = (2.5, 3.5, 4.5)
 DEMO_SEED = 1
+SAMPLE_DIR = Path(__file__).resolve().parents[2] / "data" / "rbds_sample"
+SAMPLE_TRIALS = {2.5: "RBDS0041runT252.txt", 3.5: "RBDS0041runT352.txt", 4.5: "RBDS0041runT452.txt"}
+SAMPLE_FORCES = {2.5: "RBDS0041runT252forces.txt"}
+REPLAY_SPEED_MPS = 3.5
+REPLAY_DURATION_S = 6.0
+REPLAY_FPS = 30.0
 
 
 def add_arguments(p):
     from gaitfit.defaults import DEMO_OUT_DIR
     p.add_argument("--out", default=DEMO_OUT_DIR, help=f"output folder (default {DEMO_OUT_DIR}, git-ignored)")
+
+
+def _heading(text: str):
+    print(f"\n{text}\n")
 
 
 def laws_table(runner, speeds) -> str:
@@ -46,18 +63,82 @@ def stride_figure(runner, speed_mps, path: Path):
     return save_stride_figure(path, frames, MODEL_POINTS, title=title, spacing_m=0.9)
 
 
-def run(args) -> int:
+def step_laws(out: Path):
     from gaitfit.laws import DEFAULT_NORMALIZATION
     from gaitfit.simulate import sample_runner
+    runner = sample_runner(DEMO_SEED)
+    _heading(f"1. The paper's gait laws (eq 1-4, normalisation {DEFAULT_NORMALIZATION!r}) next to a simulated "
+             f"runner (seed {DEMO_SEED}, height {float(runner.skeleton.height_m):.2f} m, "
+             f"leg {float(runner.skeleton.leg_length_m):.2f} m):")
+    print(laws_table(runner, DEMO_SPEEDS_MPS))
+    print(f"\n   stick figure of one stride: {stride_figure(runner, DEMO_SPEEDS_MPS[1], out / 'stride.png')}")
+    return runner
+
+
+def measured_strides(speed_mps: float):
+    """Events and stride summary of one embedded trial (force events where the sample has forces)."""
+    from gaitfit.events import detect_events, stride_table
+    from gaitfit.io.markers import load_markerset
+    from gaitfit.io.rbds import load_rbds_forces, load_rbds_markers
+    tracks = load_rbds_markers(SAMPLE_DIR / SAMPLE_TRIALS[speed_mps])
+    forces = load_rbds_forces(SAMPLE_DIR / SAMPLE_FORCES[speed_mps]) if speed_mps in SAMPLE_FORCES else None
+    events = detect_events(tracks, markerset=load_markerset("rbds"), belt_speed_mps=speed_mps, forces=forces)
+    return events, stride_table(events).summary()
+
+
+def step_real_strides(body):
+    from gaitfit.laws import GaitLaws, gait_timing
+    _heading("2. The real runner (RBDS0041, 10 s per belt speed, CC BY 4.0) against the paper's laws at the same speeds:")
+    print(f"{'speed':>6} {'events':>8} | {'cycle s':>15} {'support s':>15} {'flight s':>15} {'cadence steps/min':>19}")
+    print(f"{'m/s':>6} {'':>8} | {'real  paper':>15} {'real  paper':>15} {'real  paper':>15} {'real   paper':>19}")
+    measured = {}
+    for v in DEMO_SPEEDS_MPS:
+        events, s = measured_strides(v)
+        measured[v] = s
+        p = gait_timing(GaitLaws(), v, body)
+        print(f"{v:6.2f} {events.method:>8} | {s['cycle_time_s']['mean']:6.3f} {float(p.cycle_time_s):7.3f} "
+              f"{s['support_time_s']['mean']:7.3f} {float(p.support_time_s):7.3f} "
+              f"{s['flight_time_s']['mean']:7.3f} {float(p.flight_time_s):7.3f} "
+              f"{s['cadence_spm']['mean']:8.1f} {float(p.cadence_spm):8.1f}")
+    return measured
+
+
+def step_pulses(out: Path, runner):
+    from gaitfit.io.pulselog import save_pulse_log
+    from gaitfit.simulate import SpeedSchedule, simulate_run
+    from gaitfit.speed import analyse_log, summarise
+    sim = simulate_run(runner, SpeedSchedule.constant(REPLAY_SPEED_MPS), duration_s=REPLAY_DURATION_S,
+                       seed=DEMO_SEED, stance_slowdown=0.02)
+    path = save_pulse_log(out / "pulses.csv", sim.pulses)
+    _heading(f"3. A treadmill pulse log at {REPLAY_SPEED_MPS} m/s (simulated belt, 2% slowdown at mid-stance): {path}")
+    s = summarise(analyse_log(sim.pulses))
+    v = s["speed_mps"]
+    print(f"   {s['pulses']} pulses over {s['duration_s']:.2f} s, {s['distance_m']:.2f} m; speed mean {v['mean']:.3f}, "
+          f"min {v['min']:.3f}, max {v['max']:.3f} m/s (1 s windows); dropouts {s['dropouts']}")
+    return sim.pulses
+
+
+def step_replay(out: Path, fitted, log):
+    from gaitfit.profile import paper_default_profile
+    from gaitfit.runtime.render import render_side_by_side, write_bvh
+    paper = paper_default_profile(float(fitted.skeleton.height_m))
+    mp4, summaries = render_side_by_side(fitted, paper, log, out / "replay.mp4",
+                                         labels=[fitted.name, "paper default"], fps=REPLAY_FPS)
+    bvh, _ = write_bvh(fitted, log, out / "replay.bvh", fps=2 * REPLAY_FPS)
+    _heading(f"4. Replay from the same pulses: {fitted.name} beside the paper's default runner")
+    print(f"   video: {mp4}\n   BVH:   {bvh}")
+    return mp4, bvh
+
+
+def run(args) -> int:
+    from gaitfit.profile import RunnerProfile
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    runner = sample_runner(DEMO_SEED)
     print(f"gaitfit demo -> {out}")
-    print(f"\n1. The paper's gait laws (eq 1-4, normalisation {DEFAULT_NORMALIZATION!r}) next to a simulated "
-          f"runner (seed {DEMO_SEED}, height {float(runner.skeleton.height_m):.2f} m, "
-          f"leg {float(runner.skeleton.leg_length_m):.2f} m):\n")
-    print(laws_table(runner, DEMO_SPEEDS_MPS))
-    fig = stride_figure(runner, DEMO_SPEEDS_MPS[1], out / "stride.png")
-    print(f"\n   stick figure of one stride: {fig}")
+    runner = step_laws(out)
+    step_real_strides(runner.body)
+    log = step_pulses(out, runner)
+    fitted = RunnerProfile(runner.laws, runner.skeleton, runner.profile, name="simulated runner")
+    step_replay(out, fitted, log)
     return 0
