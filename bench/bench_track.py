@@ -14,6 +14,8 @@ import platform
 import time
 from pathlib import Path
 
+import numpy as np
+
 from gaitfit.io.rbds import load_rbds_markers
 from gaitfit.io.video_tracks import load_video_markerset
 from gaitfit.vision.evaluate import labels_from_truth
@@ -25,10 +27,10 @@ from gaitfit.vision.video import VideoReader, VideoWriter
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def decode_only(path) -> tuple[int, float]:
+def decode_only(path, gray: bool) -> tuple[int, float]:
     t0 = time.perf_counter()
     n = 0
-    with VideoReader(path) as r:
+    with VideoReader(path, gray=gray) as r:
         for _ in r:
             n += 1
     return n, time.perf_counter() - t0
@@ -55,16 +57,24 @@ def main() -> None:
           f"{len(os.sched_getaffinity(0))} cores, python {platform.python_version()}, OpenCV {cv2.__version__}, "
           f"cv2 threads {cv2.getNumThreads()}")
     print(f"video: {video.name}, 1280x720, {len(truth.times_s)} frames, MJPG")
-    best_dec, best_trk = 0.0, 0.0
+    best = {"bgr": 0.0, "luma": 0.0, "track": 0.0}
+    runs = []
     for k in range(a.repeat):
-        n, t_dec = decode_only(video)
+        n, t_bgr = decode_only(video, gray=False)
+        _, t_luma = decode_only(video, gray=True)
         r = track_video(video, ms["names"], ms["groups"], labels)
-        fps_dec, fps_trk = n / t_dec, r.pixels.shape[0] / r.elapsed_s
-        best_dec, best_trk = max(best_dec, fps_dec), max(best_trk, fps_trk)
-        print(f"run {k + 1}: decode only {fps_dec:7.1f} fps | decode + detect + track {fps_trk:7.1f} fps | "
-              f"ratio {fps_trk / fps_dec:.2f}")
-    print(f"best: decode only {best_dec:.1f} fps, tracking {best_trk:.1f} fps, ratio {best_trk / best_dec:.2f} "
-          f"(targets: >= 300 fps and >= 0.70)")
+        fps = {"bgr": n / t_bgr, "luma": n / t_luma, "track": r.pixels.shape[0] / r.elapsed_s}
+        best = {key: max(best[key], fps[key]) for key in best}
+        runs.append(fps)
+        print(f"run {k + 1}: decode only BGR {fps['bgr']:6.1f} fps, luma {fps['luma']:6.1f} fps | "
+              f"decode + detect + track {fps['track']:6.1f} fps | ratio to BGR decode {fps['track'] / fps['bgr']:.2f}, "
+              f"to luma decode {fps['track'] / fps['luma']:.2f}")
+    print(f"best of {a.repeat}: decode only BGR {best['bgr']:.1f} fps, luma {best['luma']:.1f} fps; tracking "
+          f"{best['track']:.1f} fps; ratio {best['track'] / best['bgr']:.2f} (BGR), {best['track'] / best['luma']:.2f} "
+          f"(luma); targets >= 300 fps and >= 0.70")
+    med = {key: float(np.median([r[key] for r in runs])) for key in best}
+    print(f"median of {a.repeat}: decode only BGR {med['bgr']:.1f} fps, luma {med['luma']:.1f} fps; tracking "
+          f"{med['track']:.1f} fps; ratio {med['track'] / med['bgr']:.2f} (BGR), {med['track'] / med['luma']:.2f} (luma)")
 
 
 if __name__ == "__main__":

@@ -54,43 +54,111 @@ def _shape_ok(area: float, mu20: float, mu02: float, mu11: float, s: DetectSetti
 
 def _refine(gray: np.ndarray, x: int, y: int, w: int, h: int, s: DetectSettings):
     """Intensity-weighted centre [x, y] of the blob in its box grown by 3 px, or None."""
+    import cv2
     H, W = gray.shape
     x0, y0, x1, y1 = max(x - 3, 0), max(y - 3, 0), min(x + w + 3, W), min(y + h + 3, H)
-    patch = gray[y0:y1, x0:x1].astype(np.float32)
-    border = np.concatenate([patch[0], patch[-1], patch[:, 0], patch[:, -1]])
-    bg = float(np.median(border))
+    patch = gray[y0:y1, x0:x1]
+    border = np.concatenate([patch[0], patch[-1], patch[1:-1, 0], patch[1:-1, -1]])
+    bg = float(np.partition(border, border.size // 2)[border.size // 2])
     peak = float(patch.max())
-    wts = patch - (bg + s.weight_fraction * (peak - bg))
-    np.maximum(wts, 0, out=wts)
-    total = float(wts.sum())
-    if total <= 0:
+    level = bg + s.weight_fraction * (peak - bg)
+    wts = cv2.subtract(patch.astype(np.float32), level)
+    cv2.max(wts, 0.0, dst=wts)
+    m = cv2.moments(wts)
+    if m["m00"] <= 0:
         return None
-    ys = np.arange(y0, y1, dtype=np.float32)
-    xs = np.arange(x0, x1, dtype=np.float32)
-    return (float(wts.sum(axis=0) @ xs) / total, float(wts.sum(axis=1) @ ys) / total)
+    return x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]
+
+
+def _blobs(mask: np.ndarray, source: np.ndarray, s: DetectSettings, x_off: int = 0, y_off: int = 0):
+    """Accepted blobs (x, y, diameter) of a binary mask; source holds the intensities for the centres."""
+    import cv2
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return []
+    rects = np.array([cv2.boundingRect(c) for c in contours]).reshape(-1, 4)
+    side = rects[:, 2:].max(axis=1)
+    keep = (side >= s.min_diameter_px - 1) & (side <= s.max_diameter_px * s.max_elongation)
+    a_min = np.pi * (s.min_diameter_px / 2) ** 2 * 0.5
+    a_max = np.pi * (s.max_diameter_px / 2) ** 2 * 1.5
+    out = []
+    for x, y, w, h in rects[keep]:
+        m = cv2.moments(mask[y:y + h, x:x + w], binaryImage=True)
+        area = m["m00"]
+        if not a_min <= area <= a_max or not _shape_ok(area, m["mu20"], m["mu02"], m["mu11"], s):
+            continue
+        centre = _refine(source, int(x + x_off), int(y + y_off), int(w), int(h), s)
+        if centre is not None:
+            out.append((centre[0], centre[1], 2 * np.sqrt(area / np.pi)))
+    return out
+
+
+def _one_blob(patch: np.ndarray, pm: np.ndarray, s: DetectSettings):
+    """(x, y, diameter) in patch coordinates of the single blob of mask pm, or None when rejected."""
+    import cv2
+    m = cv2.moments(pm, binaryImage=True)
+    area = m["m00"]
+    a_min = np.pi * (s.min_diameter_px / 2) ** 2 * 0.5
+    a_max = np.pi * (s.max_diameter_px / 2) ** 2 * 1.5
+    if not a_min <= area <= a_max or not _shape_ok(area, m["mu20"], m["mu02"], m["mu11"], s):
+        return None
+    border = np.concatenate([patch[0], patch[-1], patch[1:-1, 0], patch[1:-1, -1]])
+    bg = float(np.partition(border, border.size // 2)[border.size // 2])
+    level = bg + s.weight_fraction * (float(patch.max()) - bg)
+    wts = cv2.subtract(patch.astype(np.float32), level)
+    cv2.max(wts, 0.0, dst=wts)
+    w = cv2.moments(wts)
+    if w["m00"] <= 0:
+        return None
+    return w["m10"] / w["m00"], w["m01"] / w["m00"], 2 * np.sqrt(area / np.pi)
+
+
+def _coarse_then_fine(gray: np.ndarray, s: DetectSettings):
+    """Find candidates on a half-size image, then measure each at full size in its own window."""
+    import cv2
+    small = cv2.resize(gray, (gray.shape[1] // 2, gray.shape[0] // 2), interpolation=cv2.INTER_NEAREST)
+    mask = cv2.threshold(small, s.threshold, 255, cv2.THRESH_BINARY)[1]
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    H, W = gray.shape
+    out = []
+    for c in contours:
+        x, y, w, h = cv2.boundingRect(c)
+        if max(w, h) * 2 > s.max_diameter_px * s.max_elongation + 4:
+            continue
+        x0, y0 = max(2 * x - 3, 0), max(2 * y - 3, 0)
+        x1, y1 = min(2 * (x + w) + 3, W), min(2 * (y + h) + 3, H)
+        patch = gray[y0:y1, x0:x1]
+        pm = cv2.threshold(patch, s.threshold, 255, cv2.THRESH_BINARY)[1]
+        bx, by, bw, bh = cv2.boundingRect(pm)
+        if bw == 0 or bx == 0 or by == 0 or bx + bw == pm.shape[1] or by + bh == pm.shape[0]:
+            out += _blobs(pm, gray, s, x0, y0)      # touches the window: a neighbour may be inside
+            continue
+        blob = _one_blob(patch, pm, s)
+        if blob is not None:
+            out.append((blob[0] + x0, blob[1] + y0, blob[2]))
+    if len(out) < 2:
+        return out
+    a = np.array(out)
+    d = np.linalg.norm(a[:, None, :2] - a[None, :, :2], axis=2) + np.tril(np.full((len(a),) * 2, np.inf))
+    return [tuple(r) for r, dup in zip(a, (d < 1.0).any(axis=0)) if not dup]
 
 
 def detect_markers(frame: np.ndarray, settings: DetectSettings = DetectSettings()) -> np.ndarray:
-    """[n, 3] rows (x_px, y_px, diameter_px) of accepted blobs in a BGR or grey uint8 frame."""
+    """[n, 3] rows (x_px, y_px, diameter_px) of accepted blobs in a BGR or grey uint8 frame.
+
+    Large grey frames with markers >= 4 px are searched on a half-size copy first (same
+    blobs, a quarter of the pixels to scan); colour masks and small frames at full size.
+    """
     import cv2
     if frame is None or frame.dtype != np.uint8 or frame.ndim not in (2, 3):
         raise InputError(f"detection: expected a uint8 image, got {getattr(frame, 'dtype', None)} "
                          f"with shape {getattr(frame, 'shape', None)}")
+    if settings.hsv_low is not None and frame.ndim != 3:
+        raise InputError("detection: colour (HSV) markers need colour frames, got a grey image")
     gray = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
-    mask = _mask(frame, gray, settings)
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    out = []
-    a_min = np.pi * (settings.min_diameter_px / 2) ** 2 * 0.5
-    a_max = np.pi * (settings.max_diameter_px / 2) ** 2 * 1.5
-    for c in contours:
-        x, y, w, h = cv2.boundingRect(c)
-        if max(w, h) > settings.max_diameter_px * settings.max_elongation or max(w, h) < settings.min_diameter_px - 1:
-            continue
-        m = cv2.moments(mask[y:y + h, x:x + w], binaryImage=True)
-        area = m["m00"]
-        if not a_min <= area <= a_max or not _shape_ok(area, m["mu20"], m["mu02"], m["mu11"], settings):
-            continue
-        centre = _refine(gray if settings.hsv_low is None else mask, x, y, w, h, settings)
-        if centre is not None:
-            out.append((centre[0], centre[1], 2 * np.sqrt(area / np.pi)))
+    if settings.hsv_low is None and settings.min_diameter_px >= 3 and gray.shape[1] >= 640:
+        out = _coarse_then_fine(gray, settings)
+    else:
+        mask = _mask(frame, gray, settings)
+        out = _blobs(mask, gray if settings.hsv_low is None else mask, settings)
     return np.array(out, dtype=float).reshape(-1, 3)

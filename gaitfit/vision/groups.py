@@ -47,10 +47,8 @@ class GroupModel:
 
     def broken_groups(self, pts: np.ndarray) -> np.ndarray:
         """Indices of groups with a violated distance or a flipped triangle in positions pts [marker, 2]."""
-        bad = np.zeros(len(self.groups), dtype=bool)
-        np.logical_or.at(bad, self.pg, self._pair_bad(pts))
-        np.logical_or.at(bad, self.tg, self._tri_bad(pts))
-        return np.flatnonzero(bad)
+        bad = np.concatenate([self.pg[self._pair_bad(pts)], self.tg[self._tri_bad(pts)]])
+        return np.unique(bad)
 
     def violation_counts(self, gi: int, pts: np.ndarray) -> dict:
         """Marker -> number of violated constraints of group gi that involve it."""

@@ -75,7 +75,7 @@ def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectS
                 progress=None, max_frames: int | None = None) -> VideoTrackResult:
     """Track labelled markers through a video file; `progress(frame, fps, n_lost)` is called now and then."""
     t0 = time.perf_counter()
-    with VideoReader(path) as reader:
+    with VideoReader(path, gray=detect.hsv_low is None) as reader:
         tracker = Tracker(names, groups, labels, track)
         rows, counts = [], []
         max_extra = max(1, int(round(EXTRAPOLATE_S * reader.fps)))

@@ -150,7 +150,8 @@ class Tracker:
             return
         steps = st.lost[idx] + 1
         pred = st.pos[idx] + st.vel[idx] * steps[:, None]
-        self._rigid_for_lost(idx, pred)
+        if (steps > 1).any():
+            self._rigid_for_lost(idx, pred)
         speed = np.linalg.norm(st.vel[idx], axis=1)
         recent = st.lost[idx] <= self.s.recent_frames
         gate = np.where(recent, self.s.gate_px, self.s.reacquire_gate_px) + self.s.gate_speed_factor * speed * steps
@@ -168,7 +169,7 @@ class Tracker:
         taken = {r for r, _ in pairs}
         rival = [r for r in range(len(idx)) if r not in taken and st.lost[idx[r]] <= 1]
         for r, c in pairs:
-            if self._ambiguous(idx, r, c, rival, pred, det[free, :2]):
+            if rival and self._ambiguous(idx, r, c, rival, pred, det[free, :2]):
                 continue
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
@@ -358,9 +359,10 @@ class Tracker:
         used: set[int] = set()
         self._take_labels(det, used, out)
         self._stage_a(det, used, out, max_extrapolate_frames)
-        self._stage_b_extrapolate(det, used, out, max_extrapolate_frames, self._group_residual(out))
-        self._stage_b(det, used, out)
-        self._stage_d(det, used, out)
+        if np.isnan(out[:, 0]).any() and len(used) < len(det):
+            self._stage_b_extrapolate(det, used, out, max_extrapolate_frames, self._group_residual(out))
+            self._stage_b(det, used, out)
+            self._stage_d(det, used, out)
         ok = all([self._check_group(int(gi), out) for gi in self.model.broken_groups(out)])
         if not ok:
             self.flagged.append(self.frame)

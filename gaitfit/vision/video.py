@@ -21,13 +21,20 @@ def _cv2():
     os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
     os.environ.setdefault("OPENCV_LOG_LEVEL", "ERROR")
     import cv2
+    try:
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+    except AttributeError:
+        pass
     return cv2
 
 
 class VideoReader:
-    """Iterate frames (BGR uint8) of a video file; raises InputError for files that are not video."""
+    """Iterate frames of a video file: BGR uint8, or with gray=True the luma plane where the codec allows.
 
-    def __init__(self, path, *, threads: int = 0):
+    Raises InputError for files that are not video (empty, unreadable, no frame size).
+    """
+
+    def __init__(self, path, *, threads: int = 0, gray: bool = False):
         cv2 = _cv2()
         self.path = Path(path)
         if not self.path.exists():
@@ -37,6 +44,9 @@ class VideoReader:
         if self.path.stat().st_size == 0:
             raise InputError(f"{self.path}: empty file (0 bytes), expected a video")
         params = [cv2.CAP_PROP_N_THREADS, threads] if threads else []
+        self.gray = gray and self._luma_works(cv2, params)
+        if self.gray:
+            params = params + [cv2.CAP_PROP_CONVERT_RGB, 0]
         self.cap = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG, params)
         if not self.cap.isOpened():
             raise InputError(f"{self.path}: not a readable video (OpenCV/FFmpeg could not open it)")
@@ -48,6 +58,22 @@ class VideoReader:
             self.cap.release()
             raise InputError(f"{self.path}: video header gives fps={self.fps}, size "
                              f"{self.width_px}x{self.height_px}; expected fps > 0 and a frame size")
+
+    def _luma_works(self, cv2, params) -> bool:
+        """True when the decoder hands out its luma plane as a [height, width] uint8 image.
+
+        That holds for planar YUV codecs (MJPG, H.264, MPEG-4); it skips the colour
+        conversion, the costliest part of decoding. Anything else is read as BGR.
+        """
+        cap = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG, params + [cv2.CAP_PROP_CONVERT_RGB, 0])
+        try:
+            if not cap.isOpened():
+                return False
+            w, h = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+            ok, f = cap.read()
+            return bool(ok) and f is not None and f.dtype == np.uint8 and f.shape == (h, w)
+        finally:
+            cap.release()
 
     def __iter__(self):
         while True:
