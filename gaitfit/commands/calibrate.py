@@ -1,7 +1,7 @@
 """gaitfit calibrate: camera intrinsics from a checkerboard video, then the running plane in metres."""
 from __future__ import annotations
 
-HELP = "calibrate the camera (checkerboard video) and the running plane (board, 4+ points or 2 points)"
+HELP = "calibrate the camera (checkerboard video) and the running plane (checkerboard, ChArUco, 4+ or 2 points)"
 
 
 def _board(text: str, square_m: float):
@@ -41,9 +41,13 @@ def add_arguments(p):
     g.add_argument("--board-image", help="image or video whose first frame shows a checkerboard in the running plane")
     g.add_argument("--two-points", nargs=2, metavar="U,V", help="two pixels on a horizontal line, rear one first")
     g.add_argument("--points", help="CSV u_px,v_px,x_m,y_m with >= 4 points in the running plane")
+    g.add_argument("--charuco-image", help="image or video whose first frame shows a ChArUco board in the plane")
+    b.add_argument("--charuco", default="8x5", help="ChArUco squares COLSxROWS (default 8x5)")
+    b.add_argument("--marker-m", type=float, default=0.075, help="ChArUco marker size in metres (default 0.075)")
+    b.add_argument("--dictionary", default="DICT_5X5_100", help="ArUco dictionary (default DICT_5X5_100)")
     b.add_argument("--distance-m", type=float, help="distance between the two points (with --two-points)")
     b.add_argument("--board", default="9x6", help="inner corners COLSxROWS of --board-image")
-    b.add_argument("--square-m", type=float, default=0.05)
+    b.add_argument("--square-m", type=float, default=0.05, help="board square size in metres")
     b.add_argument("--out", help="write here instead of updating the calibration file")
 
 
@@ -74,6 +78,14 @@ def _plane(args, calib):
 
     from gaitfit.errors import InputError
     from gaitfit.vision import calibration as vc
+    if args.charuco_image:
+        from gaitfit.vision.boards import Charuco
+        cols, rows = _board(args.charuco, args.square_m).cols, _board(args.charuco, args.square_m).rows
+        import cv2
+        if not hasattr(cv2.aruco, args.dictionary):
+            raise InputError(f"--dictionary: unknown ArUco dictionary {args.dictionary!r}")
+        ch = Charuco(cols, rows, args.square_m, args.marker_m, args.dictionary)
+        return vc.plane_from_charuco(calib.camera, _first_gray(args.charuco_image), ch), "charuco"
     if args.board_image:
         return vc.plane_from_board(calib.camera, _first_gray(args.board_image), _board(args.board, args.square_m)), "board"
     if args.two_points:

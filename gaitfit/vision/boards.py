@@ -91,3 +91,23 @@ def calibration_poses(camera: Camera, board: Checkerboard, n: int = 15, seed: in
         o_cam = centre_cam - u_cam * wa / 2 - v_cam * wb / 2
         out.append((r_wc @ (o_cam - camera.translation_m), r_wc @ u_cam, r_wc @ v_cam))
     return out
+
+
+@dataclass(frozen=True)
+class Charuco:
+    """A ChArUco board (cv2.aruco): squares across x down, square and marker sizes, marker dictionary."""
+    squares_x: int = 8
+    squares_y: int = 5
+    square_m: float = 0.1
+    marker_m: float = 0.075
+    dictionary: str = "DICT_5X5_100"
+
+    def board(self):
+        import cv2
+        d = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, self.dictionary))
+        return cv2.aruco.CharucoBoard((self.squares_x, self.squares_y), self.square_m, self.marker_m, d)
+
+    def texture(self, px_per_square: int = 60) -> tuple[np.ndarray, float]:
+        """(uint8 image of the board, metres per texture pixel); texture (0, 0) is the board's corner."""
+        size = (self.squares_x * px_per_square, self.squares_y * px_per_square)
+        return self.board().generateImage(size, marginSize=0), self.square_m / px_per_square

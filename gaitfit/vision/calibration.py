@@ -123,3 +123,21 @@ def plane_of_camera(camera: Camera, z_m: float) -> np.ndarray:
     r, t = camera.rotation, camera.translation_m
     to_norm = np.stack([r[:, 0], r[:, 1], r[:, 2] * z_m + t], axis=1)
     return np.linalg.inv(to_norm)
+
+
+def plane_from_charuco(camera: Camera, gray: np.ndarray, charuco, origin_m=(0.0, 0.0),
+                       min_corners: int = 6) -> np.ndarray:
+    """Homography from a ChArUco board held in the running plane (its x axis forward, y axis down).
+
+    Works with part of the board hidden: every detected inner corner is used.
+    """
+    import cv2
+    board = charuco.board()
+    corners, ids, _, _ = cv2.aruco.CharucoDetector(board).detectBoard(gray)
+    n = 0 if ids is None else len(ids)
+    if n < min_corners:
+        raise InputError(f"plane calibration: found {n} ChArUco corners of a {charuco.squares_x}x"
+                         f"{charuco.squares_y} {charuco.dictionary} board, need at least {min_corners}")
+    obj = board.getChessboardCorners()[ids.ravel(), :2]
+    plane = np.stack([obj[:, 0] + origin_m[0], -obj[:, 1] + origin_m[1]], axis=1)
+    return plane_from_points(camera, corners.reshape(-1, 2), plane)

@@ -99,3 +99,16 @@ def test_bad_calibration_files(tmp_path):
     p.write_text("not toml [[[")
     with pytest.raises(InputError, match="TOML"):
         load_calibration(p)
+
+
+def test_plane_from_charuco_board_partly_hidden(camera, rays):
+    import cv2
+    from gaitfit.vision.boards import Charuco
+    from gaitfit.vision.calibration import plane_from_charuco
+    ch = Charuco(8, 5, 0.12, 0.09)
+    tex, mpp = ch.texture(60)
+    origin = TARGET + [-0.48, 0.3, 0.0]
+    img = render_plane(camera, tex, mpp, origin, [1.0, 0, 0], [0, -1.0, 0], rays=rays)
+    cv2.rectangle(img, (0, 0), (250, 359), 90, -1)          # the left part of the board is covered
+    h = plane_from_charuco(camera, img, ch)
+    assert _scale_error(Calibration(camera=camera, plane_h=h), camera) < 0.005
