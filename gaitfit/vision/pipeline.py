@@ -70,6 +70,27 @@ def _decoded(reader: VideoReader, depth: int = 8):
         th.join()
 
 
+def _track_backward(pixels, dets, forward: Tracker, labels, settings: TrackSettings, max_extra: int) -> None:
+    """Fill the frames before the first label by tracking backward from it (in place, NaN only)."""
+    f0 = min(labels) if labels else 0
+    if f0 == 0 or f0 >= len(dets):
+        return
+    start = {m: tuple(pixels[f0, m]) for m in range(pixels.shape[1]) if not np.isnan(pixels[f0, m, 0])}
+    back = {0: start}
+    for f, lab in labels.items():
+        if f < f0:
+            back.setdefault(f0 - f, {}).update(lab)
+    tracker = Tracker(forward.state.names, forward.state.groups, back, settings)
+    for i, det in enumerate(dets[f0::-1]):
+        row = tracker.step(det, max_extra)
+        k = f0 - i
+        if i:
+            gap = np.isnan(pixels[k, :, 0])
+            pixels[k, gap] = row[gap]
+    forward.flagged.extend(f0 - i for i in tracker.flagged if i)
+    forward.repaired += tracker.repaired
+
+
 def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectSettings(),
                 track: TrackSettings = TrackSettings(), max_gap_frames: int = 0,
                 progress=None, max_frames: int | None = None) -> VideoTrackResult:
@@ -77,11 +98,12 @@ def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectS
     t0 = time.perf_counter()
     with VideoReader(path, gray=detect.hsv_low is None) as reader:
         tracker = Tracker(names, groups, labels, track)
-        rows, counts = [], []
+        rows, counts, dets = [], [], []
         max_extra = max(1, int(round(EXTRAPOLATE_S * reader.fps)))
         for k, frame in enumerate(_decoded(reader)):
             det = detect_markers(frame, detect)
             counts.append(len(det))
+            dets.append(det)
             rows.append(tracker.step(det, max_extra))
             if progress is not None and (k % 100 == 0):
                 dt = time.perf_counter() - t0
@@ -93,6 +115,7 @@ def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectS
     if not rows:
         raise InputError(f"{path}: the video has no decodable frames (header says {expected})")
     pixels = np.array(rows)
+    _track_backward(pixels, dets, tracker, labels, track, max_extra)
     if max_frames is None and expected > len(rows):
         pixels[-1] = np.nan    # truncated file: its last frame is only partly decoded, so it reports nothing
     late = [f for f in labels if f >= len(rows)]
