@@ -23,13 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitfit.defaults import config_dir
 from gaitfit.errors import InputError, where
 from gaitfit.io.atomic import write_atomic
 from gaitfit.tracks import MarkerTracks
 
 MAGIC = "# gaitfit video tracks"
 FIELDS = ("u_px", "v_px", "x_m", "y_m", "filled")
-MARKERSET_DIR = Path(__file__).resolve().parents[2] / "configs" / "markersets"
+MARKERSET_DIR = config_dir() / "markersets"
 
 
 def _num(x: float) -> str:
