@@ -49,6 +49,10 @@ def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Pat
         labels = labels_from_truth(truth.pixels, ms["names"])
     r = track_video(video, ms["names"], ms["groups"], labels, max_gap_frames=max_gap)
     st = compare_tracks(r.pixels, r.filled, truth.pixels, truth.hidden)
+    unmasked = truth.camera.project(pos)            # where hidden markers really were
+    fe = np.linalg.norm(r.pixels - unmasked, axis=2)[r.filled]
+    st["filled_rms_px"] = float(np.sqrt(np.mean(fe ** 2))) if fe.size else float("nan")
+    st["filled_max_px"] = float(fe.max()) if fe.size else float("nan")
     st.update(trial=trial, fps=fps, track_fps=len(truth.times_s) / r.elapsed_s, render_fps=len(truth.times_s) / max(t_render, 1e-9),
               flagged_frames=len(r.flagged_frames), repaired=r.repaired)
     return st
@@ -72,8 +76,8 @@ def main() -> None:
           f"labels: {'template (automatic)' if a.auto_labels else 'first-visible clicks from the truth (0.5 px)'}; "
           f"gap filling up to {a.max_gap_frames} frames")
     print("| trial | fps | frames | RMS px | p99 px | max px | swaps | hidden | hidden reported unflagged | "
-          "filled | coverage | flagged frames | track fps |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "filled | filled RMS / max px | coverage | flagged frames | track fps |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     rows = []
     for trial in a.trials:
         for fps in a.fps:
@@ -81,7 +85,7 @@ def main() -> None:
             rows.append(st)
             print(f"| {trial} | {fps:g} | {st['frames']} | {st['rms_px']:.3f} | {st['p99_px']:.3f} | {st['max_px']:.3f} | "
                   f"{st['swap_events']} | {st['hidden_samples']} | {st['hidden_reported_unflagged']} | "
-                  f"{st['filled_samples']} | {st['coverage']:.4f} | {st['flagged_frames']} | {st['track_fps']:.0f} |",
+                  f"{st['filled_samples']} | {st['filled_rms_px']:.2f} / {st['filled_max_px']:.1f} | {st['coverage']:.4f} | {st['flagged_frames']} | {st['track_fps']:.0f} |",
                   flush=True)
     (out / "eval_tracking.json").write_text(json.dumps(rows, indent=1))
 

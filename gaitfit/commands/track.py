@@ -25,6 +25,8 @@ def _progress(n_total):
 
 
 def run(args) -> int:
+    import numpy as np
+
     from gaitfit.errors import InputError
     from gaitfit.io.calibration import load_calibration
     from gaitfit.io.video_tracks import load_labels, load_video_markerset, save_video_tracks
@@ -49,7 +51,7 @@ def run(args) -> int:
                       max_gap_frames=args.max_gap_frames, progress=_progress(n_total))
     tracks = to_marker_tracks(res, calib)
     save_video_tracks(args.out, tracks)
-    lost = (~(res.pixels[..., 0] == res.pixels[..., 0])).mean(axis=0)
+    lost = np.isnan(res.pixels[..., 0]).mean(axis=0)
     sys.stderr.write("\n")
     print(f"tracked {res.pixels.shape[0]} frames at {res.pixels.shape[0] / res.elapsed_s:.0f} fps -> {args.out}")
     if res.truncated:

@@ -10,7 +10,8 @@ import numpy as np
 
 from gaitfit.errors import InputError
 from gaitfit.vision.detect import DetectSettings, detect_markers
-from gaitfit.vision.track import Tracker, TrackSettings, fill_gaps
+from gaitfit.vision.gaps import fill_gaps
+from gaitfit.vision.track import Tracker, TrackSettings
 from gaitfit.vision.video import VideoReader
 
 EXTRAPOLATE_S = 0.25      # a lost marker without a seen group member is searched for this long

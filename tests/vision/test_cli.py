@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 
 from gaitfit.cli import main
-from gaitfit.errors import InputError
 
 
 def test_render_then_track(tmp_path, rbds_dir, capsys):

@@ -17,7 +17,6 @@ def test_renderer_draws_exactly_the_visible_markers(clip452):
             vis = truth.pixels[k][~truth.hidden[k]]
             d = np.linalg.norm(det[:, None, :2] - vis[None], axis=2)
             assert (d.min(axis=0) < 1.0).all(), f"frame {k}: a visible marker was not drawn"
-            hidden = truth.hidden[k] & ~np.isnan(truth.radius_px[k])
             assert len(det) <= len(vis) + 2, f"frame {k}: more blobs than visible markers"
     assert truth.hidden.any(), "the far-side markers should be hidden some of the time"
 

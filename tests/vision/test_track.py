@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from gaitfit.errors import InputError
-from gaitfit.vision.track import Tracker, fill_gaps
+from gaitfit.vision.gaps import fill_gaps
+from gaitfit.vision.track import Tracker
 
 
 def _run(tracker, frames, max_extra=20):
