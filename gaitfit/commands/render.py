@@ -18,12 +18,13 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def add_arguments(p):
-    p.add_argument("trial", help="marker file: rbds text, TRC or C3D (3-D markers)")
+    p.add_argument("trial", help="3-D marker file: rbds text, TRC, C3D or gaitfit markers CSV (e.g. simulate's markers3d.csv)")
     p.add_argument("--out", required=True, help="video to write (.avi, Motion-JPEG)")
     p.add_argument("--fps", type=float, default=60.0, help="frame rate (default 60)")
     p.add_argument("--size", default="1280x720", help="WIDTHxHEIGHT (default 1280x720)")
     p.add_argument("--seconds", type=float, default=30.0, help="length (default 30 s, at most the trial's)")
-    p.add_argument("--markerset", default="video_side", help="video marker set whose markers are drawn")
+    p.add_argument("--markerset", default="video_side",
+                   help="video marker set whose markers are drawn, or 'all' for every marker with data")
     p.add_argument("--seed", type=int, default=0, help="seed of the clutter and noise")
 
 
@@ -46,8 +47,15 @@ def run(args) -> int:
     w, h = _size(args.size)
     if not (1 <= args.fps <= 1000) or not args.seconds > 0:
         raise InputError(f"--fps must be 1..1000 and --seconds > 0, got {args.fps}, {args.seconds}")
-    ms = load_video_markerset(args.markerset)
-    trial = load_markers(args.trial)
+    if str(args.trial).lower().endswith(".csv"):
+        from gaitfit.io.markers_csv import load_markers_csv
+        trial = load_markers_csv(args.trial)
+    else:
+        trial = load_markers(args.trial)
+    if args.markerset == "all":
+        ms = {"names": trial.names, "marker_diameter_m": RenderSettings.marker_diameter_m}
+    else:
+        ms = load_video_markerset(args.markerset)
     present = [n for n in ms["names"] if n in trial.names and not np.isnan(trial.marker(n)).all()]
     if not present:
         raise InputError(f"{args.trial}: none of the marker set's markers {list(ms['names'])} has data")

@@ -62,3 +62,13 @@ def test_calibrate_from_a_rendered_checkerboard_video(tmp_path, capsys):
     c = load_calibration(cal)
     q = c.pixels_to_plane(cam.project(np.array([[-0.3, 0.8, 0], [0.3, 1.2, 0]])))
     assert np.linalg.norm(q[1] - q[0]) == pytest.approx(np.hypot(0.6, 0.4), rel=0.01)
+
+
+def test_render_a_simulated_trial(tmp_path):
+    assert main(["simulate", "--speed", "3.0", "--duration", "1", "--out", str(tmp_path / "sim")]) == 0
+    video = tmp_path / "sim.avi"
+    assert main(["render", str(tmp_path / "sim" / "markers3d.csv"), "--markerset", "all", "--out", str(video),
+                 "--seconds", "0.5", "--size", "320x240", "--fps", "30"]) == 0
+    from gaitfit.io.video_tracks import load_video_tracks
+    truth = load_video_tracks(tmp_path / "sim.truth.csv")
+    assert truth.n_frames == 15 and np.isfinite(truth.pixels).any()
