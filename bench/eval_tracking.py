@@ -51,6 +51,7 @@ def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Pat
     st = compare_tracks(r.pixels, r.filled, truth.pixels, truth.hidden)
     unmasked = truth.camera.project(pos)            # where hidden markers really were
     fe = np.linalg.norm(r.pixels - unmasked, axis=2)[r.filled]
+    fe = fe[np.isfinite(fe)]                         # (markers missing in the lab data have no truth)
     st["filled_rms_px"] = float(np.sqrt(np.mean(fe ** 2))) if fe.size else float("nan")
     st["filled_max_px"] = float(fe.max()) if fe.size else float("nan")
     st.update(trial=trial, fps=fps, track_fps=len(truth.times_s) / r.elapsed_s, render_fps=len(truth.times_s) / max(t_render, 1e-9),
