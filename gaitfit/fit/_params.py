@@ -26,7 +26,7 @@ ROOT_AXES = ("x", "y")
 
 
 class FitParams(eqx.Module):
-    laws: Float[Array, "6"]              # a, b, c1, c0, d1, d0
+    laws: Float[Array, "6"]              # log a, b, c1, c0, d1, d0 (log a: the a-b valley is straight)
     lengths_m: Float[Array, "9"]         # LENGTH_PARAMS
     angle_coef_rad: Float[Array, "6 coef"]
     root_coef_m: Float[Array, "2 coef"]
@@ -58,7 +58,7 @@ def param_names(p: FitParams, trial_names) -> list[str]:
     """One readable name per entry of the flat vector (same order as `flatten`)."""
     c = p.angle_coef_rad.shape[1]
     coef = ["c0"] + [f"{ab}{k}" for k in range(1, (c - 1) // 2 + 1) for ab in ("a", "b")]
-    out = list(f"laws.{k}" for k in LAW_COEFFICIENTS)
+    out = ["laws.log_a"] + list(f"laws.{k}" for k in LAW_COEFFICIENTS[1:])
     out += [f"length.{n}_m" for n in LENGTH_PARAMS]
     out += [f"angle.{j}.{k}" for j in PROFILE_JOINTS for k in coef]
     out += [f"root.{a}.{k}" for a in ROOT_AXES for k in coef]
@@ -74,7 +74,20 @@ def param_names(p: FitParams, trial_names) -> list[str]:
 
 
 def laws_of(p: FitParams, normalization: str) -> GaitLaws:
-    return GaitLaws(*[p.laws[i] for i in range(6)], normalization=normalization)
+    return GaitLaws(jnp.exp(p.laws[0]), *[p.laws[i] for i in range(1, 6)], normalization=normalization)
+
+
+def law_vector(p: FitParams) -> np.ndarray:
+    """a, b, c1, c0, d1, d0 (a from log a)."""
+    v = np.asarray(p.laws, dtype=float).copy()
+    v[0] = np.exp(v[0])
+    return v
+
+
+def to_internal_laws(values) -> np.ndarray:
+    v = np.asarray(values, dtype=float).copy()
+    v[0] = np.log(v[0])
+    return v
 
 
 def skeleton_of(p: FitParams, height_scale_m=None) -> Skeleton:

@@ -7,7 +7,7 @@ import numpy as np
 from gaitfit.angles import PROFILE_JOINTS, table1_range_deg
 from gaitfit.laws import LAW_COEFFICIENTS, PAPER_COEFFICIENTS, BodySize, GaitLaws
 from gaitfit.fit._init import initial_laws, initial_lengths, initial_phase, initial_profile
-from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten, param_names
+from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten, param_names, to_internal_laws
 from gaitfit.fit._residuals import HINGE_JOINTS, Problem, Scales
 
 # which observed model points let each length / joint profile move
@@ -55,7 +55,7 @@ def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
     angle, root, offsets = initial_profile(data, phases, settings.n_harmonics)
     n, c = len(data), 2 * settings.n_harmonics + 1
     z = jnp.zeros
-    return FitParams(jnp.asarray(laws_v), jnp.asarray(lengths), jnp.asarray(angle), jnp.asarray(root),
+    return FitParams(jnp.asarray(to_internal_laws(laws_v)), jnp.asarray(lengths), jnp.asarray(angle), jnp.asarray(root),
                      z((6, c)), z((2, c)), jnp.asarray(phi0), jnp.asarray(offsets), z(n), z((n, n_drift)), z(n))
 
 
@@ -63,17 +63,23 @@ def prior_arrays(start: FitParams, settings):
     """(mean, 1/SD) as full flat vectors: laws toward the paper, drift/clock/slopes toward 0."""
     sd = settings.law_prior_sd
     deg = np.pi / 180
-    mean = FitParams(jnp.asarray([PAPER_COEFFICIENTS[k] for k in LAW_COEFFICIENTS]), *[jnp.zeros_like(x) for x in
+    mean = FitParams(jnp.asarray(to_internal_laws([PAPER_COEFFICIENTS[k] for k in LAW_COEFFICIENTS])), *[jnp.zeros_like(x) for x in
                      (start.lengths_m, start.angle_coef_rad, start.root_coef_m, start.angle_slope_rad,
                       start.root_slope_m, start.phi0, start.offset_m, start.clock_s, start.drift, start.cadence_eps)])
     w = lambda x, v: jnp.full_like(x, v)
-    scale = FitParams(jnp.asarray([1.0 / sd[k] for k in LAW_COEFFICIENTS]), w(start.lengths_m, 0.0),
+    scale = FitParams(jnp.asarray([1.0 / s for s in internal_prior_sd(settings)]), w(start.lengths_m, 0.0),
                       w(start.angle_coef_rad, 0.0), w(start.root_coef_m, 0.0),
                       w(start.angle_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
                       w(start.root_slope_m, 1.0 / 0.05), w(start.phi0, 0.0), w(start.offset_m, 0.0),
                       w(start.clock_s, 1.0 / settings.clock_prior_sd_s), w(start.drift, 1.0 / settings.drift_prior_sd),
                       w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)))
     return flatten(mean), flatten(scale)
+
+
+def internal_prior_sd(settings) -> list[float]:
+    """Prior SDs of the internal law vector: a's SD becomes log a's (relative to the paper's a)."""
+    sd = settings.law_prior_sd
+    return [sd["a"] / PAPER_COEFFICIENTS["a"]] + [sd[k] for k in LAW_COEFFICIENTS[1:]]
 
 
 def hinge_arrays(free: FitParams, settings):

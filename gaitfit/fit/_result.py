@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitfit.laws import LAW_COEFFICIENTS, gait_timing
-from gaitfit.fit._params import laws_of, profile_of, skeleton_of
+from gaitfit.fit._params import law_vector, laws_of, profile_of, skeleton_of
 from gaitfit.fit._residuals import n_data_residuals, params_of
 from gaitfit.fit._uncertainty import Z95, covariance, jacobian_and_residuals, law_identifiability, predict_with_ci
 
@@ -42,7 +42,7 @@ class FitResult:
         return self.status == "ok"
 
     def law_values(self) -> np.ndarray:
-        return np.asarray(self.params.laws)
+        return law_vector(self.params)
 
     def se(self) -> dict:
         return dict(zip(LAW_COEFFICIENTS, np.sqrt(np.maximum(np.diag(self.law_cov), 0.0)).tolist()))
@@ -107,9 +107,11 @@ def make_result(pb, theta, names, trials, settings, status, message, passes, sol
     J, r = (np.asarray(x) for x in jacobian_and_residuals(theta, pb))
     cov, s2, _ = covariance(J, r, n_data_residuals(pb))
     free = [names[i] for i in np.asarray(pb.free_idx)]
-    law_idx = [free.index(f"laws.{k}") for k in LAW_COEFFICIENTS]
-    law_cov = cov[np.ix_(law_idx, law_idx)]
-    prior_sd = [settings.law_prior_sd[k] for k in LAW_COEFFICIENTS]
+    law_idx = [free.index(n) for n in ["laws.log_a"] + [f"laws.{k}" for k in LAW_COEFFICIENTS[1:]]]
+    G = np.diag([float(np.exp(p.laws[0]))] + [1.0] * 5)          # d(a, b, ...) / d(log a, b, ...)
+    law_cov = G @ cov[np.ix_(law_idx, law_idx)] @ G
+    from gaitfit.fit._problem import internal_prior_sd
+    prior_sd = internal_prior_sd(settings)
     ident = law_identifiability(J[:n_data_residuals(pb)], law_idx, prior_sd, s2)
     raw = raw_residuals(theta, pb)
     laws = laws_of(p, settings.normalization)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.fit import FitSettings, Trial, trial_data
-from gaitfit.fit._params import FitParams, flatten, lengths_from_skeleton
+from gaitfit.fit._params import FitParams, law_vector, lengths_from_skeleton, to_internal_laws
 from gaitfit.fit._problem import build_problem
 from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
 
@@ -14,7 +14,7 @@ def _true_params(runner, start, phi0):
     root = np.asarray(runner.profile.root_coef_m).copy()
     off_x = root[0, 0]
     root[0, 0] = 0.0
-    return FitParams(np.asarray([float(v) for v in runner.laws.coefficients().values()]),
+    return FitParams(to_internal_laws([float(v) for v in runner.laws.coefficients().values()]),
                      lengths_from_skeleton(runner.skeleton), np.asarray(runner.profile.angle_coef_rad), root,
                      p.angle_slope_rad, p.root_slope_m, np.asarray([phi0]), np.asarray([[off_x, 0.0]]),
                      p.clock_s, p.drift, p.cadence_eps)
@@ -45,5 +45,5 @@ def test_start_values_are_close_to_the_truth():
                        pulse_speed_window_s=0.2) for s, v in zip(sims, (2.5, 4.5))]
     _, start, _, _ = build_problem(data, FitSettings(), [False, False])
     truth = np.asarray([float(v) for v in runner.laws.coefficients().values()])
-    assert np.allclose(np.asarray(start.laws)[:2], truth[:2], rtol=0.03)      # a, b by regression
+    assert np.allclose(law_vector(start)[:2], truth[:2], rtol=0.03)      # a, b by regression
     assert np.allclose(np.asarray(start.lengths_m)[3:5], lengths_from_skeleton(runner.skeleton)[3:5], atol=1e-3)
