@@ -3,11 +3,12 @@
 Video tracks CSV (one row per frame; empty field = not seen):
 
     # gaitfit video tracks; format_version = 1; fps = 60.0; metric = true
-    frame,time_s,R.ASIS.u_px,R.ASIS.v_px,R.ASIS.x_m,R.ASIS.y_m,R.ASIS.filled,...
+    frame,time_s,flagged,R.ASIS.u_px,R.ASIS.v_px,R.ASIS.x_m,R.ASIS.y_m,R.ASIS.filled,...
 
 u, v are image pixels (pixel centres at integers, v down); x, y metres in the running
 plane (x forward, y up) when a calibration was given, else empty; filled is 1 where
-the sample was filled by gap filling. A `.trc` output holds the metric tracks (z = 0,
+the sample was filled by gap filling; flagged is 1 in frames where a rigid group failed
+its check and its doubtful markers were dropped. A `.trc` output holds the metric tracks (z = 0,
 the running plane) and the full CSV is written beside it.
 
 Label file CSV (`--labels`): `marker,frame,x_px,y_px`, one row per marker, the frame
@@ -42,9 +43,10 @@ def video_tracks_text(tracks: MarkerTracks) -> str:
     metric = bool(tracks.meta.get("metric", True))
     buf = io.StringIO()
     buf.write(f"{MAGIC}; format_version = 1; fps = {tracks.rate_hz!r}; metric = {str(metric).lower()}\n")
-    buf.write(",".join(["frame", "time_s"] + [f"{n}.{f}" for n in tracks.names for f in FIELDS]) + "\n")
+    buf.write(",".join(["frame", "time_s", "flagged"] + [f"{n}.{f}" for n in tracks.names for f in FIELDS]) + "\n")
+    flagged = set(tracks.meta.get("flagged_frames", ()))
     for k in range(tracks.n_frames):
-        cells = [str(k), f"{tracks.times_s[k]:.6f}"]
+        cells = [str(k), f"{tracks.times_s[k]:.6f}", "1" if k in flagged else "0"]
         for m in range(len(tracks.names)):
             x, y = tracks.positions_m[k, m, :2] if metric else (np.nan, np.nan)
             cells += [_num(pix[k, m, 0]), _num(pix[k, m, 1]), _num(x), _num(y), "1" if tracks.filled[k, m] else "0"]
@@ -91,9 +93,9 @@ def load_video_tracks(path) -> MarkerTracks:
         raise InputError(f"{path}: expected a header line and a column line, found {len(lines)} lines")
     meta = _header_meta(path, lines[0])
     cols = lines[1].split(",")
-    if cols[:2] != ["frame", "time_s"] or (len(cols) - 2) % len(FIELDS):
-        raise InputError(f"{where(path, 2)}: expected frame,time_s then {len(FIELDS)} columns per marker")
-    names = [c.rsplit(".", 1)[0] for c in cols[2::len(FIELDS)]]
+    if cols[:3] != ["frame", "time_s", "flagged"] or (len(cols) - 3) % len(FIELDS):
+        raise InputError(f"{where(path, 2)}: expected frame,time_s,flagged then {len(FIELDS)} columns per marker")
+    names = [c.rsplit(".", 1)[0] for c in cols[3::len(FIELDS)]]
     rows = []
     for lineno, line in enumerate(lines[2:], start=3):
         cells = line.split(",")
@@ -104,10 +106,11 @@ def load_video_tracks(path) -> MarkerTracks:
         except ValueError as exc:
             raise InputError(f"{where(path, lineno)}: expected numbers, {exc}") from None
     a = np.array(rows, dtype=float).reshape(len(rows), len(cols))
-    per = a[:, 2:].reshape(len(rows), len(names), len(FIELDS))
+    per = a[:, 3:].reshape(len(rows), len(names), len(FIELDS))
     return MarkerTracks(times_s=a[:, 1], positions_m=per[:, :, 2:4], names=tuple(names), rate_hz=meta["fps"],
                         source=str(path), filled=per[:, :, 4] == 1, pixels=per[:, :, 0:2],
-                        meta={"metric": meta.get("metric", "true") == "true"})
+                        meta={"metric": meta.get("metric", "true") == "true",
+                              "flagged_frames": [int(k) for k in np.flatnonzero(a[:, 2] == 1)]})
 
 
 def load_labels(path, names) -> dict[int, dict[int, tuple[float, float]]]:

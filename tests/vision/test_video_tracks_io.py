@@ -18,8 +18,10 @@ def _tracks(n, rng, metric=True):
     pix[gone] = np.nan
     pos[gone] = np.nan
     filled = (rng.random((n, len(NAMES))) < 0.1) & ~gone
+    flagged = sorted(int(k) for k in np.flatnonzero(rng.random(n) < 0.1))
     return MarkerTracks(times_s=np.arange(n) / 60.0, positions_m=pos if metric else np.full_like(pos, np.nan),
-                        names=NAMES, rate_hz=60.0, filled=filled, pixels=pix, meta={"metric": metric})
+                        names=NAMES, rate_hz=60.0, filled=filled, pixels=pix,
+                        meta={"metric": metric, "flagged_frames": flagged})
 
 
 @settings(max_examples=25, deadline=None)
@@ -32,6 +34,7 @@ def test_csv_roundtrip(tmp_path_factory, n, seed, metric):
     assert back.names == NAMES and back.rate_hz == 60.0 and back.meta["metric"] == metric
     np.testing.assert_allclose(back.pixels, t.pixels, atol=1e-4)
     np.testing.assert_array_equal(back.filled, t.filled)
+    assert back.meta["flagged_frames"] == t.meta["flagged_frames"]
     if metric:
         np.testing.assert_allclose(back.positions_m, t.positions_m, atol=1e-4)
 
