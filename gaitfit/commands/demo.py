@@ -3,8 +3,10 @@
 1. the paper's laws next to a simulated runner's; a stick figure of a stride
 2. the real runner's strides (events from the foot markers and the treadmill force)
    against the paper's laws at the same belt speeds
-3. a pulse log for the treadmill session
-4. the fitted runner and the paper's runner replayed side by side from the same pulses
+3. a side-view video rendered from the real runner's markers, tracked back to markers
+4. a pulse log for the treadmill session
+5. the personal fit of the three trials: profile file and report
+6. the fitted runner and the paper's runner replayed side by side from the same pulses
 """
 from __future__ import annotations
 
@@ -19,6 +21,9 @@ SAMPLE_FORCES = {2.5: "RBDS0041runT252forces.txt"}
 REPLAY_SPEED_MPS = 3.5
 REPLAY_DURATION_S = 6.0
 REPLAY_FPS = 30.0
+VIDEO_SPEED_MPS = 2.5
+VIDEO_SECONDS = 4.0
+VIDEO_FPS = 60.0
 
 
 def add_arguments(p):
@@ -103,6 +108,26 @@ def step_real_strides(body):
     return measured
 
 
+def step_video(out: Path):
+    import numpy as np
+
+    from gaitfit.cli import main as cli
+    from gaitfit.io.video_tracks import load_video_tracks
+    video, stem = out / "video.avi", out / "video"
+    trial = SAMPLE_DIR / SAMPLE_TRIALS[VIDEO_SPEED_MPS]
+    _heading(f"3. Video: {VIDEO_SECONDS:g} s of the real {VIDEO_SPEED_MPS} m/s trial rendered at 1280x720, "
+             f"{VIDEO_FPS:g} fps, then tracked:")
+    for argv in (["render", str(trial), "--out", str(video), "--fps", str(VIDEO_FPS), "--seconds", str(VIDEO_SECONDS)],
+                 ["track", str(video), "--markerset", "video_side", "--calibration", f"{stem}.camera.toml",
+                  "--out", f"{stem}.tracks.csv", "--overlay", f"{stem}.overlay.avi"]):
+        if cli(argv) != 0:
+            raise RuntimeError(f"gaitfit {' '.join(argv)} failed")
+    tracked, truth = load_video_tracks(f"{stem}.tracks.csv"), load_video_tracks(f"{stem}.truth.csv")
+    err = np.linalg.norm(tracked.pixels - truth.select(tracked.names).pixels, axis=-1)
+    print(f"   marker centres vs the renderer's truth: {np.sqrt(np.nanmean(err ** 2)):.3f} px RMS over "
+          f"{np.isfinite(err).sum()} samples; overlay for a person to check: {stem}.overlay.avi")
+
+
 def step_pulses(out: Path, runner):
     from gaitfit.io.pulselog import save_pulse_log
     from gaitfit.simulate import SpeedSchedule, simulate_run
@@ -110,7 +135,7 @@ def step_pulses(out: Path, runner):
     sim = simulate_run(runner, SpeedSchedule.constant(REPLAY_SPEED_MPS), duration_s=REPLAY_DURATION_S,
                        seed=DEMO_SEED, stance_slowdown=0.02)
     path = save_pulse_log(out / "pulses.csv", sim.pulses)
-    _heading(f"3. A treadmill pulse log at {REPLAY_SPEED_MPS} m/s (simulated belt, 2% slowdown at mid-stance): {path}")
+    _heading(f"4. A treadmill pulse log at {REPLAY_SPEED_MPS} m/s (simulated belt, 2% slowdown at mid-stance): {path}")
     s = summarise(analyse_log(sim.pulses))
     v = s["speed_mps"]
     print(f"   {s['pulses']} pulses over {s['duration_s']:.2f} s, {s['distance_m']:.2f} m; speed mean {v['mean']:.3f}, "
@@ -125,7 +150,7 @@ def step_replay(out: Path, fitted, log):
     mp4, summaries = render_side_by_side(fitted, paper, log, out / "replay.mp4",
                                          labels=[fitted.name, "paper default"], fps=REPLAY_FPS)
     bvh, _ = write_bvh(fitted, log, out / "replay.bvh", fps=2 * REPLAY_FPS)
-    _heading(f"4. Replay from the same pulses: {fitted.name} beside the paper's default runner")
+    _heading(f"6. Replay from the same pulses: {fitted.name} beside the paper's default runner")
     print(f"   video: {mp4}\n   BVH:   {bvh}")
     return mp4, bvh
 
@@ -138,6 +163,7 @@ def run(args) -> int:
     print(f"gaitfit demo -> {out}")
     runner = step_laws(out)
     step_real_strides(runner.body)
+    step_video(out)
     log = step_pulses(out, runner)
     fitted = RunnerProfile(runner.laws, runner.skeleton, runner.profile, name="simulated runner")
     step_replay(out, fitted, log)
