@@ -2,7 +2,8 @@
 
 Both solve the same whitened residual function from the same start (one pass, no
 reweighting); scipy gets the jitted residuals and a jitted forward-mode Jacobian.
-Compile and solve times are reported separately. Markers are subsampled 150 -> 50 Hz
+Compile and solve times are reported separately; solve times are the best of 3 runs
+(on a shared machine other jobs inflate single runs). Markers are subsampled 150 -> 50 Hz
 (FitSettings.fit_rate_hz). Run: .venv/bin/python bench/bench_fit.py [--duration 30]
 """
 from __future__ import annotations
@@ -61,12 +62,17 @@ def main():
     s_compile = time.perf_counter() - t
     fun = lambda z: np.asarray(f(z, pb))
     jf = lambda z: np.asarray(jac(z, pb))
-    t = time.perf_counter()
-    sp = scipy.optimize.least_squares(fun, np.asarray(x0), jac=jf, method="trf", xtol=1e-10, ftol=1e-10)
-    s_solve = time.perf_counter() - t
-    print(f"scipy least_squares (trf, jitted residuals + jacfwd): compile {s_compile:.2f} s, solve {s_solve:.3f} s, "
-          f"{sp.nfev} evaluations, cost {sp.cost:.6g}")
-    print(f"solve speed-up: {s_solve / g_solve:.1f}x; max |x_gaitfit - x_scipy| = {np.max(np.abs(np.asarray(x) - sp.x)):.2e}")
+    print(f"scipy: compile of the jitted residuals + jacfwd {s_compile:.2f} s")
+    for method in ("trf", "lm"):
+        runs = []
+        for _ in range(3):
+            t = time.perf_counter()
+            sp = scipy.optimize.least_squares(fun, np.asarray(x0), jac=jf, method=method, xtol=1e-10, ftol=1e-10)
+            runs.append(time.perf_counter() - t)
+        s_solve = min(runs)
+        print(f"scipy least_squares ({method}): solve {s_solve:.3f} s, {sp.nfev} residual / {sp.njev} Jacobian "
+              f"evaluations, cost {sp.cost:.6g}; gaitfit solve speed-up {s_solve / g_solve:.1f}x; "
+              f"max |x_gaitfit - x_scipy| = {np.max(np.abs(np.asarray(x) - sp.x)):.2e}")
 
 
 if __name__ == "__main__":

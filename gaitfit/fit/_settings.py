@@ -23,7 +23,7 @@ class FitSettings:
     robust_scale: float = 3.0            # in SDs: where the robust loss starts to bend
     outer_iterations: int = 3            # IRLS / variance-component passes (1 = plain least squares)
     max_steps: int = 100                 # Levenberg-Marquardt steps per pass
-    rtol: float = 1e-6
+    rtol: float = 1e-6                   # Cauchy termination of LM on parameters and cost
     atol: float = 1e-6
     law_prior_sd: dict = field(default_factory=lambda: dict(LAW_PRIOR_SD))
     table1_prior_sd_deg: float = 10.0    # soft hinge beyond Table 1's running range

@@ -48,6 +48,10 @@ def test_profile_file_round_trip_and_report(fitted, capsys):
     assert np.isfinite(np.asarray(p.profile.angle_coef_rad)).all()
     assert main(["report", str(fitted / "p.json"), "--out", str(fitted / "rep2")]) == 0
     assert "not determined by the data: a, b" in (fitted / "rep2" / "summary.txt").read_text()
+    comp = p.fit["normalization_comparison"]["by_normalization"]
+    assert set(comp) == {"si", "leg", "height", "froude"}
+    assert max(c["max_timing_change"] for c in comp.values()) < 1e-9
+    assert len({round(c["aic"], 6) for c in comp.values()}) == 1
 
 
 def test_fit_reports_bad_trial_spec(fitted, capsys):
