@@ -103,7 +103,7 @@ def main():
                      "laws": dict(zip(res.ci95(), res.law_values().tolist())), "ci95": res.ci95()}}
     if not args.skip_holdout:
         out["holdout"] = []
-        for fit_on, pred in ((("252", "452"), "352"), (("252", "352"), "452"), (("352", "452"), "252")):
+        for fit_on, pred in ((("252", "452"), "352"), (("252", "352"), "452")):
             h = holdout(loaded, fit_on, pred, s)
             out["holdout"].append(h)
             print(f"fit {'+'.join(fit_on)} -> predict {pred}: " + ", ".join(

@@ -16,7 +16,7 @@ EVENT_SD_S = 0.003
 SPEEDS = (2.5, 3.5, 4.5)
 
 
-def trials_for(runner, seed, duration_s, noise_m):
+def trials_for(runner, seed, duration_s, noise_m, belt=False):
     from gaitfit.fit import Trial
     from gaitfit.simulate import SpeedSchedule, simulate_run
     out = []
@@ -26,17 +26,20 @@ def trials_for(runner, seed, duration_s, noise_m):
         rng = np.random.default_rng([seed, i, 5])
         ev = {f: {k: np.asarray(x) + EVENT_SD_S * rng.standard_normal(len(x)) for k, x in e.items()}
               for f, e in sim.events.items()}
-        out.append(Trial(sim.markers.sagittal(), ev, pulses=sim.pulses, name=f"v{v}"))
+        if belt:
+            out.append(Trial(sim.markers.sagittal(), ev, belt_speed_mps=v, name=f"v{v}"))
+        else:
+            out.append(Trial(sim.markers.sagittal(), ev, pulses=sim.pulses, name=f"v{v}"))
     return out
 
 
-def evaluate(seed, duration_s, noise_m, settings):
+def evaluate(seed, duration_s, noise_m, settings, belt=False):
     from gaitfit.fit import fit
     from gaitfit.laws import LAW_COEFFICIENTS
     from gaitfit.motion import pose_angles
     from gaitfit.simulate import sample_runner
     runner = sample_runner(seed)
-    res = fit(trials_for(runner, seed, duration_s, noise_m), settings)
+    res = fit(trials_for(runner, seed, duration_s, noise_m, belt), settings)
     truth = {k: float(v) for k, v in runner.laws.coefficients().items()}
     ci = res.ci95()
     phase = np.linspace(0, 1, 200, endpoint=False)
@@ -56,19 +59,21 @@ def main():
     ap.add_argument("--duration", type=float, default=8.0)
     ap.add_argument("--noise-mm", type=float, default=2.0)
     ap.add_argument("--json", help="write the per-seed rows here")
+    ap.add_argument("--belt", action="store_true", help="constant belt speeds instead of pulse logs")
     args = ap.parse_args()
     settings = FitSettings()
     rows = []
     t0 = time.perf_counter()
     for seed in range(1, args.seeds + 1):
-        r = evaluate(seed, args.duration, args.noise_mm / 1000, settings)
+        r = evaluate(seed, args.duration, args.noise_mm / 1000, settings, args.belt)
         rows.append(r)
         print(f"seed {seed:2d} {r['status']:9s} inside {sum(r['inside'].values())}/6  angle RMSE {r['angle_rmse_deg']:.3f} deg  "
               f"max segment error {r['max_segment_error_mm']:.2f} mm  z " +
               " ".join(f"{k}={v:+.1f}" for k, v in r["z"].items()) + f"  ({r['solve_s']:.1f} s)", flush=True)
     cover = {k: float(np.mean([r["inside"][k] for r in rows])) for k in LAW_COEFFICIENTS}
     print(f"\n{len(rows)} seeds, {SPEEDS} m/s x {args.duration:g} s, {args.noise_mm:g} mm marker noise, "
-          f"{1000 * EVENT_SD_S:g} ms event noise, pulses ({time.perf_counter() - t0:.0f} s)")
+          f"{1000 * EVENT_SD_S:g} ms event noise, {'constant belt speeds' if args.belt else 'pulse logs'} "
+          f"({time.perf_counter() - t0:.0f} s)")
     print("95% interval coverage: " + ", ".join(f"{k} {100 * v:.0f}%" for k, v in cover.items()))
     print(f"joint-angle RMSE: max {max(r['angle_rmse_deg'] for r in rows):.3f} deg; "
           f"segment lengths: max error {max(r['max_segment_error_mm'] for r in rows):.2f} mm; "

@@ -37,13 +37,15 @@ class FitParams(eqx.Module):
     clock_s: Float[Array, "trial"]
     drift: Float[Array, "trial K"]
     cadence_eps: Float[Array, "trial"]   # trial cadence / law cadence - 1 (law misfit nuisance)
+    position_drift_m: Float[Array, "trial K"]  # slow fore-aft wander of the runner on the belt
 
 
 def template(n_harmonics: int, n_trials: int, n_drift: int) -> FitParams:
     c = 2 * n_harmonics + 1
     z = lambda *s: jnp.zeros(s)
     return FitParams(z(6), z(len(LENGTH_PARAMS)), z(6, c), z(2, c), z(6, c), z(2, c), z(n_trials),
-                     z(n_trials, 2), z(n_trials), z(n_trials, n_drift), z(n_trials))
+                     z(n_trials, 2), z(n_trials), z(n_trials, n_drift), z(n_trials),
+                     z(n_trials, n_drift))
 
 
 def flatten(p: FitParams):
@@ -69,6 +71,7 @@ def param_names(p: FitParams, trial_names) -> list[str]:
     out += [f"{t}.clock_s" for t in trial_names]
     out += [f"{t}.drift{k + 1}" for t in trial_names for k in range(p.drift.shape[1])]
     out += [f"{t}.cadence_eps" for t in trial_names]
+    out += [f"{t}.position_drift{k + 1}_m" for t in trial_names for k in range(p.drift.shape[1])]
     assert len(out) == flatten(p).size
     return out
 

@@ -35,7 +35,7 @@ def free_mask(observed: set, shape, settings, has_pulses) -> FitParams:
     return FitParams(np.ones(6, bool), np.array([_seen(observed, LENGTH_NEEDS[p]) for p in LENGTH_PARAMS]),
                      angle, root, angle & slope, root & slope, np.ones(n, bool), offset,
                      np.asarray(has_pulses, bool) & settings.clock_offset, np.ones((n, k), bool),
-                     np.full(n, settings.trial_cadence_sd > 0))
+                     np.full(n, settings.trial_cadence_sd > 0), np.ones((n, k), bool))
 
 
 def n_drift_terms(data, settings) -> int:
@@ -56,7 +56,7 @@ def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
     n, c = len(data), 2 * settings.n_harmonics + 1
     z = jnp.zeros
     return FitParams(jnp.asarray(to_internal_laws(laws_v)), jnp.asarray(lengths), jnp.asarray(angle), jnp.asarray(root),
-                     z((6, c)), z((2, c)), jnp.asarray(phi0), jnp.asarray(offsets), z(n), z((n, n_drift)), z(n))
+                     z((6, c)), z((2, c)), jnp.asarray(phi0), jnp.asarray(offsets), z(n), z((n, n_drift)), z(n), z((n, n_drift)))
 
 
 def prior_arrays(start: FitParams, settings):
@@ -65,14 +65,16 @@ def prior_arrays(start: FitParams, settings):
     deg = np.pi / 180
     mean = FitParams(jnp.asarray(to_internal_laws([PAPER_COEFFICIENTS[k] for k in LAW_COEFFICIENTS])), *[jnp.zeros_like(x) for x in
                      (start.lengths_m, start.angle_coef_rad, start.root_coef_m, start.angle_slope_rad,
-                      start.root_slope_m, start.phi0, start.offset_m, start.clock_s, start.drift, start.cadence_eps)])
+                      start.root_slope_m, start.phi0, start.offset_m, start.clock_s, start.drift, start.cadence_eps,
+                      start.position_drift_m)])
     w = lambda x, v: jnp.full_like(x, v)
     scale = FitParams(jnp.asarray([1.0 / s for s in internal_prior_sd(settings)]), w(start.lengths_m, 0.0),
                       w(start.angle_coef_rad, 0.0), w(start.root_coef_m, 0.0),
                       w(start.angle_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
                       w(start.root_slope_m, 1.0 / 0.05), w(start.phi0, 0.0), w(start.offset_m, 0.0),
                       w(start.clock_s, 1.0 / settings.clock_prior_sd_s), w(start.drift, 1.0 / settings.drift_prior_sd),
-                      w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)))
+                      w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)),
+                      w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m))
     return flatten(mean), flatten(scale)
 
 

@@ -44,7 +44,7 @@ def frozen_parameters(result) -> list[str]:
     all_names = param_names(result.params, [d.name for d in result.problem.trials])
     free = set(result.free_names)
     groups = sorted({n.rsplit(".", 1)[0] for n in all_names if n not in free and not n.startswith(
-        ("angle_slope", "root_slope")) and ".clock" not in n and ".drift" not in n and "cadence_eps" not in n})
+        ("angle_slope", "root_slope")) and ".clock" not in n and ".drift" not in n and "cadence_eps" not in n and "position_drift" not in n})
     return groups
 
 

@@ -38,7 +38,7 @@ class Problem(eqx.Module):
     free_idx: Array              # indices of the free entries
     trials: tuple                # TrialData per trial
     scales: tuple                # Scales per trial
-    body: BodySize               # fixed normalisation body of the laws
+    body: BodySize               # normalisation body of the start values (the residuals use the fitted skeleton's)
     prior_mean: Array            # full flat vector: prior means (laws: paper's; else the start)
     prior_scale: Array           # full flat vector: 1 / prior SD (0 = no prior)
     hinge_lo_rad: Array          # [joint] Table 1 running range, gaitfit convention
@@ -55,19 +55,30 @@ def params_of(theta, pb: Problem) -> FitParams:
     return unflatten(full, template(*pb.shape))
 
 
+def body_of_params(p: FitParams) -> BodySize:
+    """The normalisation body of the laws: the fitted skeleton's leg length and height (so the
+    laws stay consistent with the profile's skeleton, and length uncertainty reaches a)."""
+    sk = skeleton_of(p)
+    return BodySize(sk.leg_length_m, sk.height_m)
+
+
 def trial_phase(p: FitParams, k: int, d, pb: Problem):
     """Phase at every frame of trial k (not wrapped), and the laws' timing per frame."""
     laws = laws_of(p, pb.normalization)
-    timing = gait_timing(laws, d.v_mps, pb.body, validate=False)
+    timing = gait_timing(laws, d.v_mps, body_of_params(p), validate=False)
     s = d.s_m + d.v_mps * p.clock_s[k]
     inv = 1.0 / timing.stride_length_m
     inc = jnp.diff(s) * 0.5 * (inv[1:] + inv[:-1]) * (1.0 + p.cadence_eps[k])
     phase = p.phi0[k] + jnp.concatenate([jnp.zeros(1), jnp.cumsum(inc)])
-    n_drift = p.drift.shape[1]
-    if n_drift:
-        u = (d.t_s - d.t0_s) / d.duration_s
-        phase = phase + jnp.sin(jnp.pi * u[:, None] * jnp.arange(1, n_drift + 1)) @ p.drift[k]
+    if p.drift.shape[1]:
+        phase = phase + drift_basis(d, p.drift.shape[1]) @ p.drift[k]
     return phase, laws
+
+
+def drift_basis(d, n_drift: int):
+    """[time, K] sin(pi k u), u = 0..1 over the trial: zero at both ends, no net slope."""
+    u = (d.t_s - d.t0_s) / d.duration_s
+    return jnp.sin(jnp.pi * u[:, None] * jnp.arange(1, n_drift + 1))
 
 
 def predict_points(p: FitParams, k: int, d, pb: Problem, phase):
@@ -75,6 +86,9 @@ def predict_points(p: FitParams, k: int, d, pb: Problem, phase):
     dv = (d.v_mps - pb.v_ref_mps)[:, None]
     angles = pose_angles(profile_of(p), phase) + dv * pose_angles(slope_of(p), phase)
     root = root_position(profile_of(p), phase) + dv * root_position(slope_of(p), phase) + p.offset_m[k]
+    if p.position_drift_m.shape[1]:
+        wander = drift_basis(d, p.position_drift_m.shape[1]) @ p.position_drift_m[k]
+        root = root + jnp.stack([wander, jnp.zeros_like(wander)], axis=-1)
     pts = jax.vmap(planar_points, in_axes=(None, 0, 0))(skeleton_of(p), angles, root)
     return pts[:, d.point_idx, :]
 
@@ -83,11 +97,11 @@ def _wrap(x):
     return x - jax.lax.stop_gradient(jnp.round(x))
 
 
-def event_residuals(d, phase, laws, pb: Problem, eps):
+def event_residuals(d, phase, laws, body, eps):
     """Raw event errors in seconds: strike, toe-off (phase error x trial cycle), flight and cycle
     (eq 4 and eq 1-2 minus measured). eps: the trial's cadence / the laws' cadence - 1."""
     def at(t):
-        return jnp.interp(t, d.t_s, phase), gait_timing(laws, jnp.interp(t, d.t_s, d.v_mps), pb.body, validate=False)
+        return jnp.interp(t, d.t_s, phase), gait_timing(laws, jnp.interp(t, d.t_s, d.v_mps), body, validate=False)
     ph, tm = at(d.strike_t_s)
     strike = _wrap(ph - d.strike_offset) * tm.cycle_time_s
     ph, tm = at(d.toe_t_s)
@@ -105,7 +119,7 @@ def data_residuals(p: FitParams, pb: Problem):
     for k, d in enumerate(pb.trials):
         phase, laws = trial_phase(p, k, d, pb)
         pts = predict_points(p, k, d, pb, phase)
-        out.append((pts - d.obs_m, *event_residuals(d, phase, laws, pb, p.cadence_eps[k])))
+        out.append((pts - d.obs_m, *event_residuals(d, phase, laws, body_of_params(p), p.cadence_eps[k])))
     return out
 
 

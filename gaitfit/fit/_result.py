@@ -115,7 +115,9 @@ def make_result(pb, theta, names, trials, settings, status, message, passes, sol
     ident = law_identifiability(J[:n_data_residuals(pb)], law_idx, prior_sd, s2)
     raw = raw_residuals(theta, pb)
     laws = laws_of(p, settings.normalization)
-    summaries = tuple(_trial_summary(d, rk, laws, pb.body) for d, rk in zip(pb.trials, raw))
+    from gaitfit.fit._residuals import body_of_params
+    body = body_of_params(p)
+    summaries = tuple(_trial_summary(d, rk, laws, body) for d, rk in zip(pb.trials, raw))
     rmse = {}
     for pt in sorted({q for d in pb.trials for q in d.points}):
         ds = [np.linalg.norm(np.asarray(rk[0])[:, d.points.index(pt)], axis=1) for d, rk in zip(pb.trials, raw) if pt in d.points]
@@ -125,5 +127,5 @@ def make_result(pb, theta, names, trials, settings, status, message, passes, sol
         message += ("; the data do not determine " + ", ".join(ident["not_determined"]) +
                     " individually (their values lean on the priors; fit trials at several speeds)")
     return FitResult(status, message, laws, skeleton_of(p), profile_of(p), p, tuple(free), np.asarray(theta), cov, s2,
-                     law_cov, ident, summaries, rmse, _event_stats(raw, pb), pb.body, settings,
+                     law_cov, ident, summaries, rmse, _event_stats(raw, pb), body, settings,
                      tuple({k: v for k, v in q.items() if k != "result"} for q in passes), solve_s, pb, raw)

@@ -30,6 +30,7 @@ class FitSettings:
     table1_prior_phases: int = 24
     drift_per_s: float = 0.0             # sine terms per second of trial for slow phase drift (0 = off)
     drift_prior_sd: float = 0.05         # cycles
+    position_drift_prior_sd_m: float = 0.05  # the same number of terms for the runner's fore-aft wander
     clock_offset: bool = False           # fit a video-vs-pulse clock offset per trial (needs speed changes)
     clock_prior_sd_s: float = 0.1
     speed_dependent_profile: bool = False  # joint profiles linear in speed (several speeds only)

@@ -19,7 +19,7 @@ import optimistix as optx
 from gaitfit import _jax  # noqa: F401
 from gaitfit.fit._data import trial_data
 from gaitfit.fit._params import LENGTH_PARAMS
-from gaitfit.fit._problem import body_of, build_problem
+from gaitfit.fit._problem import build_problem
 from gaitfit.fit._residuals import Scales, data_residuals, params_of, residuals
 from gaitfit.fit._settings import FitSettings
 
@@ -87,8 +87,7 @@ def run_passes(pb, theta, settings: FitSettings):
                            seconds=time.perf_counter() - t0))
         if k + 1 < settings.outer_iterations:
             raw = raw_residuals(theta, pb)
-            lengths = np.asarray(params_of(theta, pb).lengths_m)
-            pb = eqx.tree_at(lambda q: (q.scales, q.body), pb, (reweight(pb, raw, settings), body_of(lengths)))
+            pb = eqx.tree_at(lambda q: q.scales, pb, reweight(pb, raw, settings))
     return pb, theta, passes
 
 
