@@ -1,12 +1,12 @@
 """Treadmill layouts: configs/treadmills/<name>.toml -> TreadmillConfig (defaults live here)."""
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
 from gaitfit.defaults import config_dir
 from gaitfit.errors import InputError
+from gaitfit.io.config_files import read_named_toml
 
 CONFIG_DIR = config_dir() / "treadmills"
 
@@ -102,14 +102,7 @@ def config_path(name_or_path: str) -> Path:
 
 
 def load_treadmill_config(name_or_path: str) -> TreadmillConfig:
-    path = config_path(name_or_path)
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in CONFIG_DIR.glob("*.toml"))) or "none"
-        raise InputError(f"{path}: no such treadmill config (known: {known})")
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML: {exc}") from None
+    path, doc = read_named_toml("treadmills", name_or_path, what="treadmill config")
     _known(doc, ("name", "description", "match", "report", "belt", "timing"), "top level", path)
     match = _known(_table(doc, "match", path), ("vendor_id", "product_id", "serial_number", "usage_page", "usage"), "match", path)
     report = _known(_table(doc, "report", path), [f.name for f in fields(ReportLayout)], "report", path)

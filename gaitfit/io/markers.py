@@ -8,20 +8,18 @@ message lands in `tracks.meta["units_warning"]` (or raises with strict_units=Tru
 """
 from __future__ import annotations
 
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from gaitfit.defaults import config_dir
 from gaitfit.errors import InputError
+from gaitfit.io.config_files import read_named_toml
 from gaitfit.markerset import MarkerSet, markerset_from_dict
 from gaitfit.tracks import MarkerTracks
 
 FORMATS = ("c3d", "trc", "rbds", "gaitfit-csv")
 BODY_EXTENT_M = (0.05, 10.0)    # plausible spread of a runner's markers in one frame
-MARKERSET_DIR = config_dir() / "markersets"
 
 
 def sniff_format(path) -> str:
@@ -91,15 +89,5 @@ def load_markers(path, *, strict_units: bool = False) -> MarkerTracks:
 
 def load_markerset(name_or_path) -> MarkerSet:
     """A marker set by name (configs/markersets/<name>.toml) or by path to a TOML file."""
-    p = Path(name_or_path)
-    if p.suffix != ".toml":
-        p = MARKERSET_DIR / f"{name_or_path}.toml"
-        if not p.is_file():
-            known = sorted(q.stem for q in MARKERSET_DIR.glob("*.toml"))
-            raise InputError(f"marker set {name_or_path!r} not found; known: {known} (or give a .toml path)")
-    try:
-        with open(p, "rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: not valid TOML: {exc}") from None
+    p, data = read_named_toml("markersets", name_or_path, what="marker set")
     return markerset_from_dict(data, where=str(p))

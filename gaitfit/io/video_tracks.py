@@ -18,20 +18,18 @@ from __future__ import annotations
 
 import csv
 import io
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from gaitfit.defaults import config_dir
+from gaitfit.io.config_files import read_named_toml
 from gaitfit.errors import InputError, where
 from gaitfit.io.atomic import write_atomic
 from gaitfit.tracks import MarkerTracks
 
 MAGIC = "# gaitfit video tracks"
 FIELDS = ("u_px", "v_px", "x_m", "y_m", "filled")
-MARKERSET_DIR = config_dir() / "markersets"
 
 
 def _num(x: float) -> str:
@@ -150,16 +148,7 @@ def labels_text(labels: dict[int, dict[int, tuple[float, float]]], names) -> str
 
 def load_video_markerset(name_or_path) -> dict:
     """A video marker set (configs/markersets/video_*.toml, or a path): names, groups, links, detection."""
-    p = Path(name_or_path)
-    if p.suffix != ".toml":
-        p = MARKERSET_DIR / f"{name_or_path}.toml"
-        if not p.is_file():
-            known = sorted(q.stem for q in MARKERSET_DIR.glob("video_*.toml"))
-            raise InputError(f"video marker set {name_or_path!r} not found; known: {known} (or give a .toml path)")
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: not valid TOML: {exc}") from None
+    p, data = read_named_toml("markersets", name_or_path, what="video marker set", pattern="video_*.toml")
     names = data.get("markers")
     if not isinstance(names, list) or not names or len(set(names)) != len(names):
         raise InputError(f"{p}: expected 'markers' = a list of distinct names, found {names!r}")

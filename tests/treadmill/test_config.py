@@ -67,5 +67,5 @@ def test_bad_layouts_are_rejected_with_the_file_named(tmp_path, edit, message):
 def test_names_and_paths():
     assert config_path("generic").name == "generic.toml" and config_path("generic").parent.name == "treadmills"
     assert str(config_path("my/own.toml")) == "my/own.toml"
-    with pytest.raises(InputError, match="no such treadmill config .*known: .*generic"):
+    with pytest.raises(InputError, match="treadmill config 'nosuch' not found; known: .*generic"):
         load_treadmill_config("nosuch")
