@@ -60,8 +60,9 @@ def main():
     ap.add_argument("--noise-mm", type=float, default=2.0)
     ap.add_argument("--json", help="write the per-seed rows here")
     ap.add_argument("--belt", action="store_true", help="constant belt speeds instead of pulse logs")
+    ap.add_argument("--loss", default=None, help="robust loss (cauchy, huber, none); default: FitSettings'")
     args = ap.parse_args()
-    settings = FitSettings()
+    settings = FitSettings() if args.loss is None else FitSettings(robust_loss=args.loss)
     rows = []
     t0 = time.perf_counter()
     for seed in range(1, args.seeds + 1):
