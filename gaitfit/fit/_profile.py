@@ -43,9 +43,15 @@ def frozen_parameters(result) -> list[str]:
     from gaitfit.fit._params import param_names
     all_names = param_names(result.params, [d.name for d in result.problem.trials])
     free = set(result.free_names)
-    groups = sorted({n.rsplit(".", 1)[0] for n in all_names if n not in free and not n.startswith(
-        ("angle_slope", "root_slope")) and ".clock" not in n and ".drift" not in n and "cadence_eps" not in n and "position_drift" not in n})
-    return groups
+    skip = ("angle_slope", "root_slope", ".clock", ".drift", "cadence_eps", "position_drift")
+    out = []
+    for n in all_names:
+        if n in free or any(s in n for s in skip):
+            continue
+        g = ".".join(n.split(".")[:2]) + " (all coefficients)" if n.startswith("angle.") else n
+        if g not in out:
+            out.append(g)
+    return out
 
 
 def json_safe(obj):

@@ -103,6 +103,23 @@ def _rmse_figure(plt, rmse, path):
     fig.tight_layout(), fig.savefig(path, dpi=110), plt.close(fig)
 
 
+def table1_lines(profile) -> list[str]:
+    """Where the fitted profile leaves Table 1's running ranges, and by how much (priors, not clamps)."""
+    from gaitfit.angles import PROFILE_JOINTS, range_excess_deg, table1_range_deg
+    from gaitfit.motion import fourier_basis
+    phase = np.linspace(0, 1, 200, endpoint=False)
+    ang = np.rad2deg(np.asarray(fourier_basis(phase, profile.profile.n_harmonics)) @ np.asarray(profile.profile.angle_coef_rad).T)
+    out = ["Table 1 running ranges (gaitfit convention, deg) vs the fitted profile:"]
+    for j, col in zip(PROFILE_JOINTS, ang.T):
+        if j == "trunk_lean":
+            continue
+        lo, hi = table1_range_deg(j)
+        below, above = range_excess_deg(j, float(col.min()), float(col.max()))
+        note = "inside" if below == above == 0 else f"{below:.1f} below, {above:.1f} above"
+        out.append(f"  {j:8s} fitted {col.min():6.1f} to {col.max():6.1f}; range {lo:.0f} to {hi:.0f}: {note}")
+    return out
+
+
 def summary_text(profile) -> str:
     fit = profile.fit
     rmse = fit.get("marker_rmse_m", {})
@@ -122,6 +139,7 @@ def summary_text(profile) -> str:
                      f"marker RMSE {1000 * t['marker_rmse_m']:.1f} mm")
     lines.append("worst points: " + ", ".join(f"{n} {1000 * rmse[n]:.1f} mm" for n in worst))
     lines.append(f"frozen (not observed): {', '.join(fit.get('frozen', [])) or 'none'}")
+    lines += table1_lines(profile)
     return "\n".join(lines) + "\n"
 
 
