@@ -32,8 +32,15 @@ def covariance(J: np.ndarray, r: np.ndarray, n_data: int):
     n, p = int(used.sum()), J.shape[1]
     dof = max(n - p, 1)
     s2 = float(r @ r) / dof
-    JtJ = J.T @ J
-    return s2 * np.linalg.pinv(JtJ, rcond=1e-12, hermitian=True), s2, dof
+    return s2 * scaled_inverse(J.T @ J), s2, dof
+
+
+def scaled_inverse(A: np.ndarray) -> np.ndarray:
+    """Inverse of a symmetric information matrix after Jacobi scaling (its entries span many
+    orders of magnitude; an unscaled pseudo-inverse drops the weakest directions)."""
+    d = np.sqrt(np.maximum(np.diag(A), 1e-300))
+    M = A / np.outer(d, d)
+    return np.linalg.pinv(M, rcond=1e-14, hermitian=True) / np.outer(d, d)
 
 
 def law_identifiability(J_data: np.ndarray, law_idx, prior_sd, s2: float) -> dict:
@@ -43,7 +50,7 @@ def law_identifiability(J_data: np.ndarray, law_idx, prior_sd, s2: float) -> dic
     FLL = F[np.ix_(law_idx, law_idx)]
     FLO = F[np.ix_(law_idx, other)]
     FOO = F[np.ix_(other, other)]
-    schur = FLL - FLO @ np.linalg.pinv(FOO, rcond=1e-12, hermitian=True) @ FLO.T
+    schur = FLL - FLO @ scaled_inverse(FOO) @ FLO.T
     D = np.diag(prior_sd)
     lam, vec = np.linalg.eigh(D @ schur @ D)
     weak = lam < 1.0
