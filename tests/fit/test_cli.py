@@ -46,6 +46,9 @@ def test_profile_file_round_trip_and_report(fitted, capsys):
     assert all(len(i["sha256"]) == 64 for i in p.provenance["inputs"])
     assert p.provenance["settings"]["normalization"] == p.laws.normalization
     assert np.isfinite(np.asarray(p.profile.angle_coef_rad)).all()
+    # the runtime takes the laws' body from the skeleton: it must be the body the fit used
+    assert float(p.body.leg_length_m) == pytest.approx(p.fit["body"]["leg_length_m"], rel=1e-12)
+    assert float(p.body.height_m) == pytest.approx(p.fit["body"]["height_m"], rel=1e-12)
     assert main(["report", str(fitted / "p.json"), "--out", str(fitted / "rep2")]) == 0
     assert "not determined by the data: a, b" in (fitted / "rep2" / "summary.txt").read_text()
     comp = p.fit["normalization_comparison"]["by_normalization"]
