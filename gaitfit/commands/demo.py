@@ -1,11 +1,11 @@
 """gaitfit demo: the whole path on the embedded sample (data/rbds_sample), into one folder.
 
 1. the paper's laws next to a simulated runner's; a stick figure of a stride
-2. the real runner's strides (events from the foot markers and the treadmill force)
-   against the paper's laws at the same belt speeds
-3. a side-view video rendered from the real runner's markers, tracked back to markers
-4. a pulse log for the treadmill session
-5. the personal fit of the three trials: profile file and report
+2. a side-view video rendered from the real runner's markers, tracked back to markers
+3. the personal fit of the three trials: profile file and report
+4. the real runner's strides (events from the treadmill force and the foot markers)
+   against the fitted laws and the paper's laws at the same belt speeds
+5. a pulse log for a treadmill session
 6. the fitted runner and the paper's runner replayed side by side from the same pulses
 """
 from __future__ import annotations
@@ -18,6 +18,7 @@ DEMO_SEED = 1
 SAMPLE_DIR = Path(__file__).resolve().parents[2] / "data" / "rbds_sample"
 SAMPLE_TRIALS = {2.5: "RBDS0041runT252.txt", 3.5: "RBDS0041runT352.txt", 4.5: "RBDS0041runT452.txt"}
 SAMPLE_FORCES = {2.5: "RBDS0041runT252forces.txt"}
+SAMPLE_STATIC = "RBDS0041static.txt"
 REPLAY_SPEED_MPS = 3.5
 REPLAY_DURATION_S = 6.0
 REPLAY_FPS = 30.0
@@ -91,21 +92,19 @@ def measured_strides(speed_mps: float):
     return events, stride_table(events).summary()
 
 
-def step_real_strides(body):
+def step_real_strides(fitted):
     from gaitfit.laws import GaitLaws, gait_timing
-    _heading("2. The real runner (RBDS0041, 10 s per belt speed, CC BY 4.0) against the paper's laws at the same speeds:")
-    print(f"{'speed':>6} {'events':>8} | {'cycle s':>15} {'support s':>15} {'flight s':>15} {'cadence steps/min':>19}")
-    print(f"{'m/s':>6} {'':>8} | {'real  paper':>15} {'real  paper':>15} {'real  paper':>15} {'real   paper':>19}")
-    measured = {}
+    _heading("4. The real runner's strides (RBDS0041, 10 s per belt speed, CC BY 4.0) against the fitted laws "
+             "and the paper's, at the same speeds (the paper's for the fitted leg length):")
+    cols = ("cycle_time_s", "support_time_s", "flight_time_s", "cadence_spm")
+    print(f"{'speed':>6} {'events':>8} | " + " ".join(f"{c:>22}" for c in cols))
+    print(f"{'m/s':>6} {'':>8} | " + " ".join(f"{'real  fitted   paper':>22}" for _ in cols))
     for v in DEMO_SPEEDS_MPS:
         events, s = measured_strides(v)
-        measured[v] = s
-        p = gait_timing(GaitLaws(), v, body)
-        print(f"{v:6.2f} {events.method:>8} | {s['cycle_time_s']['mean']:6.3f} {float(p.cycle_time_s):7.3f} "
-              f"{s['support_time_s']['mean']:7.3f} {float(p.support_time_s):7.3f} "
-              f"{s['flight_time_s']['mean']:7.3f} {float(p.flight_time_s):7.3f} "
-              f"{s['cadence_spm']['mean']:8.1f} {float(p.cadence_spm):8.1f}")
-    return measured
+        fit = gait_timing(fitted.laws, v, fitted.body)
+        paper = gait_timing(GaitLaws(), v, fitted.body)
+        cells = [f"{s[c]['mean']:6.3f} {float(getattr(fit, c)):7.3f} {float(getattr(paper, c)):7.3f}" for c in cols]
+        print(f"{v:6.2f} {events.method:>8} | " + " ".join(f"{c:>22}" for c in cells))
 
 
 def step_video(out: Path):
@@ -115,7 +114,7 @@ def step_video(out: Path):
     from gaitfit.io.video_tracks import load_video_tracks
     video, stem = out / "video.avi", out / "video"
     trial = SAMPLE_DIR / SAMPLE_TRIALS[VIDEO_SPEED_MPS]
-    _heading(f"3. Video: {VIDEO_SECONDS:g} s of the real {VIDEO_SPEED_MPS} m/s trial rendered at 1280x720, "
+    _heading(f"2. Video: {VIDEO_SECONDS:g} s of the real {VIDEO_SPEED_MPS} m/s trial rendered at 1280x720, "
              f"{VIDEO_FPS:g} fps, then tracked:")
     for argv in (["render", str(trial), "--out", str(video), "--fps", str(VIDEO_FPS), "--seconds", str(VIDEO_SECONDS)],
                  ["track", str(video), "--markerset", "video_side", "--calibration", f"{stem}.camera.toml",
@@ -135,12 +134,30 @@ def step_pulses(out: Path, runner):
     sim = simulate_run(runner, SpeedSchedule.constant(REPLAY_SPEED_MPS), duration_s=REPLAY_DURATION_S,
                        seed=DEMO_SEED, stance_slowdown=0.02)
     path = save_pulse_log(out / "pulses.csv", sim.pulses)
-    _heading(f"4. A treadmill pulse log at {REPLAY_SPEED_MPS} m/s (simulated belt, 2% slowdown at mid-stance): {path}")
+    _heading(f"5. A treadmill pulse log at {REPLAY_SPEED_MPS} m/s (simulated belt, 2% slowdown at mid-stance): {path}")
     s = summarise(analyse_log(sim.pulses))
     v = s["speed_mps"]
     print(f"   {s['pulses']} pulses over {s['duration_s']:.2f} s, {s['distance_m']:.2f} m; speed mean {v['mean']:.3f}, "
           f"min {v['min']:.3f}, max {v['max']:.3f} m/s (1 s windows); dropouts {s['dropouts']}")
     return sim.pulses
+
+
+def step_fit(out: Path):
+    from gaitfit.cli import main as cli
+    from gaitfit.defaults import config_dir
+    from gaitfit.io.profile_file import load_profile
+    _heading("3. Personal fit of the three trials (eq 1-4, segment lengths, joint profiles; configs/fit.toml):")
+    trials = []
+    for v, name in SAMPLE_TRIALS.items():
+        spec = str(SAMPLE_DIR / name)
+        if v in SAMPLE_FORCES:
+            spec += f",forces={SAMPLE_DIR / SAMPLE_FORCES[v]}"
+        trials += ["--trial", spec]
+    argv = ["fit", "--config", str(config_dir() / "fit.toml"), "--static", str(SAMPLE_DIR / SAMPLE_STATIC),
+            *trials, "--name", "RBDS0041 (fitted)", "--out", str(out / "profile.json"), "--report", str(out / "report")]
+    if cli(argv) != 0:
+        raise RuntimeError("the demo's fit did not converge; see the message above")
+    return load_profile(out / "profile.json")
 
 
 def step_replay(out: Path, fitted, log):
@@ -156,15 +173,14 @@ def step_replay(out: Path, fitted, log):
 
 
 def run(args) -> int:
-    from gaitfit.profile import RunnerProfile
-
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     print(f"gaitfit demo -> {out}")
     runner = step_laws(out)
-    step_real_strides(runner.body)
     step_video(out)
+    fitted = step_fit(out)
+    step_real_strides(fitted)
     log = step_pulses(out, runner)
-    fitted = RunnerProfile(runner.laws, runner.skeleton, runner.profile, name="simulated runner")
     step_replay(out, fitted, log)
+    print(f"\ndone: everything is in {out}")
     return 0
