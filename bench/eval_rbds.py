@@ -14,7 +14,6 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
 
 SPEEDS = ("252", "352", "452")
 KEYS = ("cycle_time_s", "support_time_s", "flight_time_s", "stride_length_m")

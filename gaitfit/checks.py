@@ -7,7 +7,6 @@ quotes the value; the range and the name are always in the message.
 from __future__ import annotations
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from gaitfit import _jax  # noqa: F401  (float64)
@@ -54,7 +53,3 @@ def check_range(x, name: str, *, lo=None, hi=None, lo_open=False, hi_open=False,
 
 def check_positive(x, name: str, unit: str = ""):
     return check_range(x, name, lo=0.0, lo_open=True, unit=unit)
-
-
-def as_float(x):
-    return jnp.asarray(x, dtype=jnp.float64)

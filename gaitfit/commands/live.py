@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 import signal
-import sys
-import time
 
 HELP = "drive the avatar live from a USB HID treadmill (paper's defaults without a profile); Ctrl-C stops"
 

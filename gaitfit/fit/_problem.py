@@ -61,7 +61,6 @@ def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
 
 def prior_arrays(start: FitParams, settings):
     """(mean, 1/SD) as full flat vectors: laws toward the paper, drift/clock/slopes toward 0."""
-    sd = settings.law_prior_sd
     deg = np.pi / 180
     mean = FitParams(jnp.asarray(to_internal_laws([PAPER_COEFFICIENTS[k] for k in LAW_COEFFICIENTS])), *[jnp.zeros_like(x) for x in
                      (start.lengths_m, start.angle_coef_rad, start.root_coef_m, start.angle_slope_rad,

@@ -1,5 +1,4 @@
 """The runtime's NumPy runner model against the JAX core (an independent implementation)."""
-import jax.numpy as jnp
 import numpy as np
 import pytest
 
