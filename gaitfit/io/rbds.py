@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError, where
+from gaitfit.io._tabular import parse_tab_row
 from gaitfit.events import TreadmillForces
 from gaitfit.tracks import MarkerTracks
 
@@ -44,27 +45,8 @@ def _parse_rows(path: Path, lines: list[str], n_cols: int, first_line: int) -> n
     """Rows of floats [row, n_cols]; empty fields and 'NaN' become NaN."""
     out = np.empty((len(lines), n_cols))
     for i, line in enumerate(lines):
-        fields = line.split("\t")
-        if len(fields) > n_cols and not any(x.strip() for x in fields[n_cols:]):
-            fields = fields[:n_cols]
-        if len(fields) != n_cols:
-            hint = " (truncated line?)" if len(fields) < n_cols else ""
-            raise InputError(f"{where(path, first_line + i)}: expected {n_cols} tab-separated fields, "
-                             f"found {len(fields)}{hint}")
-        try:
-            out[i] = [float(x) if x.strip() else np.nan for x in fields]
-        except ValueError:
-            bad = next(x for x in fields if x.strip() and not _is_float(x))
-            raise InputError(f"{where(path, first_line + i)}: expected numbers, found {bad!r}") from None
+        out[i] = parse_tab_row(path, first_line + i, line, n_cols)
     return out
-
-
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-        return True
-    except ValueError:
-        return False
 
 
 def _read_table(path: Path) -> tuple[list[str], list[str]]:

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError, where
+from gaitfit.io._tabular import parse_tab_row
 from gaitfit.io.atomic import write_atomic
 from gaitfit.tracks import FILE_AXES, MarkerTracks
 
@@ -58,26 +59,7 @@ def _names(path: Path, line: str, n_markers: int) -> list[str]:
 
 
 def _row(path: Path, lineno: int, line: str, n_cols: int) -> list[float]:
-    fields = line.rstrip("\r\n").split("\t")
-    if len(fields) > n_cols and not any(f.strip() for f in fields[n_cols:]):
-        fields = fields[:n_cols]
-    if len(fields) != n_cols:
-        hint = " (truncated line?)" if len(fields) < n_cols else ""
-        raise InputError(f"{where(path, lineno)}: expected {n_cols} tab-separated fields "
-                         f"(Frame#, Time, X/Y/Z per marker), found {len(fields)}{hint}")
-    try:
-        return [float(f) if f.strip() else np.nan for f in fields]
-    except ValueError:
-        bad = next(f for f in fields if f.strip() and not _is_num(f))
-        raise InputError(f"{where(path, lineno)}: expected numbers, found {bad!r}") from None
-
-
-def _is_num(text: str) -> bool:
-    try:
-        float(text)
-        return True
-    except ValueError:
-        return False
+    return parse_tab_row(path, lineno, line, n_cols, columns="Frame#, Time, X/Y/Z per marker")
 
 
 def load_trc(path) -> MarkerTracks:
