@@ -1,6 +1,9 @@
-"""What a run reports: pulse-to-pose latency, render-tick lateness, per-frame compute time,
-foot sliding per stance (with and without pinning) and the L-theta error against exact."""
+"""What a run reports: pulse-to-keyframe and pulse-to-frame latency, frames of delay,
+render-tick lateness, per-frame compute time, foot sliding per stance (with and without
+pinning) and the L-theta error against exact."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -52,7 +55,9 @@ class RunMetrics:
 
     def __init__(self, runtime: Runtime, *, clock: str):
         self.runtime, self.clock = runtime, clock
-        self.latency_s: list[float] = []
+        self.key_latency_s: list[float] = []     # pulse arrival -> the runtime has taken it in
+        self.frame_latency_s: list[float] = []   # pulse arrival -> the first frame drawn with it is done
+        self.display_wait_s: list[float] = []    # that frame's time - the pulse's time (source clock)
         self.lateness_s: list[float] = []
         self.compute_s: list[float] = []
         self.lt_error_deg: list[float] = []
@@ -61,14 +66,22 @@ class RunMetrics:
         self.frames = 0
         self._t: list[float] = []
 
-    def add_frame(self, f: Frame, *, pulse_arrivals_s=(), pose_done_s: float | None = None,
+    def add_pulse(self, arrival_s: float, taken_s: float) -> None:
+        """A pulse arrived at arrival_s and the runtime had taken it in at taken_s (speed and
+        distance updated; in lt mode a keyframe pulse's keyframe solved)."""
+        self.key_latency_s.append(taken_s - arrival_s)
+
+    def add_frame(self, f: Frame, *, pulse_arrivals_s=(), pulse_times_s=None, pose_done_s: float | None = None,
                   lateness_s: float | None = None) -> None:
+        """A frame and the pulses it is the first to include: their arrival times (on the clock
+        of pose_done_s) and their source times (default: the arrival times, one clock offline)."""
         self.frames += 1
         if len(self._t) < 3:
             self._t.append(f.t_s)
         self.compute_s.append(f.compute_s)
         done = f.t_s + f.compute_s if pose_done_s is None else pose_done_s
-        self.latency_s += [done - a for a in pulse_arrivals_s]
+        self.frame_latency_s += [done - a for a in pulse_arrivals_s]
+        self.display_wait_s += [f.t_s - t for t in (pulse_arrivals_s if pulse_times_s is None else pulse_times_s)]
         if lateness_s is not None:
             self.lateness_s.append(lateness_s)
         rt = self.runtime
@@ -81,13 +94,32 @@ class RunMetrics:
     def _frame_period_s(self) -> float | None:
         return float(np.median(np.diff(self._t))) if len(self._t) > 1 else None
 
+    def _frames_of_delay(self, period_s: float | None) -> dict:
+        """Per pulse, the frames drawn after its arrival that did not include it (0: it is in
+        the first frame after its arrival)."""
+        if not self.display_wait_s or not period_s:
+            return {"n": len(self.display_wait_s)}
+        k = [math.floor(w / period_s + 1e-6) for w in self.display_wait_s]
+        return {"n": len(k), "max": max(k), "counts": {str(v): k.count(v) for v in sorted(set(k))}}
+
     def summary(self) -> dict:
+        """pulse_to_pose_latency is the headline figure: pulse_to_keyframe_latency in lt mode
+        (the pulse's keyframe solved), pulse_to_frame_latency in exact mode (which evaluates
+        the profile per frame, so a pulse is first posed in the next frame)."""
         lt = np.asarray(self.lt_error_deg)
         rt = self.runtime
+        period = self._frame_period_s()
+        key = _stats_ms(self.key_latency_s, period) if rt.mode == "lt" else None
+        frame = _stats_ms(self.frame_latency_s, period)
+        head = "pulse_to_keyframe_latency" if rt.mode == "lt" else "pulse_to_frame_latency"
         return {
             "runner": rt.model.name, "mode": rt.mode, "pin_feet": rt.pin_feet, "frames": self.frames,
             "clock": self.clock, "keyframes": rt.keyframes,
-            "pulse_to_pose_latency": _stats_ms(self.latency_s, self._frame_period_s()),
+            "pulse_to_pose_latency": (key if rt.mode == "lt" else frame) | {"measures": head},
+            "pulse_to_keyframe_latency": key,
+            "pulse_to_frame_latency": frame,
+            "display_wait": _stats_ms(self.display_wait_s, period),
+            "frames_of_delay": self._frames_of_delay(period),
             "tick_lateness": _stats_ms(self.lateness_s),
             "pose_compute": _stats_ms(self.compute_s),
             "foot_sliding_per_stance": self.slide.summary(),
@@ -105,10 +137,20 @@ def format_summary(s: dict) -> str:
             return "-"
         within = f" ({100 * d['fraction_within']:.1f} % within one frame)" if "fraction_within" in d else ""
         return f"p50 {d['p50_ms']:.3f} / p99 {d['p99_ms']:.3f} / max {d['max_ms']:.3f} ms{within}"
-    lines = [f"{s['runner']} ({s['mode']}, {s['frames']} frames, {s['keyframes']} keyframes, clock {s['clock']}):",
-             f"  pulse-to-pose latency  {ms(s['pulse_to_pose_latency'])}",
-             f"  render tick lateness   {ms(s['tick_lateness'])}",
-             f"  pose computation       {ms(s['pose_compute'])}"]
+    lines = [f"{s['runner']} ({s['mode']}, {s['frames']} frames, {s['keyframes']} keyframes, clock {s['clock']}):"]
+    to_frame = f"{ms(s['pulse_to_frame_latency'])}  (arrival -> first frame with it drawn)"
+    if s["pulse_to_keyframe_latency"]:
+        lines += [f"  pulse-to-pose latency  {ms(s['pulse_to_keyframe_latency'])}  (arrival -> keyframe solved)",
+                  f"  pulse-to-frame latency {to_frame}"]
+    else:
+        lines.append(f"  pulse-to-pose latency  {to_frame}")
+    lines.append(f"  display wait           {ms(s['display_wait'])}  (frame time - pulse time)")
+    d = s["frames_of_delay"]
+    if d.get("counts"):
+        lines.append(f"  frames of delay        max {d['max']}; {100 * d['counts'].get('0', 0) / d['n']:.1f} % of pulses "
+                     f"in the first frame after their arrival")
+    lines += [f"  render tick lateness   {ms(s['tick_lateness'])}",
+              f"  pose computation       {ms(s['pose_compute'])}"]
     fs = s["foot_sliding_per_stance"]
     if fs.get("stances"):
         lines.append(f"  foot sliding per stance ({fs['stances']} stances): raw mean {fs['raw_mean_m'] * 100:.1f} cm, "

@@ -5,7 +5,9 @@ Every source yields events on the runtime's time base (seconds):
     ("pulse", seq, t_s)            one row of pulses
     ("gap", t_start_s, t_end_s)    no data from t_start_s (t_end_s = inf while unknown)
 A paced/live source answers poll(now_s) with the events that have arrived by now_s and
-says finished once nothing more can come.
+says finished once nothing more can come. For the real-time loop to take each event in
+when it arrives, a paced log tells its next event's time (next_time_s) and the live
+reader blocks until its next message (wait).
 """
 from __future__ import annotations
 
@@ -46,6 +48,10 @@ class PacedLog:
             self._i += 1
         return out
 
+    def next_time_s(self) -> float:
+        """Log time of the next event not yet polled (inf when none is left)."""
+        return event_time_s(self.events[self._i]) if self._i < len(self.events) else math.inf
+
     @property
     def finished(self) -> bool:
         return self._i >= len(self.events)
@@ -70,15 +76,22 @@ class LiveReader:
     def poll(self, now_s: float = math.inf) -> list[tuple]:
         """Events that arrived with a time <= now_s (later ones wait for a later tick, so a
         frame never sees a pulse from after its own time, even when the tick runs late)."""
-        msg = None if self._done else self.reader.get(0.0)
-        while msg is not None:
-            self._pending += self._convert(msg)
-            msg = None if self._done else self.reader.get(0.0)
+        while self.wait(0.0):
+            pass
         k = 0
         while k < len(self._pending) and event_time_s(self._pending[k]) <= now_s:
             k += 1
         out, self._pending = self._pending[:k], self._pending[k:]
         return out
+
+    def wait(self, timeout_s: float) -> bool:
+        """Block until the reader sends a message or timeout_s passes; the message's events
+        wait in the pending list for poll. False on a timeout and once the reader has ended."""
+        msg = None if self._done else self.reader.get(max(timeout_s, 0.0))
+        if msg is None:
+            return False
+        self._pending += self._convert(msg)
+        return True
 
     @property
     def finished(self) -> bool:
