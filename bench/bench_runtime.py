@@ -3,8 +3,11 @@
 1. Per-frame pose computation: gaitfit's NumPy runtime vs a baseline that evaluates the
    JAX core per frame (jitted pose_angles + planar_points, one dispatch per frame), and a
    jitted batched evaluation of a whole chunk, all in this process.
-2. Pulse-to-pose latency and render-tick lateness at 120 Hz over a real-time replay of a
-   simulated 60 s log (3 m/s, delta_s 1 cm, i.e. 300 pulses/s), gaitfit then baseline.
+2. A real-time replay of a simulated 60 s log (3 m/s, delta_s 1 cm, i.e. 300 pulses/s)
+   at 120 Hz, lt mode, gaitfit then baseline: pulse-to-keyframe latency (arrival -> its
+   keyframe solved, when the pulse arrives), pulse-to-frame latency (arrival -> the first
+   frame drawn with it), the display wait (frame time - pulse time: 0 to one frame, the
+   120 Hz display's share of the latter), frames of delay, tick lateness and frame compute.
 
 3. Accuracy (--accuracy): replaying simulated logs with the simulator's true profile,
    the angle error against the true trajectories (pose_angles at the true phase), exact
@@ -194,20 +197,34 @@ def main() -> None:
         print(f"  {k:38s} {v * 1e6:9.1f} us   ({base / v:5.1f}x faster than the baseline)")
     log = simulate_run(r, SpeedSchedule.constant(3.0), duration_s=args.duration + 0.5, seed=0,
                        marker_rate_hz=1.0).pulses
-    print(f"\nreal-time replay, {args.duration:g} s at {args.fps:g} Hz (frame period {1e3 / args.fps:.2f} ms), "
-          f"{log.t_s.size} pulses, lt mode:")
+    period_ms = 1e3 / args.fps
+    print(f"\nreal-time replay, {args.duration:g} s at {args.fps:g} Hz (frame period {period_ms:.2f} ms), "
+          f"{log.t_s.size} pulses, lt mode (p50 / p99 / max):")
+
+    def ms(d, within=True):
+        share = f"; {100 * d['fraction_within']:.2f} % within one frame" if within else ""
+        return f"{d['p50_ms']:7.3f} / {d['p99_ms']:7.3f} / {d['max_ms']:7.3f} ms{share}"
+
     rows = {}
     for label, m in (("gaitfit numpy", model), ("baseline JAX per frame", JaxPoseModel(profile, model))):
-        s = realtime(profile, m, log, args.fps, args.duration)
-        rows[label] = s
-        lat, late, comp = s["pulse_to_pose_latency"], s["tick_lateness"], s["pose_compute"]
-        print(f"  {label:24s} latency p50 {lat['p50_ms']:.3f} p99 {lat['p99_ms']:.3f} max {lat['max_ms']:.3f} ms | "
-              f"tick lateness p50 {late['p50_ms']:.3f} p99 {late['p99_ms']:.3f} max {late['max_ms']:.3f} ms | "
-              f"frame compute p50 {comp['p50_ms']:.3f} p99 {comp['p99_ms']:.3f} ms | "
-              f"{100 * lat['fraction_within']:.1f} % of pulses posed within one frame period")
+        s = rows[label] = realtime(profile, m, log, args.fps, args.duration)
+        delay = s["frames_of_delay"]
+        print(f"  {label}:")
+        for name, value in (("pulse-to-keyframe latency", ms(s["pulse_to_keyframe_latency"])),
+                            ("pulse-to-frame latency", ms(s["pulse_to_frame_latency"])),
+                            ("display wait (tick - pulse)", ms(s["display_wait"], False) + " (0 to one frame)"),
+                            ("frames of delay", f"max {delay['max']}, pulses per delay {delay['counts']}"),
+                            ("tick lateness", ms(s["tick_lateness"], False)),
+                            ("frame compute", ms(s["pose_compute"], False))):
+            print(f"    {name:28s} {value}")
     g, b = rows["gaitfit numpy"], rows["baseline JAX per frame"]
-    print(f"  ratios baseline/gaitfit: frame compute p50 {b['pose_compute']['p50_ms'] / g['pose_compute']['p50_ms']:.1f}x, "
-          f"latency p99 {b['pulse_to_pose_latency']['p99_ms'] / g['pulse_to_pose_latency']['p99_ms']:.2f}x")
+
+    def ratio(key, q):
+        return b[key][q] / g[key][q]
+    print(f"  ratios baseline/gaitfit: frame compute p50 {ratio('pose_compute', 'p50_ms'):.1f}x, "
+          f"keyframe latency p50 {ratio('pulse_to_keyframe_latency', 'p50_ms'):.1f}x, "
+          f"p99 {ratio('pulse_to_keyframe_latency', 'p99_ms'):.2f}x; "
+          f"frame latency p99 {ratio('pulse_to_frame_latency', 'p99_ms'):.2f}x")
 
 
 if __name__ == "__main__":
