@@ -22,6 +22,7 @@ from gaitfit.skeleton import MODEL_POINTS
 EVENT_PAD = 16
 MIN_STRIKES = 3
 MAX_FLIGHT_S = 0.4
+MAX_SUPPORT_S = 1.0
 PULSE_END_TOLERANCE_S = 0.05   # frames this close outside the pulses' span use the end distance
 
 
@@ -54,6 +55,9 @@ class TrialData(eqx.Module):
     toe_t_s: Array
     toe_offset: Array
     toe_valid: Array
+    support_t_s: Array                   # mid-contact time
+    support_s: Array                     # measured contact (support) duration: toe-off - strike of one foot
+    support_valid: Array
     flight_t_s: Array                    # mid-flight time
     flight_s: Array                      # measured flight duration
     flight_valid: Array
@@ -93,6 +97,16 @@ def flights(events: dict) -> tuple[np.ndarray, np.ndarray]:
         f = on1 - off0
         if s0 != s1 and np.isfinite(f) and abs(f) < MAX_FLIGHT_S:
             mids.append(0.5 * (on1 + off0)), durs.append(f)
+    return np.asarray(mids), np.asarray(durs)
+
+
+def supports(events: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(mid time, duration) of each contact: a strike to the toe-off of the same foot."""
+    mids, durs = [], []
+    for _, on, off in contacts(events):
+        d = off - on
+        if np.isfinite(d) and 0 < d < MAX_SUPPORT_S:
+            mids.append(0.5 * (on + off)), durs.append(d)
     return np.asarray(mids), np.asarray(durs)
 
 
@@ -152,12 +166,11 @@ def _event_arrays(trial: Trial, t0: float, t1: float):
     if n_strikes < MIN_STRIKES:
         raise InputError(f"{trial.name}: {n_strikes} foot strikes inside the tracks' time span; the fit needs "
                          f"at least {MIN_STRIKES} (give events from forces or foot markers)")
-    mids, durs = flights(trial.events)
-    inside = (mids >= t0) & (mids <= t1)
-    cm, cd = strides(trial.events)
-    keep = (cm >= t0) & (cm <= t1)
-    return [_pad(times), _pad(offsets), _pad(toes), _pad(toe_offsets), _pad(mids[inside]), _pad(durs[inside]),
-            _pad(cm[keep]), _pad(cd[keep])]
+    out = [_pad(times), _pad(offsets), _pad(toes), _pad(toe_offsets)]
+    for mids, durs in (supports(trial.events), flights(trial.events), strides(trial.events)):
+        inside = (mids >= t0) & (mids <= t1)
+        out += [_pad(mids[inside]), _pad(durs[inside])]
+    return out
 
 
 def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float) -> TrialData:
@@ -173,12 +186,14 @@ def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float)
     obs = sel.positions_m[::step, :, :2]
     valid = np.isfinite(obs).all(axis=2)
     s, v = _belt(trial, t, pulse_speed_window_s)
-    (st, sv), (so, _), (to, tv), (too, _), (fm, _), (fd, fv), (cm, _), (cd, cv) = _event_arrays(trial, t[0], t[-1])
+    (st, sv), (so, _), (to, tv), (too, _), (sm, _), (sd, sdv), (fm, _), (fd, fv), (cm, _), (cd, cv) = \
+        _event_arrays(trial, t[0], t[-1])
     return TrialData(t_s=jnp.asarray(t), s_m=jnp.asarray(s), v_mps=jnp.asarray(v),
                      obs_m=jnp.asarray(np.where(valid[..., None], obs, 0.0)), valid=jnp.asarray(valid, float),
                      point_idx=jnp.asarray([MODEL_POINTS.index(n) for n in names]),
                      strike_t_s=jnp.asarray(st), strike_offset=jnp.asarray(so), strike_valid=jnp.asarray(sv),
                      toe_t_s=jnp.asarray(to), toe_offset=jnp.asarray(too), toe_valid=jnp.asarray(tv),
+                     support_t_s=jnp.asarray(sm), support_s=jnp.asarray(sd), support_valid=jnp.asarray(sdv),
                      flight_t_s=jnp.asarray(fm), flight_s=jnp.asarray(fd), flight_valid=jnp.asarray(fv),
                      cycle_t_s=jnp.asarray(cm), cycle_s=jnp.asarray(cd), cycle_valid=jnp.asarray(cv),
                      t0_s=jnp.asarray(t[0]), duration_s=jnp.asarray(t[-1] - t[0]), points=tuple(names), name=trial.name)

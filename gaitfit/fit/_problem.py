@@ -95,7 +95,7 @@ def hinge_arrays(free: FitParams, settings):
 
 def unit_scales(d, settings) -> Scales:
     return Scales(d.valid / settings.marker_sd_m, d.strike_valid / settings.event_sd_s,
-                  d.toe_valid / settings.event_sd_s, d.flight_valid / (np.sqrt(2) * settings.event_sd_s),
+                  d.support_valid / (np.sqrt(2) * settings.event_sd_s), d.flight_valid / (np.sqrt(2) * settings.event_sd_s),
                   d.cycle_valid * (settings.trial_cadence_sd > 0) / (np.sqrt(2) * settings.event_sd_s))
 
 

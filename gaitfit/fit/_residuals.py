@@ -3,7 +3,10 @@
 Chain per trial: belt distance s(t) and speed v(t) -> phase phi(t) = phi0 + int ds / L_c(v)
 (+ slow drift terms) -> joint angles and pelvis (Fourier profiles) -> planar chain (eq 10-12)
 -> sagittal model points, compared with the observed ones. Events: a right (left) strike
-sits at phase n (n + 1/2), a toe-off t_s(v) after it; flights are compared with eq 4.
+sits at phase n (n + 1/2) (the strikes place the phase); each contact's measured duration
+(toe-off - strike) is compared with eq 3, each flight with eq 4 and (when trial cadences
+are free) each stride with eq 1-2, so the laws are fitted to measured durations even
+where the marker profile's phase 0 sits a little off the strikes at some speed.
 Residual scales (validity x robust weight / SD) are arguments, so that reweighting passes
 reuse one compiled solver.
 """
@@ -28,7 +31,7 @@ class Scales(eqx.Module):
 
     markers: Array        # [time, point]
     strike: Array
-    toe: Array
+    support: Array
     flight: Array
     cycle: Array          # zero unless trial cadences are free (FitSettings.trial_cadence_sd > 0)
 
@@ -97,29 +100,25 @@ def _wrap(x):
     return x - jax.lax.stop_gradient(jnp.round(x))
 
 
-def event_residuals(d, phase, laws, body, eps):
-    """Raw event errors in seconds: strike, toe-off (phase error x trial cycle), flight and cycle
-    (eq 4 and eq 1-2 minus measured). eps: the trial's cadence / the laws' cadence - 1."""
-    def at(t):
-        return jnp.interp(t, d.t_s, phase), gait_timing(laws, jnp.interp(t, d.t_s, d.v_mps), body, validate=False)
-    ph, tm = at(d.strike_t_s)
-    strike = _wrap(ph - d.strike_offset) * tm.cycle_time_s
-    ph, tm = at(d.toe_t_s)
-    cycle = tm.cycle_time_s / (1.0 + eps)
-    toe = _wrap(ph - d.toe_offset - tm.support_time_s / cycle) * cycle
-    _, tm = at(d.flight_t_s)
-    flight = tm.flight_time_s - d.flight_s
-    _, tm = at(d.cycle_t_s)
-    return strike, toe, flight, tm.cycle_time_s - d.cycle_s
+def event_residuals(d, phase, laws, body):
+    """Raw event errors in seconds: strike (phase error x cycle), then support, flight and cycle
+    durations (eq 3, eq 4 and eq 1-2 minus measured)."""
+    def timing(t):
+        return gait_timing(laws, jnp.interp(t, d.t_s, d.v_mps), body, validate=False)
+    tm = timing(d.strike_t_s)
+    strike = _wrap(jnp.interp(d.strike_t_s, d.t_s, phase) - d.strike_offset) * tm.cycle_time_s
+    support = timing(d.support_t_s).support_time_s - d.support_s
+    flight = timing(d.flight_t_s).flight_time_s - d.flight_s
+    return strike, support, flight, timing(d.cycle_t_s).cycle_time_s - d.cycle_s
 
 
 def data_residuals(p: FitParams, pb: Problem):
-    """Raw (unscaled) residuals per trial: (markers [T, P, 2] m, strike s, toe s, flight s)."""
+    """Raw (unscaled) residuals per trial: (markers [T, P, 2] m, strike, support, flight, cycle s)."""
     out = []
     for k, d in enumerate(pb.trials):
         phase, laws = trial_phase(p, k, d, pb)
         pts = predict_points(p, k, d, pb, phase)
-        out.append((pts - d.obs_m, *event_residuals(d, phase, laws, body_of_params(p), p.cadence_eps[k])))
+        out.append((pts - d.obs_m, *event_residuals(d, phase, laws, body_of_params(p))))
     return out
 
 
@@ -137,12 +136,12 @@ def residuals(theta, pb: Problem):
     """The whitened residual vector the solver minimises (markers, events, priors)."""
     p = params_of(theta, pb)
     parts = []
-    for (m, st, to, fl, cy), sc in zip(data_residuals(p, pb), pb.scales):
-        parts += [(m * sc.markers[..., None]).ravel(), st * sc.strike, to * sc.toe, fl * sc.flight, cy * sc.cycle]
+    for (m, st, su, fl, cy), sc in zip(data_residuals(p, pb), pb.scales):
+        parts += [(m * sc.markers[..., None]).ravel(), st * sc.strike, su * sc.support, fl * sc.flight, cy * sc.cycle]
     parts.append(prior_residuals(theta, p, pb))
     return jnp.concatenate(parts)
 
 
 def n_data_residuals(pb: Problem) -> int:
-    return sum(d.obs_m.size + d.strike_t_s.size + d.toe_t_s.size + d.flight_t_s.size + d.cycle_t_s.size
+    return sum(d.obs_m.size + d.strike_t_s.size + d.support_t_s.size + d.flight_t_s.size + d.cycle_t_s.size
                for d in pb.trials)

@@ -8,7 +8,7 @@ import numpy as np
 from gaitfit.laws import LAW_COEFFICIENTS, gait_timing
 from gaitfit.fit._params import law_vector, laws_of, profile_of, skeleton_of
 from gaitfit.fit._residuals import n_data_residuals, params_of
-from gaitfit.fit._uncertainty import Z95, covariance, jacobian_and_residuals, law_identifiability, predict_with_ci
+from gaitfit.fit._uncertainty import Z95, bread_rows, covariance, jacobian_and_residuals, law_identifiability, predict_with_ci
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ def _rms(x, w):
 
 def _event_stats(raw, pb) -> dict:
     out = {}
-    for j, (kind, vk) in enumerate((("strike", "strike_valid"), ("toe_off", "toe_valid"), ("flight", "flight_valid"),
+    for j, (kind, vk) in enumerate((("strike", "strike_valid"), ("support", "support_valid"), ("flight", "flight_valid"),
                                        ("cycle", "cycle_valid"))):
         r = np.concatenate([np.asarray(t[1 + j]) for t in raw])
         v = np.concatenate([np.asarray(getattr(d, vk)) for d in pb.trials]) > 0
@@ -101,11 +101,11 @@ def _trial_summary(d, raw_k, laws, body) -> dict:
             "marker_rmse_all_m": _rms(dist, valid), "n_frames": int(valid.shape[0])}
 
 
-def make_result(pb, theta, names, trials, settings, status, message, passes, solve_s) -> FitResult:
+def make_result(pb, theta, names, trials, settings, status, message, passes, solve_s, bread=None) -> FitResult:
     from gaitfit.fit._solve import raw_residuals
     p = params_of(theta, pb)
     J, r = (np.asarray(x) for x in jacobian_and_residuals(theta, pb))
-    cov, s2, _ = covariance(J, r, n_data_residuals(pb))
+    cov, s2, _ = covariance(J, r, n_data_residuals(pb), bread_rows(bread, pb))
     free = [names[i] for i in np.asarray(pb.free_idx)]
     law_idx = [free.index(n) for n in ["laws.log_a"] + [f"laws.{k}" for k in LAW_COEFFICIENTS[1:]]]
     G = np.diag([float(np.exp(p.laws[0]))] + [1.0] * 5)          # d(a, b, ...) / d(log a, b, ...)

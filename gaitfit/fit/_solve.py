@@ -51,34 +51,56 @@ def robust_weight(z, kind: str, c: float):
     return np.ones_like(z)
 
 
+def bread_factor(z, kind: str, c: float):
+    """psi'(z) / w(z) of the robust loss: the factor of a residual's row in the sandwich's bread
+    (1 for least squares; Cauchy's is negative beyond c, clamped at 0)."""
+    if kind == "cauchy":
+        u = (z / c) ** 2
+        return np.maximum((1.0 - u) / (1.0 + u), 0.0)
+    if kind == "huber":
+        return (np.abs(z) <= c).astype(float)
+    return np.ones_like(z)
+
+
 def _group_sd(r, valid, w, floor):
     n = np.sum(valid * w)
     return max(float(np.sqrt(np.sum(valid * w * r ** 2) / max(n, 1.0))), floor)
 
 
+def _group_mean(r, valid):
+    return float(np.sum(valid * r) / max(np.sum(valid), 1.0))
+
+
 def reweight(pb, raw, settings: FitSettings):
-    """New Scales from the residuals of the last pass (variance components + robust weights)."""
-    out = []
-    for d, sc, (m, st, to, fl, cy) in zip(pb.trials, pb.scales, raw):
+    """New Scales from the residuals of the last pass (variance components + robust weights),
+    and the bread factors of the uncertainty's sandwich (a Scales of psi'/w per residual)."""
+    out, bread = [], []
+    kind, c = settings.robust_loss, settings.robust_scale
+    for d, sc, (m, st, su, fl, cy) in zip(pb.trials, pb.scales, raw):
         m = np.asarray(m)
         dist = np.linalg.norm(m, axis=2) / np.sqrt(2)
         valid = np.asarray(d.valid)
         sd = np.array([_group_sd(dist[:, i], valid[:, i], 1.0, MIN_MARKER_SD_M) for i in range(valid.shape[1])])
-        w = robust_weight(dist / sd, settings.robust_loss, settings.robust_scale)
-        ev = []
+        w = robust_weight(dist / sd, kind, c)
+        ev, ab = [], [bread_factor(dist / sd, kind, c)]
         on = np.asarray(sc.cycle) != 0
-        for r, v, f in ((st, d.strike_valid, 1.0), (to, d.toe_valid, 1.0), (fl, d.flight_valid, np.sqrt(2)),
+        for r, v, f in ((st, d.strike_valid, 1.0), (su, d.support_valid, np.sqrt(2)), (fl, d.flight_valid, np.sqrt(2)),
                         (cy, d.cycle_valid * on, np.sqrt(2))):
+            # an event group's SD is its scatter about its mean: a law that misses one speed by a
+            # constant must not make that trial's events count less (nor look like outliers)
             r, v = np.asarray(r), np.asarray(v)
-            s = _group_sd(r, v, 1.0, MIN_EVENT_SD_S * f)
-            ev.append(v * np.sqrt(robust_weight(r / s, settings.robust_loss, settings.robust_scale)) / s)
+            z = r - _group_mean(r, v)
+            s = _group_sd(z, v, 1.0, MIN_EVENT_SD_S * f)
+            ev.append(v * np.sqrt(robust_weight(z / s, kind, c)) / s)
+            ab.append(bread_factor(z / s, kind, c))
         out.append(Scales(jnp.asarray(valid * np.sqrt(w) / sd), *map(jnp.asarray, ev)))
-    return tuple(out)
+        bread.append(Scales(*ab))
+    return tuple(out), tuple(bread)
 
 
 def run_passes(pb, theta, settings: FitSettings):
-    """All IRLS passes; returns (problem with final scales, theta, [pass info])."""
-    passes = []
+    """All IRLS passes; returns (problem with final scales, theta, [pass info], bread factors or None)."""
+    passes, bread = [], None
     for k in range(settings.outer_iterations):
         t0 = time.perf_counter()
         theta, result, steps = solve_lm(theta, pb, max_steps=settings.max_steps, rtol=settings.rtol, atol=settings.atol)
@@ -87,8 +109,9 @@ def run_passes(pb, theta, settings: FitSettings):
                            seconds=time.perf_counter() - t0))
         if k + 1 < settings.outer_iterations:
             raw = raw_residuals(theta, pb)
-            pb = eqx.tree_at(lambda q: q.scales, pb, reweight(pb, raw, settings))
-    return pb, theta, passes
+            scales, bread = reweight(pb, raw, settings)
+            pb = eqx.tree_at(lambda q: q.scales, pb, scales)
+    return pb, theta, passes, bread
 
 
 def status_of(passes, theta) -> tuple[str, str]:
@@ -111,9 +134,9 @@ def fit(trials, settings: FitSettings = FitSettings()):
     pb, start, free, names = build_problem(data, settings, [t.pulses is not None for t in trials])
     theta0 = pb.base[pb.free_idx]
     t0 = time.perf_counter()
-    pb, theta, passes = run_passes(pb, theta0, settings)
+    pb, theta, passes, bread = run_passes(pb, theta0, settings)
     status, message = status_of(passes, theta)
-    return make_result(pb, theta, names, trials, settings, status, message, passes, time.perf_counter() - t0)
+    return make_result(pb, theta, names, trials, settings, status, message, passes, time.perf_counter() - t0, bread)
 
 
 __all__ = ["fit", "solve_lm", "LENGTH_PARAMS"]

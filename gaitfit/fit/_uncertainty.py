@@ -1,7 +1,12 @@
 """Uncertainty from the Jacobian at the solution, identifiability, and delta-method predictions.
 
-cov = s^2 (J^T J)^-1 with s^2 = RSS / (n - p) over the whitened residuals (priors included:
-a Laplace approximation). A law coefficient is "not determined by the data" when it has a
+cov = A^-1 B A^-1, the M-estimator sandwich over the whitened residuals r and Jacobian J:
+A = J^T diag(a) J with a = psi'(z) / w(z) of the robust loss (1 for least squares),
+B = J_d^T diag(r_d^2) J_d n / (n - p) over the data rows, and the priors' J_p^T J_p in both
+(a Laplace approximation for them). For least squares with equal SDs this is s^2 (J^T J)^-1;
+with IRLS weights the plain s^2 (J^T W J)^-1 would be about 10 % too narrow (Cauchy at 3 SD,
+Gaussian noise), and a group whose law misfit is systematic widens its own intervals.
+A law coefficient is "not determined by the data" when it has a
 sizeable share (> UNDETERMINED_SHARE) in a direction along which the data alone inform
 less than its prior does: eigen-directions of D F D (F the data-only information of the
 law block, the other parameters profiled out; D the prior SDs) with eigenvalue < 1.
@@ -26,13 +31,30 @@ def jacobian_and_residuals(theta, pb):
     return jax.jacfwd(residuals)(theta, pb), residuals(theta, pb)
 
 
-def covariance(J: np.ndarray, r: np.ndarray, n_data: int):
-    """(cov, s^2, dof): rows with a zero Jacobian and residual (masked entries) do not count."""
+def covariance(J: np.ndarray, r: np.ndarray, n_data: int, bread_rows: np.ndarray | None = None):
+    """(cov, s^2, dof): the sandwich above; rows with a zero Jacobian and residual (masked entries)
+    do not count. bread_rows: a per data row (None: least squares, all 1)."""
     used = np.any(J != 0, axis=1) | (r != 0)
-    n, p = int(used.sum()), J.shape[1]
+    n, p = int(used[:n_data].sum()), J.shape[1]
     dof = max(n - p, 1)
-    s2 = float(r @ r) / dof
-    return s2 * scaled_inverse(J.T @ J), s2, dof
+    s2 = float(r[:n_data] @ r[:n_data]) / dof
+    Jd, Jp = J[:n_data], J[n_data:]
+    prior = Jp.T @ Jp
+    a = np.ones(n_data) if bread_rows is None else bread_rows
+    A_inv = scaled_inverse((Jd * a[:, None]).T @ Jd + prior)
+    B = (Jd * (r[:n_data] ** 2 * n / dof)[:, None]).T @ Jd + prior
+    return A_inv @ B @ A_inv, s2, dof
+
+
+def bread_rows(bread, pb) -> np.ndarray | None:
+    """Per-trial bread factors (Scales-shaped) as one vector in the order of the data residuals."""
+    if bread is None:
+        return None
+    parts = []
+    for b, d in zip(bread, pb.trials):
+        parts += [np.repeat(np.asarray(b.markers)[..., None], 2, axis=-1).ravel(), *(np.asarray(x) for x in
+                  (b.strike, b.support, b.flight, b.cycle))]
+    return np.concatenate(parts)
 
 
 def scaled_inverse(A: np.ndarray) -> np.ndarray:
@@ -79,4 +101,4 @@ def predict_with_ci(law_values, law_cov, speed_mps: float, body, normalization: 
     return out
 
 
-__all__ = ["jacobian_and_residuals", "covariance", "law_identifiability", "predict_with_ci", "n_data_residuals", "Z95"]
+__all__ = ["jacobian_and_residuals", "covariance", "bread_rows", "law_identifiability", "predict_with_ci", "n_data_residuals", "Z95"]
