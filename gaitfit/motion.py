@@ -9,6 +9,7 @@ c0 + sum_k a_k cos(2 pi k phi) + b_k sin(2 pi k phi).
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
@@ -43,6 +44,34 @@ def fourier_basis(phase, n_harmonics: int) -> Float[Array, "... 2H+1"]:
     arg = 2 * jnp.pi * k * phase
     trig = jnp.stack([jnp.cos(arg), jnp.sin(arg)], axis=-1).reshape(*arg.shape[:-1], 2 * n_harmonics)
     return jnp.concatenate([jnp.ones_like(phase), trig], axis=-1)
+
+
+def fourier_basis_slope(phase, n_harmonics: int) -> Float[Array, "... 2H+1"]:
+    """d fourier_basis / d phase."""
+    phase = jnp.asarray(phase, dtype=jnp.float64)[..., None]
+    k = jnp.arange(1, n_harmonics + 1)
+    arg, w = 2 * jnp.pi * k * phase, 2 * jnp.pi * k
+    trig = jnp.stack([-w * jnp.sin(arg), w * jnp.cos(arg)], axis=-1).reshape(*arg.shape[:-1], 2 * n_harmonics)
+    return jnp.concatenate([jnp.zeros_like(phase), trig], axis=-1)
+
+
+@jax.custom_jvp
+def fourier_series(phase, coef) -> Float[Array, "... series"]:
+    """fourier_basis(phase) @ coef.T for coef [series, 2H+1].
+
+    Its JVP is written out (the series is linear in coef): with many tangents at once, as in
+    a Jacobian, it costs a few matrix products instead of the trigonometry per tangent."""
+    return fourier_basis(phase, (coef.shape[-1] - 1) // 2) @ coef.T
+
+
+@fourier_series.defjvp
+def _fourier_series_jvp(primals, tangents):
+    phase, coef = primals
+    dphase, dcoef = tangents
+    h = (coef.shape[-1] - 1) // 2
+    out = fourier_basis(phase, h) @ coef.T
+    slope = fourier_basis_slope(phase, h) @ coef.T
+    return out, slope * jnp.asarray(dphase)[..., None] + fourier_basis(phase, h) @ jnp.swapaxes(dcoef, -1, -2)
 
 
 def series_from_peaks(mean, peaks, n_harmonics: int) -> np.ndarray:
@@ -83,9 +112,8 @@ def default_profile(skeleton: Skeleton, n_harmonics: int = DEFAULT_HARMONICS) ->
 
 def pose_angles(profile: JointProfiles, phase) -> Float[Array, "... 11"]:
     """All POSE_ANGLES (radians) at phase phi; the left side is the right at phi + 1/2."""
-    h = profile.n_harmonics
-    right = fourier_basis(phase, h) @ profile.angle_coef_rad.T
-    left = fourier_basis(jnp.asarray(phase) + 0.5, h) @ profile.angle_coef_rad.T
+    right = fourier_series(phase, profile.angle_coef_rad)
+    left = fourier_series(jnp.asarray(phase, dtype=jnp.float64) + 0.5, profile.angle_coef_rad)
     j = {name: i for i, name in enumerate(PROFILE_JOINTS)}
     cols = []
     for name in POSE_ANGLES:
@@ -99,7 +127,7 @@ def pose_angles(profile: JointProfiles, phase) -> Float[Array, "... 11"]:
 
 def root_position(profile: JointProfiles, phase) -> Float[Array, "... 2"]:
     """Pelvis (x, y) in metres at phase phi, relative to the body's mean fore-aft position."""
-    return fourier_basis(phase, profile.n_harmonics) @ profile.root_coef_m.T
+    return fourier_series(phase, profile.root_coef_m)
 
 
 def pose_points_2d(skeleton: Skeleton, profile: JointProfiles, phase, root_x_m=0.0):

@@ -120,3 +120,22 @@ def test_pose_vmaps_over_runners():
     batched = jax.jit(jax.vmap(lambda s, p: pose_points_2d(s, p, 0.3)))(sks, prs)
     for k, r in enumerate(runners):
         np.testing.assert_allclose(batched[k], pose_points_2d(r.skeleton, r.profile, 0.3), atol=1e-12)
+
+
+def test_fourier_series_jvp_equals_autodiff_of_the_basis_product():
+    import jax
+
+    from gaitfit.motion import fourier_basis, fourier_series
+    rng = np.random.default_rng(7)
+    phase, coef = jnp.asarray(rng.uniform(-1, 3, 40)), jnp.asarray(rng.standard_normal((6, 9)))
+    plain = lambda ph, c: fourier_basis(ph, 4) @ c.T
+    dph, dc = jnp.asarray(rng.standard_normal(40)), jnp.asarray(rng.standard_normal((6, 9)))
+    out, tan = jax.jvp(fourier_series, (phase, coef), (dph, dc))
+    out0, tan0 = jax.jvp(plain, (phase, coef), (dph, dc))
+    np.testing.assert_allclose(out, out0, atol=1e-13)
+    np.testing.assert_allclose(tan, tan0, atol=1e-12)
+    # second derivatives still work through the written-out rule (the fit's Jacobian of a Jacobian is not used,
+    # but jacfwd of a gradient is, in the uncertainty's delta method)
+    h = jax.jacfwd(jax.grad(lambda ph: jnp.sum(fourier_series(ph, coef) ** 2)))(phase[:3])
+    h0 = jax.jacfwd(jax.grad(lambda ph: jnp.sum(plain(ph, coef) ** 2)))(phase[:3])
+    np.testing.assert_allclose(h, h0, rtol=1e-10, atol=1e-10)
