@@ -1,7 +1,9 @@
 """Benchmark: one 30 s simulated trial, gaitfit (optimistix LM under jit) vs scipy.optimize.least_squares.
 
 Both solve the same whitened residual function from the same start (one pass, no
-reweighting); scipy gets the jitted residuals and a jitted forward-mode Jacobian.
+reweighting). scipy runs twice: with a jitted forward-mode Jacobian of those residuals
+(the strongest baseline), and with its own default finite-difference Jacobian ("2-point",
+what a scipy user gets from least_squares(fun, x0)); both call the jitted residuals.
 Compile and solve times are reported separately; solve times are the best of 3 runs
 (on a shared machine other jobs inflate single runs). Markers are subsampled 150 -> 50 Hz
 (FitSettings.fit_rate_hz). Run: .venv/bin/python bench/bench_fit.py [--duration 30]
@@ -63,14 +65,15 @@ def main():
     fun = lambda z: np.asarray(f(z, pb))
     jf = lambda z: np.asarray(jac(z, pb))
     print(f"scipy: compile of the jitted residuals + jacfwd {s_compile:.2f} s")
-    for method in ("trf", "lm"):
+    for method, jac_arg in (("trf", jf), ("lm", jf), ("trf", "2-point"), ("lm", "2-point")):
         runs = []
         for _ in range(3):
             t = time.perf_counter()
-            sp = scipy.optimize.least_squares(fun, np.asarray(x0), jac=jf, method=method, xtol=1e-10, ftol=1e-10)
+            sp = scipy.optimize.least_squares(fun, np.asarray(x0), jac=jac_arg, method=method, xtol=1e-10, ftol=1e-10)
             runs.append(time.perf_counter() - t)
         s_solve = min(runs)
-        print(f"scipy least_squares ({method}): solve {s_solve:.3f} s, {sp.nfev} residual / {sp.njev} Jacobian "
+        label = f"{method}, {'jitted JAX Jacobian' if callable(jac_arg) else 'finite differences'}"
+        print(f"scipy least_squares ({label}): solve {s_solve:.3f} s, {sp.nfev} residual / {sp.njev} Jacobian "
               f"evaluations, cost {sp.cost:.6g}; gaitfit solve speed-up {s_solve / g_solve:.1f}x; "
               f"max |x_gaitfit - x_scipy| = {np.max(np.abs(np.asarray(x) - sp.x)):.2e}")
 

@@ -3,6 +3,8 @@
 Per seed: sample_runner(seed), trials at 2.5, 3.5 and 4.5 m/s (pulse logs with the simulator's
 jitter, 2 mm marker noise, events with 3 ms noise), one joint fit. Prints a table and the
 done-when checks. Run: .venv/bin/python bench/eval_recovery.py [--seeds 20] [--duration 8]
+With --runner R --draws N: one runner (sample_runner(R)) refitted under N fresh noise draws;
+prints each coefficient's error SD over its mean reported SE (1 when the intervals are right).
 """
 from __future__ import annotations
 
@@ -51,6 +53,25 @@ def evaluate(seed, duration_s, noise_m, settings, belt=False):
             "solve_s": res.solve_s}
 
 
+def calibration(runner_seed, draws, duration_s, noise_m, settings, belt=False):
+    """Error SD / mean SE per law coefficient for one runner under fresh noise (Monte Carlo)."""
+    from gaitfit.fit import fit
+    from gaitfit.laws import LAW_COEFFICIENTS
+    from gaitfit.simulate import sample_runner
+    runner = sample_runner(runner_seed)
+    truth = np.array([float(v) for v in runner.laws.coefficients().values()])
+    err, se = [], []
+    for k in range(draws):
+        res = fit(trials_for(runner, 1000 + k, duration_s, noise_m, belt), settings)
+        err.append(res.law_values() - truth)
+        se.append(list(res.se().values()))
+    err, se = np.array(err), np.array(se)
+    print(f"runner {runner_seed}, {draws} noise draws:")
+    for i, k in enumerate(LAW_COEFFICIENTS):
+        print(f"  {k}: mean error {err[:, i].mean():+.2e}, error SD {err[:, i].std(ddof=1):.2e}, mean SE "
+              f"{se[:, i].mean():.2e}, SD / SE {err[:, i].std(ddof=1) / se[:, i].mean():.2f}")
+
+
 def main():
     from gaitfit.fit import FitSettings
     from gaitfit.laws import LAW_COEFFICIENTS
@@ -61,8 +82,13 @@ def main():
     ap.add_argument("--json", help="write the per-seed rows here")
     ap.add_argument("--belt", action="store_true", help="constant belt speeds instead of pulse logs")
     ap.add_argument("--loss", default=None, help="robust loss (cauchy, huber, none); default: FitSettings'")
+    ap.add_argument("--runner", type=int, help="Monte Carlo calibration of one runner's intervals instead")
+    ap.add_argument("--draws", type=int, default=30)
     args = ap.parse_args()
     settings = FitSettings() if args.loss is None else FitSettings(robust_loss=args.loss)
+    if args.runner is not None:
+        calibration(args.runner, args.draws, args.duration, args.noise_mm / 1000, settings, args.belt)
+        return
     rows = []
     t0 = time.perf_counter()
     for seed in range(1, args.seeds + 1):
