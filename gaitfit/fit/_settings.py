@@ -22,7 +22,11 @@ class FitSettings:
     robust_scale: float = 3.0            # in SDs: where the robust loss starts to bend
     outer_iterations: int = 3            # IRLS / variance-component passes (1 = plain least squares)
     max_steps: int = 100                 # Levenberg-Marquardt steps per pass
-    rtol: float = 1e-6                   # Cauchy termination of LM on parameters and cost
+    conditioning: str = "fisher"         # "fisher": LM in coordinates whitened by each pass's start information
+                                         # (gaitfit.fit._solve); "none": LM in the raw parameters (rtol/atol)
+    step_tol_se: float = 0.01            # "fisher": a pass ends when a step moves no parameter combination by
+                                         # more than this many standard errors (nor any residual by this many SDs)
+    rtol: float = 1e-6                   # "none": Cauchy termination of LM on parameters and cost
     atol: float = 1e-6
     # prior SDs of law coefficients by name (a, b, c1, ...) replacing their forms' own (weak, toward
     # the paper's coefficients: a 1.0, b 0.3, c1 0.3, c0 0.1 time units, d1 0.3, d0 0.1)
@@ -50,7 +54,9 @@ class FitSettings:
         if self.n_harmonics < 1 or self.outer_iterations < 1 or self.max_steps < 1:
             raise InputError(f"fit settings: n_harmonics, outer_iterations and max_steps must be >= 1, got "
                              f"{self.n_harmonics}, {self.outer_iterations}, {self.max_steps}")
-        for name in ("fit_rate_hz", "marker_sd_m", "event_sd_s", "robust_scale"):
+        if self.conditioning not in ("fisher", "none"):
+            raise InputError(f"fit settings: conditioning = {self.conditioning!r}; expected fisher or none")
+        for name in ("fit_rate_hz", "marker_sd_m", "event_sd_s", "robust_scale", "step_tol_se"):
             if not getattr(self, name) > 0:
                 raise InputError(f"fit settings: {name} must be > 0, got {getattr(self, name)}")
 

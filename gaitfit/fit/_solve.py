@@ -4,6 +4,22 @@ Each pass solves the whitened least squares; between passes every fit term re-es
 its SD from its residuals (its own rule: per model point for markers, scatter about the
 mean for events) and applies a robust weight (Cauchy or Huber, through square-root
 reweighting). Shapes stay fixed across passes, so one compiled solver serves them all.
+
+Conditioning (FitSettings.conditioning = "fisher", the default). The residuals are
+whitened, so J^T J at the start of a pass is the Gauss-Newton (Fisher) information of the
+parameters. Each pass solves in the coordinates z with theta = theta_start + C z,
+C = (R D)^-1, where D^-1 is the inverse column norm (Jacobi scaling) and R the Cholesky
+factor of D^-1 J^T J D^-1: in z the information is the identity, one unit of z is one
+standard error of the start's local fit, and no direction is favoured. Why: in the
+parameters themselves the information spans many orders of magnitude and is strongly
+correlated (a law's slope and intercept in T_c over a narrow range of cycle times, the
+phase-drift terms and the cadence), and LM's damping lambda*I then almost freezes the
+weakly determined combinations: the plain solver crept along them for 60-100 steps per
+pass with the cost unchanged to 1e-6 of its value. The damping in z acts on all directions
+alike. The stated stopping rule follows: a pass ends when its last accepted step moved every
+z entry by less than `step_tol_se` (standard errors) and every whitened residual by less
+than that many SDs; the answers are then known far better than their intervals.
+"none" keeps the earlier solver (LM in the raw parameters, Cauchy rtol/atol), the baseline.
 """
 from __future__ import annotations
 
@@ -12,7 +28,9 @@ from dataclasses import dataclass
 
 import equinox as eqx
 import jax
+import jax.numpy as jnp
 import lineax as lx
+import numpy as np
 import optimistix as optx
 
 from gaitfit import _jax  # noqa: F401
@@ -20,14 +38,57 @@ from gaitfit.fit._residuals import data_residuals, params_of, residuals
 from gaitfit.fit._terms import reweight_terms
 from gaitfit.fit._settings import FitSettings
 
-@eqx.filter_jit
-def solve_lm(theta0, pb, *, max_steps: int, rtol: float, atol: float):
-    """One Levenberg-Marquardt solve (optimistix); returns (theta, result code, steps)."""
+CONDITIONINGS = ("fisher", "none")
+RIDGE = 1e-10      # added to the unit diagonal of the scaled information (a safeguard for rank deficiency)
+
+
+def _lm(rtol: float, atol: float):
     # normal equations + Cholesky: (J^T J + lambda I) is small and positive definite; the default
     # QR of the tall augmented Jacobian costs seconds per step on a CPU
-    solver = optx.LevenbergMarquardt(rtol=rtol, atol=atol, linear_solver=lx.Normal(lx.Cholesky()))
-    sol = optx.least_squares(residuals, solver, theta0, args=pb, max_steps=max_steps, throw=False)
+    return optx.LevenbergMarquardt(rtol=rtol, atol=atol, linear_solver=lx.Normal(lx.Cholesky()))
+
+
+@eqx.filter_jit
+def solve_lm(theta0, pb, *, max_steps: int, rtol: float, atol: float):
+    """One Levenberg-Marquardt solve in the raw parameters; returns (theta, result code, steps)."""
+    sol = optx.least_squares(residuals, _lm(rtol, atol), theta0, args=pb, max_steps=max_steps, throw=False)
     return sol.value, sol.result, sol.stats["num_steps"]
+
+
+def _residuals_z(z, args):
+    pb, theta_ref, coords = args
+    return residuals(theta_ref + coords @ z, pb)
+
+
+@eqx.filter_jit
+def solve_lm_whitened(theta_ref, coords, pb, *, max_steps: int, step_tol_se: float):
+    """One LM solve in z (theta = theta_ref + coords @ z, from z = 0); returns (theta, result, steps)."""
+    z0 = jnp.zeros(coords.shape[1], dtype=theta_ref.dtype)
+    sol = optx.least_squares(_residuals_z, _lm(0.0, step_tol_se), z0, args=(pb, theta_ref, coords),
+                             max_steps=max_steps, throw=False)
+    return theta_ref + coords @ sol.value, sol.result, sol.stats["num_steps"]
+
+
+def whitening(J: np.ndarray) -> np.ndarray:
+    """C = (R D)^-1 with D the column norms of J and R^T R = D^-1 J^T J D^-1 (+ RIDGE I): in
+    z = C^-1 (theta - theta_ref) the Gauss-Newton information of the whitened residuals is I."""
+    J = np.asarray(J, dtype=float)
+    d = np.sqrt(np.einsum("ij,ij->j", J, J))
+    d = np.where(d > 0, d, 1.0)
+    Jn = J / d
+    H = Jn.T @ Jn + RIDGE * np.eye(J.shape[1])
+    R = np.linalg.cholesky(H).T
+    return np.linalg.solve(R, np.eye(J.shape[1])) / d[:, None]
+
+
+def solve_pass(theta, pb, settings: FitSettings):
+    """One pass with the settings' conditioning; returns (theta, result code, steps)."""
+    if settings.conditioning == "none":
+        return solve_lm(theta, pb, max_steps=settings.max_steps, rtol=settings.rtol, atol=settings.atol)
+    from gaitfit.fit._uncertainty import jacobian_and_residuals   # the same compiled Jacobian as the intervals
+    J, _ = jacobian_and_residuals(theta, pb)
+    coords = jnp.asarray(whitening(np.asarray(J)))
+    return solve_lm_whitened(theta, coords, pb, max_steps=settings.max_steps, step_tol_se=settings.step_tol_se)
 
 
 @eqx.filter_jit
@@ -58,11 +119,12 @@ class Pass:
 
 
 def run_passes(pb, theta, settings: FitSettings):
-    """All IRLS passes; returns (problem with final scales, theta, [Pass], bread factors or None)."""
+    """All IRLS passes, each warm-started from the last; returns (problem with final scales, theta,
+    [Pass], bread factors or None)."""
     passes, bread = [], None
     for k in range(settings.outer_iterations):
         t0 = time.perf_counter()
-        theta, result, steps = solve_lm(theta, pb, max_steps=settings.max_steps, rtol=settings.rtol, atol=settings.atol)
+        theta, result, steps = solve_pass(theta, pb, settings)
         theta = jax.block_until_ready(theta)
         passes.append(Pass(result, int(steps), time.perf_counter() - t0))
         if k + 1 < settings.outer_iterations:
@@ -72,4 +134,5 @@ def run_passes(pb, theta, settings: FitSettings):
     return pb, theta, passes, bread
 
 
-__all__ = ["solve_lm", "raw_residuals", "reweight", "run_passes", "Pass"]
+__all__ = ["solve_lm", "solve_lm_whitened", "solve_pass", "whitening", "raw_residuals", "reweight", "run_passes",
+           "Pass", "CONDITIONINGS"]
