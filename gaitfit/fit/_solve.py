@@ -16,9 +16,11 @@ correlated (a law's slope and intercept in T_c over a narrow range of cycle time
 phase-drift terms and the cadence), and LM's damping lambda*I then almost freezes the
 weakly determined combinations: the plain solver crept along them for 60-100 steps per
 pass with the cost unchanged to 1e-6 of its value. The damping in z acts on all directions
-alike. The stated stopping rule follows: a pass ends when its last accepted step moved every
-z entry by less than `step_tol_se` (standard errors) and every whitened residual by less
-than that many SDs; the answers are then known far better than their intervals.
+alike. The stated stopping rule follows: the last pass ends when its last accepted step moved
+every z entry by less than `step_tol_se` (standard errors) and every whitened residual by
+less than that many SDs; the answers are then known far better than their intervals. The
+passes before it stop at EARLY_PASS_TOL_FACTOR times that: they only supply the residuals
+that set the next pass's SDs and robust weights, which a step of 0.1 SE does not change.
 "none" keeps the earlier solver (LM in the raw parameters, Cauchy rtol/atol), the baseline.
 """
 from __future__ import annotations
@@ -39,6 +41,7 @@ from gaitfit.fit._terms import reweight_terms
 from gaitfit.fit._settings import FitSettings
 
 CONDITIONINGS = ("fisher", "none")
+EARLY_PASS_TOL_FACTOR = 10.0
 RIDGE = 1e-10      # added to the unit diagonal of the scaled information (a safeguard for rank deficiency)
 
 
@@ -61,8 +64,9 @@ def _residuals_z(z, args):
 
 
 @eqx.filter_jit
-def solve_lm_whitened(theta_ref, coords, pb, *, max_steps: int, step_tol_se: float):
-    """One LM solve in z (theta = theta_ref + coords @ z, from z = 0); returns (theta, result, steps)."""
+def solve_lm_whitened(theta_ref, coords, pb, step_tol_se, *, max_steps: int):
+    """One LM solve in z (theta = theta_ref + coords @ z, from z = 0); returns (theta, result, steps).
+    step_tol_se is an array, so passes with different tolerances share one compiled solver."""
     z0 = jnp.zeros(coords.shape[1], dtype=theta_ref.dtype)
     sol = optx.least_squares(_residuals_z, _lm(0.0, step_tol_se), z0, args=(pb, theta_ref, coords),
                              max_steps=max_steps, throw=False)
@@ -81,14 +85,15 @@ def whitening(J: np.ndarray) -> np.ndarray:
     return np.linalg.solve(R, np.eye(J.shape[1])) / d[:, None]
 
 
-def solve_pass(theta, pb, settings: FitSettings):
+def solve_pass(theta, pb, settings: FitSettings, *, last: bool = True):
     """One pass with the settings' conditioning; returns (theta, result code, steps)."""
     if settings.conditioning == "none":
         return solve_lm(theta, pb, max_steps=settings.max_steps, rtol=settings.rtol, atol=settings.atol)
     from gaitfit.fit._uncertainty import jacobian_and_residuals   # the same compiled Jacobian as the intervals
     J, _ = jacobian_and_residuals(theta, pb)
     coords = jnp.asarray(whitening(np.asarray(J)))
-    return solve_lm_whitened(theta, coords, pb, max_steps=settings.max_steps, step_tol_se=settings.step_tol_se)
+    tol = settings.step_tol_se * (1.0 if last else EARLY_PASS_TOL_FACTOR)
+    return solve_lm_whitened(theta, coords, pb, jnp.asarray(tol), max_steps=settings.max_steps)
 
 
 @eqx.filter_jit
@@ -124,7 +129,7 @@ def run_passes(pb, theta, settings: FitSettings):
     passes, bread = [], None
     for k in range(settings.outer_iterations):
         t0 = time.perf_counter()
-        theta, result, steps = solve_pass(theta, pb, settings)
+        theta, result, steps = solve_pass(theta, pb, settings, last=k + 1 == settings.outer_iterations)
         theta = jax.block_until_ready(theta)
         passes.append(Pass(result, int(steps), time.perf_counter() - t0))
         if k + 1 < settings.outer_iterations:
