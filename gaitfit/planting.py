@@ -9,8 +9,9 @@ excursions (hip, knee, ankle about their means; `scale_swing`) at each speed unt
 stance sweep equals the belt's travel (`swing_scale`), starting from a profile designed
 to plant the foot (`planted_profile`). `plant_offsets` removes what is left: during each
 stance the pelvis is shifted so the lower of heel and toe stays on the belt at y = 0 and
-moves with it (rolling from heel to toe, no sliding); the shift is interpolated linearly
-through the flight phases. See docs/simulation.md.
+moves with it (rolling from heel to toe, no sliding). Through each flight the shift lifts the
+departing toe off the belt as a real toe leaves it and brings the landing foot onto the belt
+moving against it as a real heel does (`_flight_shift`). See docs/simulation.md.
 """
 from __future__ import annotations
 
@@ -162,11 +163,10 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
 
 
 # How a real foot leaves and meets the belt, from the shared force trial (2.5 m/s; median of 78
-# contacts against the vertical force, 20 N): the virtual toe tip rises at 0.29 m/s 10-20 ms after
-# toe-off (0.21 m/s at it); at the strike the heel comes down at 0.39 m/s and still moves forward
-# against the belt at 0.95 m/s, 0.38 of the belt speed.
+# contacts against the vertical force, 20 N): the virtual toe tip rises at 0.21 m/s at toe-off and
+# 0.29 m/s 10-20 ms after it; at the strike the heel still moves forward against the belt at 0.95 m/s,
+# 0.38 of the belt speed.
 LIFT_OFF_VY_MPS = 0.3
-LANDING_VY_MPS = -0.4
 LANDING_VX_BELT = 0.38
 
 
@@ -175,18 +175,20 @@ def _flight_shift(t_s, belt_m, pelvis_y, toe, contact) -> np.ndarray:
     sample to the next stance's first (both ends excluded from the result).
 
     pelvis_y: the profile's own pelvis height; toe: the departing toe and contact: the landing foot's
-    contact point [sample, (x, y)] with the straight-line shift. The pelvis's own bounce is removed and
-    two cubics that vanish at both ends are added: one sets the toe's rise at take-off to
-    LIFT_OFF_VY_MPS, one the landing point's vertical and (against the belt) forward speed at the
-    strike to LANDING_VY_MPS and LANDING_VX_BELT times the belt speed; neither changes the other end."""
+    contact point [sample, (x, y)] with the straight-line shift. Height: the pelvis's own bounce is
+    removed and it flies a parabola, c (t - t0)(t1 - t) above the chord (falling at 2c), with the c
+    that lifts the departing toe at LIFT_OFF_VY_MPS as it leaves the belt, held between 0 (never
+    pulled up in flight) and g (falling at most at 2 g). Fore-aft: a cubic (t - t0)^2 (t1 - t), which
+    leaves the take-off alone, brings the landing point onto the belt moving forward against it at
+    LANDING_VX_BELT times the belt speed."""
     t0, t1 = t_s[0], t_s[-1]
     fall = (t_s - t0) ** 2 * (t1 - t_s) / (t1 - t0) ** 2
     own = pelvis_y - np.interp(t_s, [t0, t1], [pelvis_y[0], pelvis_y[-1]])
     slope = lambda y, i, j: (y[j] - y[i]) / (t_s[j] - t_s[i])
     belt_mps = slope(belt_m, -3, -1)
     lift_vy = slope(toe[:, 1] - own, 0, 2)
-    land_vy, land_vx = slope(contact[:, 1] - own, -3, -1), slope(contact[:, 0], -3, -1) + belt_mps
-    c = np.clip((LIFT_OFF_VY_MPS - lift_vy) / (t1 - t0), 0.0, GRAVITY_MPS2)    # pelvis falls at 2c, 0 to 2 g
+    land_vx = slope(contact[:, 0], -3, -1) + belt_mps
+    c = np.clip((LIFT_OFF_VY_MPS - lift_vy) / (t1 - t0), 0.0, GRAVITY_MPS2)
     y = c * (t_s - t0) * (t1 - t_s) - own
     x = (land_vx - LANDING_VX_BELT * belt_mps) * fall
     return np.stack([x, y], axis=-1)[1:-1]

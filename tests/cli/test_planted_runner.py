@@ -14,9 +14,9 @@ from gaitfit.io.simfiles import load_events_csv
 SPEED = 3.0
 
 
-def _simulate(tmp_path, seed, *extra):
+def _simulate(tmp_path, seed, *extra, speed=SPEED):
     out = tmp_path / f"sim{seed}"
-    assert main(["simulate", "--speed", str(SPEED), "--duration", "6", "--seed", str(seed), "--marker-noise-mm", "2",
+    assert main(["simulate", "--speed", str(speed), "--duration", "6", "--seed", str(seed), "--marker-noise-mm", "2",
                  *extra, "--out", str(out)]) == 0
     return out
 
@@ -49,16 +49,43 @@ def test_planted_stance_foot_slides_at_most_1_cm(tmp_path):
     assert _slide_per_stance_m(old).max() > 0.05
 
 
-@pytest.mark.parametrize("seed", [1, pytest.param(5, marks=pytest.mark.xfail(strict=True, reason=(
-    "toe lifts slowly after toe-off: the marker detector's toe-off is 27 ms late"))), pytest.param(6, marks=
-    pytest.mark.xfail(strict=True, reason="toe lifts slowly after toe-off: the marker detector's toe-off is 38 ms late"))])
-def test_marker_events_match_the_true_support_within_5_ms(tmp_path, capsys, seed):
-    sim = _simulate(tmp_path, seed, "--plant-feet")
+# (seed, belt speed): runners of 1.60-1.90 m with duty factors 0.31-0.37 at 2.5-4 m/s. The two xfails are
+# measured limits of the simulator, not of the detector: seed 10's landing foot moves with the belt
+# ~25 ms before its strike (the planted profile slows the foot to belt speed before it touches), and
+# seed 1 at 4 m/s lifts its toe at 1.4 m/s, faster than a real toe (the pelvis is never pulled up in
+# flight to slow it), so the marker toe-off comes ~10 ms early.
+CASES = [(1, 3.0), (5, 3.0), (6, 3.0), (8, 2.5), (5, 4.0), (3, 4.0),
+         pytest.param(10, 3.0, marks=pytest.mark.xfail(strict=True, reason="landing foot on belt speed early: +16 ms")),
+         pytest.param(1, 4.0, marks=pytest.mark.xfail(strict=True, reason="toe lifts at 1.4 m/s: -10 ms"))]
+
+
+@pytest.mark.parametrize(("seed", "speed"), CASES)
+def test_marker_events_match_the_true_support_within_5_ms(tmp_path, capsys, seed, speed):
+    sim = _simulate(tmp_path, seed, "--plant-feet", speed=speed)
     capsys.readouterr()
-    assert main(["events", str(sim / "markers3d.csv"), "--belt-speed", str(SPEED), "--json"]) == 0
+    assert main(["events", str(sim / "markers3d.csv"), "--belt-speed", str(speed), "--json"]) == 0
     got = json.loads(capsys.readouterr().out)["summary"]["support_time_s"]["mean"]
     truth = json.loads((sim / "truth.json").read_text())["timing"][0]["support_time_s"]
     assert abs(got - truth) <= 0.005, (got, truth)
+
+
+@pytest.mark.parametrize("seed", [1, 3, 4, 5, 6])
+def test_the_toe_leaves_the_belt_rising(seed):
+    """At each true toe-off the toe departs from the belt: it rises at >= 0.2 m/s over the next
+    two frames (noise-free, 150 Hz) and stays above the belt for 30 ms; it did not before (seed 5 sank 4 mm)."""
+    from gaitfit.planting import LIFT_OFF_VY_MPS
+    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(SPEED), duration_s=3.0, seed=seed,
+                       plant_feet=True)
+    t, names = sim.markers.times_s, list(sim.markers.names)
+    strikes = np.concatenate([ev["strike_s"] for ev in sim.events.values()])
+    for foot, ev in sim.events.items():
+        toe = sim.markers.positions_m[:, names.index(f"{foot}.toe"), 1]
+        for off in ev["toe_off_s"][(ev["toe_off_s"] > 0.1) & (ev["toe_off_s"] < strikes.max())]:   # a flight follows
+            k = np.searchsorted(t, off)
+            rise = (np.interp(off + 2 / sim.markers.rate_hz, t, toe) - np.interp(off, t, toe)) * sim.markers.rate_hz / 2
+            assert rise >= LIFT_OFF_VY_MPS - 0.1, (foot, off, rise)      # the real toe: 0.21 m/s at toe-off
+            assert toe[k:k + int(0.03 * sim.markers.rate_hz)].min() > -1e-3, (foot, off)
 
 
 def test_sliding_runner_is_refused_not_reported(tmp_path, capsys):
