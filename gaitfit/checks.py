@@ -14,11 +14,16 @@ import sys
 import numpy as np
 
 
+def _num(x) -> str:
+    """A bound as written: whole numbers in full (4294967295, not 4.29497e+09), others with :g."""
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e16 else f"{x:g}"
+
+
 def _describe(lo, hi, lo_open, hi_open, unit):
     left = "(" if lo_open or lo is None else "["
     right = ")" if hi_open or hi is None else "]"
-    lo_s = "-inf" if lo is None else f"{lo:g}"
-    hi_s = "inf" if hi is None else f"{hi:g}"
+    lo_s = "-inf" if lo is None else _num(lo)
+    hi_s = "inf" if hi is None else _num(hi)
     return f"{left}{lo_s}, {hi_s}{right}{' ' + unit if unit else ''}"
 
 

@@ -11,23 +11,26 @@ HELP = "fit many runners from a manifest (TOML or CSV) on a Dask cluster: resuma
 
 
 def add_arguments(p):
+    from gaitfit.checks import number_in
     p.add_argument("manifest", help="manifest file (.toml or .csv; see gaitfit.io.manifest)")
     p.add_argument("--out", required=True, help="results folder (reused: finished runners are skipped)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (e.g. tcp://host:8786); "
                                                          "default: a LocalCluster of processes")
-    p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: the CPU count, at most 4)")
-    p.add_argument("--xla-threads", type=int, default=1, help="XLA threads per worker process (default 1)")
+    p.add_argument("--workers", type=number_in(1, 1024, kind=int),
+                   help="LocalCluster worker processes (default: the CPU count, at most 4)")
+    p.add_argument("--xla-threads", type=number_in(1, 1024, kind=int), default=1,
+                   help="XLA threads per worker process (default 1)")
     p.add_argument("--no-compile-cache", action="store_true", help="do not use JAX's persistent compilation cache")
 
 
 def run(args) -> int:
     from gaitfit.batch import run_batch
     from gaitfit.compile_cache import cache_dir
-    from gaitfit.errors import InputError
     from gaitfit.io.manifest import load_manifest
 
-    if args.workers is not None and args.workers < 1 or args.xla_threads < 1:
-        raise InputError("--workers and --xla-threads must be >= 1")
+    from gaitfit.io.atomic import FOLDER, check_outputs
+
+    check_outputs(args, out=FOLDER)
     rows = load_manifest(args.manifest)
     cache = None if args.no_compile_cache else cache_dir()
     results = run_batch(rows, args.out, scheduler=args.scheduler, n_workers=args.workers, threads=args.xla_threads,

@@ -28,12 +28,14 @@ def _point(text: str):
 
 
 def add_arguments(p):
+    from gaitfit.checks import number_in
     sub = p.add_subparsers(dest="what", required=True, metavar="{intrinsics,plane}")
     a = sub.add_parser("intrinsics", help="focal length, principal point, distortion from a checkerboard video")
     a.add_argument("video")
     a.add_argument("--board", default="9x6", help="inner corners COLSxROWS (default 9x6)")
-    a.add_argument("--square-m", type=float, default=0.05, help="square size in metres (default 0.05)")
-    a.add_argument("--every", type=int, default=10, help="use every Nth frame (default 10)")
+    a.add_argument("--square-m", type=number_in(0, 1, lo_open=True, unit="m"), default=0.05,
+                   help="square size in metres (default 0.05)")
+    a.add_argument("--every", type=number_in(1, 100000, kind=int), default=10, help="use every Nth frame (default 10)")
     a.add_argument("--out", required=True, help="calibration TOML to write")
     b = sub.add_parser("plane", help="add the running plane (metres) to a calibration TOML")
     b.add_argument("calibration", help="calibration TOML from `intrinsics` (updated in place unless --out)")
@@ -43,11 +45,13 @@ def add_arguments(p):
     g.add_argument("--points", help="CSV u_px,v_px,x_m,y_m with >= 4 points in the running plane")
     g.add_argument("--charuco-image", help="image or video whose first frame shows a ChArUco board in the plane")
     b.add_argument("--charuco", default="8x5", help="ChArUco squares COLSxROWS (default 8x5)")
-    b.add_argument("--marker-m", type=float, default=0.075, help="ChArUco marker size in metres (default 0.075)")
+    b.add_argument("--marker-m", type=number_in(0, 1, lo_open=True, unit="m"), default=0.075,
+                   help="ChArUco marker size in metres (default 0.075)")
     b.add_argument("--dictionary", default="DICT_5X5_100", help="ArUco dictionary (default DICT_5X5_100)")
-    b.add_argument("--distance-m", type=float, help="distance between the two points (with --two-points)")
+    b.add_argument("--distance-m", type=number_in(0, 100, lo_open=True, unit="m"),
+                   help="distance between the two points (with --two-points)")
     b.add_argument("--board", default="9x6", help="inner corners COLSxROWS of --board-image")
-    b.add_argument("--square-m", type=float, default=0.05, help="board square size in metres")
+    b.add_argument("--square-m", type=number_in(0, 1, lo_open=True, unit="m"), default=0.05, help="board square size in metres")
     b.add_argument("--out", help="write here instead of updating the calibration file")
 
 
@@ -105,10 +109,14 @@ def _plane(args, calib):
 def run(args) -> int:
     from dataclasses import replace
 
+    from gaitfit.io.atomic import check_output, check_outputs
     from gaitfit.io.calibration import load_calibration, save_calibration
     from gaitfit.vision.calibration import calibrate_intrinsics
     from gaitfit.vision.video import VideoReader
 
+    check_outputs(args, out=(".toml",))
+    if args.what == "plane" and args.out is None:
+        check_output(args.calibration, option="calibration", suffixes=(".toml",))
     if args.what == "intrinsics":
         with VideoReader(args.video) as r:
             size = (r.width_px, r.height_px)

@@ -16,9 +16,12 @@ HELP = "population default laws from batch results: a default profile, leave-one
 
 
 def add_arguments(p):
+    from gaitfit.checks import number_in
+    from gaitfit.io.profile_checks import STATURE_M
     p.add_argument("results", help="a `gaitfit batch` output folder, or its results.parquet / results.csv")
     p.add_argument("--out", required=True, help="default profile to write (JSON, the runtime's profile format)")
-    p.add_argument("--height", type=float, help="height in m of the body the default is for (default: cohort median)")
+    p.add_argument("--height", type=number_in(*STATURE_M, unit="m"),
+                   help="height in m of the body the default is for (default: cohort median)")
     p.add_argument("--sex", choices=("F", "M"), help="sex of that body (default: unknown, the cohort's mix)")
     p.add_argument("--report", help="folder for population.png and validation.json")
     p.add_argument("--no-validation", action="store_true", help="skip the leave-one-runner-out table (slow for big cohorts)")
@@ -96,8 +99,10 @@ def run(args) -> int:
     from gaitfit.fit._profile import json_safe
     from gaitfit.io.atomic import write_atomic
     from gaitfit.io.profile_file import save_profile
+    from gaitfit.io.atomic import FOLDER, check_outputs
     from gaitfit.population import fit_population, leave_one_out
 
+    check_outputs(args, out=(".json",), report=FOLDER)
     runners, norm, table = load_runner_data(args.results)
     model = fit_population(runners, norm)
     height = args.height or float(np.median([r.height_m for r in runners]))

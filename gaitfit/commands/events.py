@@ -9,15 +9,16 @@ HELP = "gait events and per-stride table (cycle, support, flight time, cadence) 
 
 
 def add_arguments(p) -> None:
+    from gaitfit.checks import MAX_SPEED_MPS, number_in
     p.add_argument("trial", metavar="TRIAL", help="marker file (C3D, TRC or rbds text)")
     p.add_argument("--forces", metavar="auto|none|FILE", default="auto",
                    help="events from the vertical force: a force file (rbds text or C3D with plates); "
                         "auto (default): the trial's own C3D plates when it has any; none: markers only")
     p.add_argument("--belts", choices=("sum", "per-belt"), default="sum",
                    help="several plates (two-belt treadmill): sum them (default) or find each belt's contacts alone")
-    p.add_argument("--force-threshold", type=float, metavar="N",
+    p.add_argument("--force-threshold", type=number_in(0, 10000, lo_open=True, unit="N"), metavar="N",
                    help="contact = vertical force this far above the flight baseline (default 20 N)")
-    p.add_argument("--belt-speed", type=float, metavar="V",
+    p.add_argument("--belt-speed", type=number_in(0, MAX_SPEED_MPS, lo_open=True, unit="m/s"), metavar="V",
                    help="belt speed in m/s (default: from the file name, T252/T25/2.5ms, else from the stance feet)")
     p.add_argument("--pulses", metavar="LOG", help="treadmill pulse log: its mean speed is the given belt speed")
     p.add_argument("--trust-belt-speed", action="store_true",

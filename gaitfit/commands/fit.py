@@ -25,6 +25,7 @@ HELP = "fit a runner's gait laws (eq 1-4), skeleton and joint profiles to marker
 
 
 def add_arguments(p):
+    from gaitfit.checks import number_in
     p.add_argument("--trial", action="append", required=True, metavar="MARKERS[,key=value...]",
                    help="one trial: MARKERS[,pulses=LOG|,belt_speed=V][,forces=FILE][,events=CSV]; or video "
                         "TRACKS.csv[,markerset=NAME],pulses=LOG; or VIDEO,markerset=NAME,calibration=CAL,pulses=LOG; "
@@ -36,7 +37,7 @@ def add_arguments(p):
     p.add_argument("--config", help="fit settings TOML with a [fit] table (e.g. configs/fit.toml: lab trials); "
                                     "default: the FitSettings defaults")
     p.add_argument("--normalization", choices=("si", "leg", "height", "froude"), help="normalisation of eq 1 V_R")
-    p.add_argument("--harmonics", type=int, help="Fourier harmonics of the joint profiles")
+    p.add_argument("--harmonics", type=number_in(1, 20, kind=int), help="Fourier harmonics of the joint profiles")
     p.add_argument("--law-form", metavar="NAME|auto",
                    help="eq 1's form: power (the paper's, default), saturating, ...; auto: fit each and keep the "
                         "lowest AIC (the comparison goes into the profile)")

@@ -7,6 +7,7 @@ HELP = "drive the avatar live from a USB HID treadmill (paper's defaults without
 
 
 def add_arguments(parser) -> None:
+    from gaitfit.checks import number_in
     from gaitfit.commands.replay import add_runtime_arguments
 
     add_runtime_arguments(parser)
@@ -15,9 +16,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--serial", default=None, help="serial number, to pick one of several alike devices")
     parser.add_argument("--replay-reports", metavar="FILE", default=None,
                         help="replay a recorded reports file through the fake transport instead of a USB device")
-    parser.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
+    parser.add_argument("--duration", type=number_in(0, 86400, lo_open=True, unit="s"), default=None,
+                        help="stop after this many seconds")
     parser.add_argument("--out", default=None, help="also save the session: FILE.csv, FILE.bvh, FILE.glb or FILE.mp4")
-    parser.add_argument("--progress-interval", type=float, default=0.5, help="seconds between status lines")
+    parser.add_argument("--progress-interval", type=number_in(0, 3600, lo_open=True, unit="s"), default=0.5,
+                        help="seconds between status lines")
 
 
 def _open_reader(args, config):
@@ -41,8 +44,8 @@ def run(args) -> int:
         print_export,
         write_metrics,
     )
-    from gaitfit.errors import InputError
     from gaitfit.hardware.config import load_treadmill_config
+    from gaitfit.io.atomic import check_outputs
     from gaitfit.runtime.loop import render_realtime
     from gaitfit.runtime.metrics import RunMetrics, format_summary
     from gaitfit.runtime.render import (
@@ -55,8 +58,7 @@ def run(args) -> int:
     from gaitfit.runtime.sources import LiveReader
     from gaitfit.speed import SpeedSettings
 
-    if args.out and Path(args.out).suffix.lower() not in OUTPUT_SUFFIXES:
-        raise InputError(f"{args.out}: --out must end in one of {OUTPUT_SUFFIXES}")
+    check_outputs(args, out=OUTPUT_SUFFIXES, metrics_json=(".json",))
     runner = load_runner(args.profile)
     config = load_treadmill_config(args.treadmill)
     settings = SpeedSettings(debounce_s=config.debounce_s, infer_dropouts=config.infer_dropouts)

@@ -7,9 +7,10 @@ HELP = "summarise a pulse log: duration, pulses, distance, mean/min/max speed, d
 
 
 def add_arguments(parser) -> None:
+    from gaitfit.checks import number_in
     parser.add_argument("log", help="pulse log (from gaitfit record or gaitfit simulate)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    parser.add_argument("--debounce", type=float, default=None, metavar="S",
+    parser.add_argument("--debounce", type=number_in(0, 1, unit="s"), default=None, metavar="S",
                         help="minimum pulse interval in seconds (default: the log's debounce_s, else "
                              "delta_s / 10 m/s; 0 turns debouncing off)")
     parser.add_argument("--dropouts", choices=("auto", "on", "off"), default="auto",

@@ -17,6 +17,7 @@ HELP = "record treadmill pulses from a USB HID treadmill into a pulse log, optio
 
 
 def add_arguments(parser) -> None:
+    from gaitfit.checks import number_in
     parser.add_argument("--treadmill", default="generic",
                         help="layout name in configs/treadmills/ or a path to a .toml (default: generic)")
     parser.add_argument("--out", required=True, help="pulse log to write (CSV text, appended and flushed live); "
@@ -24,14 +25,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--camera", default=None, metavar="INDEX|URL",
                         help="also record this camera (OpenCV index, stream URL, or a video file standing in)")
     parser.add_argument("--serial", default=None, help="serial number, to pick one of several alike devices")
-    parser.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
+    parser.add_argument("--duration", type=number_in(0, 86400, lo_open=True, unit="s"), default=None,
+                        help="stop after this many seconds")
     parser.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     parser.add_argument("--replay-reports", metavar="FILE", default=None,
                         help="replay a recorded reports file through the fake transport instead of a USB device "
                              "(testing and demos; format in docs/treadmill.md)")
     parser.add_argument("--save-reports", metavar="FILE", default=None,
                         help="also save every raw HID report (with arrival times) for a later --replay-reports")
-    parser.add_argument("--progress-interval", type=float, default=0.5, help="seconds between progress lines")
+    parser.add_argument("--progress-interval", type=number_in(0, 3600, lo_open=True, unit="s"), default=0.5,
+                        help="seconds between progress lines")
 
 
 class _Session:
@@ -103,6 +106,9 @@ def run(args) -> int:
     from gaitfit.errors import InputError
     from gaitfit.hardware.config import load_treadmill_config
 
+    from gaitfit.io.atomic import FOLDER, check_outputs
+
+    check_outputs(args, out=FOLDER if args.camera is not None else (), save_reports=())
     config = load_treadmill_config(args.treadmill)
     if args.camera is not None:
         folder = Path(args.out)

@@ -18,14 +18,17 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def add_arguments(p):
+    from gaitfit.checks import number_in
     p.add_argument("trial", help="3-D marker file: rbds text, TRC, C3D or gaitfit markers CSV (e.g. simulate's markers3d.csv)")
     p.add_argument("--out", required=True, help="video to write (.avi, Motion-JPEG)")
-    p.add_argument("--fps", type=float, default=60.0, help="frame rate (default 60)")
+    p.add_argument("--fps", type=number_in(0, 1000, lo_open=True, unit="frames/s"), default=60.0,
+                   help="frame rate (default 60)")
     p.add_argument("--size", default="1280x720", help="WIDTHxHEIGHT (default 1280x720)")
-    p.add_argument("--seconds", type=float, default=30.0, help="length (default 30 s, at most the trial's)")
+    p.add_argument("--seconds", type=number_in(0, 3600, lo_open=True, unit="s"), default=30.0,
+                   help="length (default 30 s, at most the trial's)")
     p.add_argument("--markerset", default="video_side",
                    help="video marker set whose markers are drawn, or 'all' for every marker with data")
-    p.add_argument("--seed", type=int, default=0, help="seed of the clutter and noise")
+    p.add_argument("--seed", type=number_in(0, 2**32 - 1, kind=int), default=0, help="seed of the clutter and noise")
     p.add_argument("--static", help="standing trial: landmarks the trial lacks (e.g. video_sagittal's GTR, knee, "
                                     "ankle on rbds running trials) are carried from it by their segment's cluster")
 

@@ -7,16 +7,18 @@ HELP = ("replay a pulse log through the avatar runtime (paper's defaults without
 
 def add_runtime_arguments(parser) -> None:
     """Options shared by `replay` and `live`."""
+    from gaitfit.checks import number_in
     parser.add_argument("profile", nargs="?", default=None,
                         help="runner profile JSON (from the fit); default: the paper's default runner")
     parser.add_argument("--mode", choices=("lt", "exact"), default="lt",
                         help="lt: the paper's keyframe per pulse + L-theta in-betweens (eq 13-14); "
                              "exact: the profile at the current phase (default lt)")
-    parser.add_argument("--fps", type=float, default=60.0, help="render rate, frames per second (default 60)")
+    parser.add_argument("--fps", type=number_in(0, 1000, lo_open=True, unit="frames/s"), default=60.0,
+                        help="render rate, frames per second (default 60)")
     parser.add_argument("--pin-feet", action="store_true", help="pin the stance foot to the belt")
-    parser.add_argument("--pulses-per-keyframe", type=int, default=1,
+    parser.add_argument("--pulses-per-keyframe", type=number_in(1, 10000, kind=int), default=1,
                         help="lt mode: one keyframe every N pulses (default 1, the paper's)")
-    parser.add_argument("--keyframes-per-stride", type=int, default=None, metavar="N",
+    parser.add_argument("--keyframes-per-stride", type=number_in(1, 10000, kind=int), default=None, metavar="N",
                         help="lt mode: one keyframe per 1/N of the current stride, whatever the belt's delta_s "
                              "(overrides --pulses-per-keyframe)")
     parser.add_argument("--metrics-json", metavar="FILE", default=None, help="also write the run's metrics as JSON")
@@ -70,9 +72,10 @@ def print_export(summary: dict, pin_feet: bool) -> None:
 
 
 def add_arguments(parser) -> None:
+    from gaitfit.checks import number_in
     add_runtime_arguments(parser)
     parser.add_argument("--pulses", required=True, metavar="LOG", help="pulse log (gaitfit pulse log format)")
-    parser.add_argument("--speedup", type=float, default=None, metavar="K",
+    parser.add_argument("--speedup", type=number_in(0, 1000, lo_open=True), default=None, metavar="K",
                         help="pace the replay at K times real time on the wall clock (1 = real time; "
                              "default: offline, as fast as possible)")
     parser.add_argument("--out", required=True, help="output: FILE.mp4 (avatar video), FILE.bvh or FILE.glb "
@@ -98,17 +101,11 @@ def write_metrics(path, summaries) -> None:
 
 
 def run(args) -> int:
-    from gaitfit.errors import InputError
     from gaitfit.io.pulselog import load_pulse_log
     from gaitfit.runtime.metrics import format_summary
     from gaitfit.io.atomic import check_outputs
     from gaitfit.runtime.render import OUTPUT_SUFFIXES, replay_to_file
-    check_outputs(args, out=OUTPUT_SUFFIXES, metrics_json=(".json",))
-
-    if not args.fps > 0:
-        raise InputError(f"--fps must be > 0, got {args.fps}")
-    if args.speedup is not None and not args.speedup > 0:
-        raise InputError(f"--speedup must be > 0, got {args.speedup}")
+    check_outputs(args, out=OUTPUT_SUFFIXES, metrics_json=(".json",))      # --fps, --speedup: ranges in argparse
     runner = load_runner(args.profile)
     log = load_pulse_log(args.pulses)
     summary = replay_to_file(runner, log, args.out, mode=args.mode, fps=args.fps, pin_feet=args.pin_feet,

@@ -8,14 +8,15 @@ HELP = "simulate a treadmill runner (or a cohort): pulse log, 3D/2D markers, tru
 
 def add_arguments(p):
     from gaitfit import defaults as d
-    from gaitfit.checks import number_in
-    p.add_argument("--speed", type=float, help="constant belt speed in m/s")
+    from gaitfit.checks import MAX_SPEED_MPS, number_in
+    p.add_argument("--speed", type=number_in(0, MAX_SPEED_MPS, lo_open=True, unit="m/s"), help="constant belt speed in m/s")
     p.add_argument("--schedule", help="speed schedule 'T:V,T:V,...' (seconds:m/s), steps unless --ramp; "
                                       "e.g. 0:2.5,10:3.5,20:4.5")
     p.add_argument("--ramp", action="store_true", help="linear ramps between the schedule's points")
     p.add_argument("--duration", type=number_in(0, 3600, lo_open=True, unit="s"),
                    help=f"seconds of each trial (default {d.SIM_DURATION_S:g}; {d.COHORT_TRIAL_S:g} with --cohort)")
-    p.add_argument("--seed", type=int, default=1, help="random seed: same seed, same runner and files")
+    p.add_argument("--seed", type=number_in(0, 2**32 - 1, kind=int), default=1,
+                   help="random seed: same seed, same runner and files")
     p.add_argument("--delta-s", type=number_in(0, 1, lo_open=True, unit="m"), default=d.SIM_DELTA_S_M,
                    help=f"belt metres per pulse (default {d.SIM_DELTA_S_M})")
     p.add_argument("--jitter-ms", type=number_in(0, 100, unit="ms"), default=d.SIM_PULSE_JITTER_S * 1e3,
@@ -29,7 +30,7 @@ def add_arguments(p):
                    help="a runner whose stance foot stays on the belt (leg profile beyond Table 1, excursions scaled "
                         "per speed, pelvis shifted for the rest; docs/simulation.md); default: the default profile "
                         "inside Table 1, whose stance foot slides")
-    p.add_argument("--cohort", type=int, metavar="N",
+    p.add_argument("--cohort", type=number_in(1, 100000, kind=int), metavar="N",
                    help="N runners from gaitfit.cohort.POPULATION at 2-4 speeds each, a manifest for "
                         "`gaitfit batch` and the population truth (--speed/--schedule not used)")
     p.add_argument("--cohort-trials", default="2:4", metavar="MIN:MAX",

@@ -7,12 +7,13 @@ HELP = "track labelled markers in a side-view video (-> CSV or TRC tracks, optio
 
 
 def add_arguments(p):
+    from gaitfit.checks import number_in
     p.add_argument("video", help="video file (any format OpenCV/FFmpeg reads)")
     p.add_argument("--markerset", required=True, help="video marker set name (configs/markersets/NAME.toml) or path")
     p.add_argument("--calibration", help="calibration TOML (gaitfit calibrate): gives metric sagittal coordinates")
     p.add_argument("--labels", help="label CSV marker,frame,x_px,y_px (default: labels from the marker set template)")
     p.add_argument("--out", required=True, help="output tracks: .csv (pixels, metres, filled flags) or .trc")
-    p.add_argument("--max-gap-frames", type=int, default=0,
+    p.add_argument("--max-gap-frames", type=number_in(0, 100000, kind=int), default=0,
                    help="fill gaps up to this many frames (flagged as filled); default 0 = no filling")
     p.add_argument("--overlay", help="also write an overlay video (.avi) with markers, labels and skeleton")
     p.add_argument("--frame-times", help="frame-time CSV of `gaitfit record --camera` (frames.csv): each frame's "

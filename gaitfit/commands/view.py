@@ -7,6 +7,7 @@ HELP = "serve the avatar to a browser on this machine, driven by the treadmill o
 
 
 def add_arguments(p) -> None:
+    from gaitfit.checks import number_in
     p.add_argument("profiles", nargs="*", metavar="PROFILE",
                    help="runner profile JSON files, one figure each; the paper's default runner is added beside them "
                         "(alone when none is given)")
@@ -19,13 +20,15 @@ def add_arguments(p) -> None:
     p.add_argument("--serial", default=None, help="with --treadmill: serial number of the device")
     p.add_argument("--replay-reports", metavar="FILE", default=None,
                    help="with --treadmill: replay a recorded reports file through the fake transport")
-    p.add_argument("--port", type=int, default=None, help="TCP port (default 8765; 0 = any free port)")
+    p.add_argument("--port", type=number_in(0, 65535, kind=int), default=None,
+                   help="TCP port (default 8765; 0 = any free port)")
     p.add_argument("--host", default=None,
                    help="address to bind (default 127.0.0.1, this machine only); anything else exposes the viewer")
     p.add_argument("--allow-origin", action="append", default=[], metavar="URL",
                    help="another page origin allowed to open the stream, e.g. http://myhost:8765 (repeatable)")
-    p.add_argument("--max-clients", type=int, default=None, help="viewers at once (default 4)")
-    p.add_argument("--fps", type=float, default=None, help="runtime render rate on the server (default 120)")
+    p.add_argument("--max-clients", type=number_in(1, 1000, kind=int), default=None, help="viewers at once (default 4)")
+    p.add_argument("--fps", type=number_in(0, 1000, lo_open=True, unit="frames/s"), default=None,
+                   help="runtime render rate on the server (default 120)")
     p.add_argument("--no-default", action="store_true", help="do not add the paper's default runner")
 
 

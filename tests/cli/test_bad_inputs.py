@@ -129,7 +129,71 @@ CASES = [
     ("replay-metrics-wrong-extension", lambda w: ["replay", "--pulses", sim(w, "pulses.csv"), "--out", w / "r.csv",
                                                   "--metrics-json", w / "m.txt"], 2, ["--metrics-json", ".json"]),
     ("replay-fps-zero", lambda w: ["replay", "--pulses", sim(w, "pulses.csv"), "--out", w / "r.csv", "--fps", "0"], 2,
-     ["--fps", "> 0"]),
+     ["--fps", "(0, 1000] frames/s"]),
+    # the issue's first case: the default simulated runner's markers at its true belt speed (its stance foot slides)
+    ("events-sliding-sim", lambda w: ["events", sim(w, "markers3d.csv"), "--belt-speed", "3"], 2,
+     ["markers3d.csv", "duty factor"]),
+    ("fit-no-events-sliding-sim", lambda w: ["fit", "--trial", f"{sim(w, 'markers2d.csv')},belt_speed=3",
+                                             "--out", w / "p.json"], 2, ["markers2d.csv", "duty factor"]),
+    ("report-negative-support", lambda w: ["report", w / "neg_support.json", "--out", w / "rep"], 2,
+     ["neg_support.json", "support time"]),
+    ("replay-fit-format-99", lambda w: ["replay", w / "v99.json", "--pulses", sim(w, "pulses.csv"), "--out", w / "r.csv"],
+     2, ["v99.json", "fit_format_version = 99"]),
+    # calibrate, live, record, defaults, batch: output paths before the work (no video, device or results needed)
+    ("calibrate-out-wrong-extension", lambda w: ["calibrate", "intrinsics", w / "no-video.avi", "--out", w / "c.txt"], 2,
+     ["--out", ".toml"]),
+    ("calibrate-out-deep-missing-folder", lambda w: ["calibrate", "intrinsics", w / "no-video.avi",
+                                                     "--out", w / "q" / "r" / "c.toml"], 2, ["--out", "does not exist"]),
+    ("calibrate-plane-out-is-folder", lambda w: ["calibrate", "plane", w / "no-calib.toml", "--two-points", "1,2", "3,4",
+                                                 "--distance-m", "1", "--out", w / "folder"], 2, ["--out", "folder"]),
+    ("calibrate-plane-in-place-wrong-extension", lambda w: ["calibrate", "plane", w / "existing.txt", "--two-points",
+                                                            "1,2", "3,4", "--distance-m", "1"], 2,
+     ["calibration", "existing.txt", ".toml"]),
+    ("live-out-wrong-extension", lambda w: ["live", "--replay-reports", w / "no-reports.txt", "--out", w / "s.avi"], 2,
+     ["--out", ".mp4"]),
+    ("live-metrics-wrong-extension", lambda w: ["live", "--replay-reports", w / "no-reports.txt",
+                                                "--metrics-json", w / "m.txt"], 2, ["--metrics-json", ".json"]),
+    ("live-out-deep-missing-folder", lambda w: ["live", "--replay-reports", w / "no-reports.txt",
+                                                "--out", w / "q" / "r" / "s.csv"], 2, ["--out", "does not exist"]),
+    ("record-out-deep-missing-folder", lambda w: ["record", "--replay-reports", w / "no-reports.txt",
+                                                  "--out", w / "q" / "r" / "p.csv"], 2, ["--out", "does not exist"]),
+    ("record-save-reports-is-folder", lambda w: ["record", "--replay-reports", w / "no-reports.txt", "--out",
+                                                 w / "p_unused.csv", "--save-reports", w / "folder"], 2,
+     ["--save-reports", "folder"]),
+    ("defaults-out-wrong-extension", lambda w: ["defaults", w / "no-results", "--out", w / "d.txt"], 2, ["--out", ".json"]),
+    ("batch-out-existing-file", lambda w: ["batch", w / "no-manifest.csv", "--out", w / "existing.txt"], 2,
+     ["--out", "existing.txt", "existing file"]),
+    # numeric options: argparse names the option and its range
+    *[(f"{argv[0]}-{argv[-2].lstrip('-')}-{argv[-1]}", lambda w, argv=argv: argv, 2, [argv[-2], rng]) for argv, rng in [
+        (["calibrate", "intrinsics", "v.avi", "--out", "c.toml", "--square-m", "0"], "(0, 1] m"),
+        (["calibrate", "intrinsics", "v.avi", "--out", "c.toml", "--every", "0"], "[1, 100000]"),
+        (["calibrate", "plane", "c.toml", "--two-points", "1,2", "3,4", "--distance-m", "-1"], "(0, 100] m"),
+        (["calibrate", "plane", "c.toml", "--charuco-image", "i.png", "--marker-m", "0"], "(0, 1] m"),
+        (["live", "--duration", "0"], "(0, 86400] s"),
+        (["live", "--progress-interval", "0"], "(0, 3600] s"),
+        (["record", "--out", "p.csv", "--duration", "-1"], "(0, 86400] s"),
+        (["replay", "--pulses", "p.csv", "--out", "r.csv", "--pulses-per-keyframe", "0"], "[1, 10000]"),
+        (["replay", "--pulses", "p.csv", "--out", "r.csv", "--keyframes-per-stride", "0"], "[1, 10000]"),
+        (["replay", "--pulses", "p.csv", "--out", "r.csv", "--speedup", "0"], "(0, 1000]"),
+        (["render", "m.csv", "--out", "v.avi", "--fps", "0"], "(0, 1000] frames/s"),
+        (["render", "m.csv", "--out", "v.avi", "--seconds", "0"], "(0, 3600] s"),
+        (["render", "m.csv", "--out", "v.avi", "--seed", "-1"], "[0, 4294967295]"),
+        (["fit", "--trial", "m.csv", "--out", "p.json", "--harmonics", "0"], "[1, 20]"),
+        (["simulate", "--out", "s", "--speed", "13"], "(0, 12.5] m/s"),
+        (["simulate", "--out", "s", "--speed", "3", "--seed", "-1"], "[0, 4294967295]"),
+        (["simulate", "--out", "s", "--cohort", "0"], "[1, 100000]"),
+        (["batch", "m.csv", "--out", "b", "--workers", "0"], "[1, 1024]"),
+        (["batch", "m.csv", "--out", "b", "--xla-threads", "0"], "[1, 1024]"),
+        (["defaults", "r", "--out", "d.json", "--height", "5"], "[1, 2.3] m"),
+        (["track", "v.avi", "--markerset", "video_side", "--out", "t.csv", "--max-gap-frames", "-1"], "[0, 100000]"),
+        (["pulses", "p.csv", "--debounce", "2"], "[0, 1] s"),
+        (["view", "--pulses", "p.csv", "--port", "70000"], "[0, 65535]"),
+        (["view", "--pulses", "p.csv", "--max-clients", "0"], "[1, 1000]"),
+        (["view", "--pulses", "p.csv", "--fps", "0"], "(0, 1000] frames/s"),
+        (["events", "m.csv", "--force-threshold", "0"], "(0, 10000] N"),
+        (["events", "m.csv", "--belt-speed", "0"], "(0, 12.5] m/s"),
+        (["replay", "--pulses", "p.csv", "--out", "r.csv", "--fps", "abc"], "expected a number"),
+    ]],
 ]
 
 
@@ -141,6 +205,19 @@ def test_bad_input(case, w, capsys):
     assert "Traceback" not in err
     for n in needles:
         assert n in err, (n, err)
+
+
+def test_every_numeric_option_names_its_range():
+    """No command takes a bare float or int: each numeric option's type is a checks.number_in range
+    (refused by argparse with the option and the range), or it is listed here with why it needs none."""
+    import argparse
+
+    from gaitfit.cli import build_parser
+    bare = []
+    for name, sub in next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)).choices.items():
+        for parser in [sub, *(c for a in sub._actions if isinstance(a, argparse._SubParsersAction) for c in a.choices.values())]:
+            bare += [f"{name} {a.option_strings}" for a in parser._actions if a.type in (float, int)]
+    assert bare == [], bare
 
 
 def test_deep_out_made_nothing(w, capsys):
