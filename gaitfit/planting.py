@@ -112,6 +112,17 @@ def stance_sweep_m(skeleton, profile, duty: float, k: float = 1.0, n: int = 100)
     return float(-dx.sum())
 
 
+def stance_slip_m(skeleton, profile, stride_length_m: float, duty: float, n: int = 100) -> tuple[float, float]:
+    """How far a profile's right stance foot is from planted when drawn over a belt without any
+    pelvis shift (as the runtime and the stride figure do): (the fore-aft range of the rolling contact
+    point against the belt, the range of its height), over phases [0, duty] at `stride_length_m`."""
+    phase = np.linspace(0.0, duty, n)
+    pts = np.asarray(_pose_2d(skeleton, profile, jnp.ones(n), jnp.asarray(phase)))
+    dx, height = _pivot_steps(pts[:, _IDX["R.heel"]], pts[:, _IDX["R.toe"]])
+    against_belt = np.concatenate([[0.0], np.cumsum(dx + np.diff(phase) * stride_length_m)])
+    return float(np.ptp(against_belt)), float(np.ptp(height))
+
+
 def swing_scale(skeleton, profile, stride_length_m: float, duty: float) -> float:
     """The k of scale_swing whose stance sweep equals the belt's travel, stride_length x duty (bisection)."""
     lo, hi = 0.3, 2.5

@@ -58,20 +58,29 @@ def laws_table(runner, speeds) -> str:
     return "\n".join(lines)
 
 
-def stride_figure(runner, speed_mps, path: Path):
-    import jax
-    import jax.numpy as jnp
+def stride_frames(seed: int, speed_mps: float, n: int = 8):
+    """Sagittal model points [n, point, 2] at phases 0, 1/n, ... of one stride of the planted simulated
+    runner (its markers: the stance foot on the belt, docs/simulation.md), and that runner."""
     import numpy as np
 
+    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(speed_mps), duration_s=2.5, seed=seed,
+                       plant_feet=True)
+    t0, t1 = sim.events["R"]["strike_s"][1:3]
+    times = t0 + (t1 - t0) * np.arange(n) / n
+    m = sim.markers
+    xy = np.stack([[np.interp(times, m.times_s, m.positions_m[:, j, d]) for d in (0, 1)] for j in range(len(m.names))])
+    return np.transpose(xy, (2, 0, 1)), sim.runner
+
+
+def stride_figure(seed: int, speed_mps, path: Path):
     from gaitfit.laws import gait_timing
-    from gaitfit.motion import pose_points_2d
     from gaitfit.plots.stick import save_stride_figure
     from gaitfit.skeleton import MODEL_POINTS
 
-    phases = jnp.linspace(0.0, 1.0, 9)[:-1]
-    frames = np.asarray(jax.vmap(lambda p: pose_points_2d(runner.skeleton, runner.profile, p))(phases))
+    frames, runner = stride_frames(seed, speed_mps)
     t = gait_timing(runner.laws, speed_mps, runner.body)
-    title = (f"simulated runner at {speed_mps} m/s, one stride (phase 0 = right foot strike, step 1/8): "
+    title = (f"planted simulated runner at {speed_mps} m/s, one stride (phase 0 = right foot strike, step 1/8): "
              f"stride {float(t.stride_length_m):.2f} m, cadence {float(t.cadence_spm):.0f} steps/min")
     return save_stride_figure(path, frames, MODEL_POINTS, title=title, spacing_m=0.9)
 
@@ -84,7 +93,8 @@ def step_laws(out: Path):
              f"runner (seed {DEMO_SEED}, height {float(runner.skeleton.height_m):.2f} m, "
              f"leg {float(runner.skeleton.leg_length_m):.2f} m):")
     print(laws_table(runner, DEMO_SPEEDS_MPS))
-    print(f"\n   stick figure of one stride: {stride_figure(runner, DEMO_SPEEDS_MPS[1], out / 'stride.png')}")
+    print(f"\n   stick figure of one stride (the same runner, stance foot planted): "
+          f"{stride_figure(DEMO_SEED, DEMO_SPEEDS_MPS[1], out / 'stride.png')}")
     return runner
 
 

@@ -92,3 +92,21 @@ def test_sliding_runner_is_refused_not_reported(tmp_path, capsys):
     sim = _simulate(tmp_path, 1)
     assert main(["events", str(sim / "markers3d.csv"), "--belt-speed", str(SPEED)]) == 2
     assert "duty factor" in capsys.readouterr().err
+
+
+def test_the_demo_stride_figure_keeps_the_stance_foot_on_the_belt():
+    """stride.png (the demo's first figure) draws the planted runner: in every frame of a stance the lower of
+    the stance foot's heel and toe is within 1 cm of the belt (the Table 1 runner's was 15 cm above it)."""
+    from gaitfit.commands.demo import DEMO_SEED, DEMO_SPEEDS_MPS, stride_frames
+    from gaitfit.laws import gait_timing
+    from gaitfit.skeleton import MODEL_POINTS
+    frames, runner = stride_frames(DEMO_SEED, DEMO_SPEEDS_MPS[1])
+    duty = float(gait_timing(runner.laws, DEMO_SPEEDS_MPS[1], runner.body).duty_factor)
+    low = {f: np.fmin(frames[:, MODEL_POINTS.index(f"{f}.heel"), 1], frames[:, MODEL_POINTS.index(f"{f}.toe"), 1])
+           for f in "RL"}
+    phase = np.arange(len(frames)) / len(frames)
+    right, left = phase < duty, (phase - 0.5) % 1.0 < duty
+    assert right.sum() >= 2 and left.sum() >= 2
+    assert np.abs(low["R"][right]).max() <= 0.01 and np.abs(low["L"][left]).max() <= 0.01
+    flight = ~right & ~left
+    assert min(low["R"][flight].min(), low["L"][flight].min()) > -1e-3      # in flight no foot is under the belt
