@@ -47,8 +47,8 @@ def write_population_figure(path, model, runners, *, height_m: float, sex=None) 
     axes[0].legend(fontsize=7)
     fig.suptitle(f"population defaults ({model.normalization} normalisation, {model.n_runners} runners)")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    from gaitfit.io.atomic import save_figure
+    try:
+        return save_figure(fig, path, dpi=110)          # atomic, as every result file
+    finally:
+        plt.close(fig)
