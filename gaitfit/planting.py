@@ -70,10 +70,10 @@ DESIGN_DUTY_FACTOR = 0.345
 _RETIME_SAMPLES = 256
 
 
-def retime(profile: JointProfiles, duty: float, design_phase: float = DESIGN_DUTY_FACTOR) -> JointProfiles:
-    """The profile with its phase `design_phase` moved to `duty`: a smooth phase warp
-    w(phi) = phi + e sin(2 pi phi) with w(duty) = design_phase, projected back on the Fourier basis."""
-    e = (design_phase - duty) / np.sin(2 * np.pi * duty)
+def retime(profile: JointProfiles, duty: float) -> JointProfiles:
+    """The profile with its toe-off moved from DESIGN_DUTY_FACTOR to `duty`: a smooth phase warp
+    w(phi) = phi + e sin(2 pi phi) with w(duty) = DESIGN_DUTY_FACTOR, projected back on the Fourier basis."""
+    e = (DESIGN_DUTY_FACTOR - duty) / np.sin(2 * np.pi * duty)
     phi = np.arange(_RETIME_SAMPLES) / _RETIME_SAMPLES
     basis = np.asarray(fourier_basis(phi, profile.n_harmonics))
     warped = np.asarray(fourier_basis(phi + e * np.sin(2 * np.pi * phi), profile.n_harmonics))
@@ -84,10 +84,7 @@ def retime(profile: JointProfiles, duty: float, design_phase: float = DESIGN_DUT
 def planted_at(skeleton, profile, stride_length_m: float, duty: float) -> tuple[JointProfiles, float]:
     """The runner's profile at one speed: retimed to its duty factor, leg excursions scaled so the
     stance sweep equals the belt's travel; returns (profile, scale)."""
-    return _scaled(skeleton, retime(profile, duty), stride_length_m, duty)
-
-
-def _scaled(skeleton, timed, stride_length_m, duty):
+    timed = retime(profile, duty)
     k = swing_scale(skeleton, timed, stride_length_m, duty)
     return scale_swing(timed, k), k
 
@@ -145,7 +142,7 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
     pts = np.asarray(_pose_2d_each(skeleton, jnp.asarray(angle_coef), jnp.asarray(root_coef), jnp.asarray(phase)))
     dx, dy = np.zeros(t_s.size), np.zeros(t_s.size)
     stance = np.zeros(t_s.size, bool)
-    leaves, lands = {}, {}              # first sample after / of a stance -> (foot, its contact point)
+    leaves, lands = {}, {}      # first sample after / of a stance -> the departing toe / landing point [time, (x, y)]
     for foot, ev in events.items():
         heel, toe = pts[:, _IDX[f"{foot}.heel"]], pts[:, _IDX[f"{foot}.toe"]]
         step_dx, height = _pivot_steps(heel, toe)

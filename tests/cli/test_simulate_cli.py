@@ -85,7 +85,7 @@ def test_speed_schedule_steps(tmp_path):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--speed", "-1"], "speed_mps = -1 is outside the allowed range"),
+    (["--speed", "-1"], "argument --speed: -1 is outside the allowed range (0, 12.5] m/s"),
     (["--speed", "3", "--delta-s", "0"], "argument --delta-s: 0 is outside the allowed range (0, 1] m"),
     (["--speed", "3", "--marker-rate", "0"], "argument --marker-rate: 0 is outside the allowed range [1, 10000] Hz"),
     (["--schedule", "0:2.5,x"], "expected 'T:V,T:V,...'"),
