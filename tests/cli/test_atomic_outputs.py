@@ -117,3 +117,26 @@ def test_sigkill_leaves_no_partial_target(name, inputs, tmp_path):
     for t in targets:
         assert complete(t)
         assert t.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["render", "track --overlay"])
+def test_ctrl_c_leaves_no_file_and_no_temp(name, inputs, tmp_path):
+    """Ctrl-C (SIGINT) while a video is written: no file under the target name (the issue's case was a
+    playable 425-of-1799-frame AVI) and, unlike SIGKILL, no temp file either; the exit is not 0."""
+    if name == "track --overlay" and not inputs["video"].exists():
+        pytest.skip("the rbds sample (the video marker set's trial) is not here")
+    argv, targets, _ = _cases(inputs, tmp_path)[name]
+    folder = targets[0].parent
+    proc = subprocess.Popen(_gaitfit(argv), env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    t_end = time.monotonic() + 120.0
+    while proc.poll() is None and time.monotonic() < t_end and not list(folder.glob(f"*{PARTIAL_TAG}*")):
+        time.sleep(0.005)
+    time.sleep(0.05)
+    assert proc.poll() is None, "the command finished before Ctrl-C: the test did not test anything"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0
+    assert b"Traceback" not in err, err
+    assert not any(t.exists() for t in targets)
+    assert not list(folder.glob(f"*{PARTIAL_TAG}*"))
