@@ -29,9 +29,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "bench")]
 
 from _coordinate_events import alvim_events, zeni_events  # noqa: E402
+from _toe_pivot import toe_pivot_events  # noqa: E402
 
 from gaitfit.events import GaitEvents, compare_events, force_events, marker_events  # noqa: E402
-from gaitfit.events._footsim import PUSH_OFFS, SOLE_STIFFNESS_N_PER_M, simulate_feet  # noqa: E402
+from gaitfit.events._footsim import HEEL_MARKER, PUSH_OFFS, SOLE_STIFFNESS_N_PER_M, simulate_feet  # noqa: E402
 from gaitfit.markerset import markerset_from_dict  # noqa: E402
 
 STRIKE_GRID = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5)
@@ -59,16 +60,26 @@ def trials(quick: bool, push_off: str = "rocker", sole_n_per_mm: float = 0.0) ->
         ms = load_markerset("rbds")
         ref = force_events(tr, load_rbds_forces(RBDS / "RBDS0041runT252forces.txt"), markerset=ms, belt_speed_mps=2.5)
         sacrum = 0.5 * (tr.marker("R.PSIS") + tr.marker("L.PSIS"))
-        out.append(dict(name="RBDS0041 2.5 m/s (force)", tracks=tr, ms=ms, ref=ref, belt=2.5, sacrum=sacrum))
-    speeds = (2.0, 4.0, 6.0) if quick else (2.0, 3.0, 4.0, 5.0, 6.0)
-    for k, (strike, v, noise) in enumerate(itertools.product(("rearfoot", "midfoot", "forefoot"), speeds,
-                                                             (0.001, 0.002))):
-        sim = simulate_feet(speed_mps=v, strike=strike, duration_s=8.0, noise_m=noise, seed=k,
-                            push_off=push_off, sole_stiffness_n_per_m=1e3 * sole_n_per_mm or None)
-        out.append(dict(name=f"sim {strike} {v:g} m/s {1e3 * noise:g} mm", tracks=sim.tracks,
+        out.append(dict(name="RBDS0041 2.5 m/s (force)", tracks=tr, ms=ms, ref=ref, belt=2.5, sacrum=sacrum,
+                        sole_m=_static_forefoot_height_m(ms)))
+    speeds = (2.0, 3.0, 4.0, 5.0, 6.0)[::2 if quick else 1]
+    push_offs = ("rocker", "toe-roll") if push_off == "mixed" else (push_off,)
+    for k, (po, strike, v, noise) in enumerate(itertools.product(push_offs, ("rearfoot", "midfoot", "forefoot"),
+                                                                 speeds, (0.001, 0.002))):
+        sim = simulate_feet(speed_mps=v, strike=strike, duration_s=8.0, noise_m=noise, seed=k % 30,
+                            push_off=po, sole_stiffness_n_per_m=1e3 * sole_n_per_mm or None)
+        out.append(dict(name=f"sim {po} {strike} {v:g} m/s {1e3 * noise:g} mm", tracks=sim.tracks,
                         ms=markerset_from_dict(sim.markerset_dict), ref=_truth(sim), belt=v,
-                        sacrum=sim.tracks.marker("pelvis")))
+                        sacrum=sim.tracks.marker("pelvis"), sole_m=float(HEEL_MARKER[1])))
     return out
+
+
+def _static_forefoot_height_m(ms) -> float:
+    """The forefoot markers' height above the floor in the static trial (both feet): the
+    marker-to-sole distance of the toe-pivot method."""
+    from gaitfit.io.markers import load_markers
+    st = load_markers(RBDS / "RBDS0041static.txt")
+    return float(np.nanmedian([st.marker(n)[:, 1] for side in ("R", "L") for n in ms.foot_markers(side)[1]]))
 
 
 def _diffs(test: GaitEvents, ref: GaitEvents) -> dict:
@@ -121,6 +132,8 @@ def evaluate(ts: list[dict]) -> dict:
     res["belt as landed (leave-one-trial-out)"], res["chosen as landed"] = _loto(ts, _landed_belt)
     res["thresholds (present)"] = [_diffs(marker_events(t["tracks"], markerset=t["ms"], belt_speed_mps=t["belt"],
                                                         method="thresholds"), t["ref"]) for t in ts]
+    res["toe pivot (tried)"] = [_diffs(toe_pivot_events(t["tracks"], markerset=t["ms"], belt_speed_mps=t["belt"],
+                                                        sole_m=t["sole_m"]), t["ref"]) for t in ts]
     res["Zeni 2008"] = [_diffs(zeni_events(t["tracks"], t["ms"], sacrum=t["sacrum"], belt_speed_mps=t["belt"]),
                                t["ref"]) for t in ts]
     res["Alvim 2015 (our reading)"] = [_diffs(alvim_events(t["tracks"], t["ms"], belt_speed_mps=t["belt"]),
@@ -152,7 +165,8 @@ def _md(name: str, r: dict) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="3 speeds instead of 5")
-    ap.add_argument("--push-off", default="rocker", choices=PUSH_OFFS, help="simulated push-off model")
+    ap.add_argument("--push-off", default="rocker", choices=(*PUSH_OFFS, "mixed"),
+                    help="simulated push-off model (mixed: every runner with rocker and with toe-roll)")
     ap.add_argument("--sole-n-per-mm", type=float, default=0.0,
                     help=f"simulated sole stiffness, N/mm (0: rigid; e.g. {1e-3 * SOLE_STIFFNESS_N_PER_M:g})")
     args = ap.parse_args()

@@ -46,7 +46,9 @@ TOES_M = FOOT_LENGTH_M - BALL_M             # ... then the toes (with the shoe's
 PUSH_OFF_RAD = np.deg2rad(35.0)             # rear-foot angle at toe-off
 MTP_FLEX_RAD = np.deg2rad(25.0)             # toe hinge: toes flat until the rear foot is this far up
 ROCKER_M = (FOOT_LENGTH_M - BALL_M) / np.sin(PUSH_OFF_RAD)   # rocker: the arc (toe spring) to the tip
-PUSH_OFFS = ("rocker", "toe-hinge")
+ROLL_OFF_RAD = np.deg2rad(45.0)             # toe roll: rear-foot angle at toe-off ...
+MTP_END_RAD = np.deg2rad(5.0)               # ... and the MTP angle left then (the toes caught up)
+PUSH_OFFS = ("rocker", "toe-hinge", "toe-roll")
 BODY_WEIGHT_N = 70.0 * 9.81
 SOLE_STIFFNESS_N_PER_M = 2.0e5              # a compliant sole's shoe midsole + foot pad, 200 N/mm (an
                                             # assumption; docs/labdata.md also runs 100 N/mm)
@@ -88,6 +90,21 @@ def toe_angle(theta, mtp_flex_rad=MTP_FLEX_RAD):
     return np.minimum(0.0, theta + mtp_flex_rad)
 
 
+def toe_roll_angle(theta):
+    """Toe-segment angle of the toe roll: flat until the rear foot is MTP_FLEX_RAD up, then the
+    toes turn about their tip faster than the rear foot (the MTP angle closes linearly from
+    MTP_FLEX_RAD to MTP_END_RAD by a rear-foot angle of ROLL_OFF_RAD)."""
+    up = -theta
+    closing = (up - MTP_FLEX_RAD) / (ROLL_OFF_RAD - MTP_FLEX_RAD)
+    mtp = np.where(up <= MTP_FLEX_RAD, up, MTP_FLEX_RAD - (MTP_FLEX_RAD - MTP_END_RAD) * closing)
+    return theta + mtp
+
+
+def push_off_angle(push_off: str) -> float:
+    """Rear-foot angle (rad, > 0) at toe-off of a push-off model."""
+    return float(ROLL_OFF_RAD if push_off == "toe-roll" else PUSH_OFF_RAD)
+
+
 def _sole_from_tip(tip, theta, psi):
     """Heel-sole position from the toe tip, the toes' angle psi and the rear foot's theta."""
     ball = tip - TOES_M * np.stack([np.cos(psi), np.sin(psi)], -1)
@@ -110,14 +127,15 @@ def _stance(t, t_on, t_off, v, strike, x_heel0, push_off="rocker"):
     load = t < t_load
     theta[load] = theta0 * 0.5 * (1 + np.cos(np.pi * (t[load] - t_on) / (t_load - t_on)))
     push = t > t_heel
-    theta[push] = -PUSH_OFF_RAD * ((t[push] - t_heel) / (t_off - t_heel)) ** 2
+    theta[push] = -push_off_angle(push_off) * ((t[push] - t_heel) / (t_off - t_heel)) ** 2
     x_heel = x_heel0 - v * (t - t_on)
     heel = np.stack([x_heel, np.zeros_like(t)], -1)
     rock = theta < 0
     if push_off == "rocker":
         heel[rock] = _rocker_heel(theta[rock], x_heel[rock] + BALL_M)
         return heel, theta, theta, (t_heel, t_off)
-    psi = np.where(push, toe_angle(theta), theta)   # a forefoot landing: toes in line
+    toes = toe_roll_angle if push_off == "toe-roll" else toe_angle
+    psi = np.where(push, toes(theta), theta)   # a forefoot landing: toes in line
     tip = np.stack([x_heel[rock] + FOOT_LENGTH_M, np.zeros(rock.sum())], -1)   # belt-locked
     heel[rock] = _sole_from_tip(tip, theta[rock], psi[rock])
     return heel, theta, psi, (t_heel, t_off)
@@ -142,7 +160,7 @@ def _foot(t, strikes, ts_list, v, strike, lift_m, push_off="rocker"):
         h_on, th_on, _, _ = one(np.array([t_on]))
         h_off, th_off, ps_off, _ = one(np.array([t_on + ts]))
         h_pre, _, _, _ = one(np.array([t_on + ts - 1e-4]))
-        omega = -2 * PUSH_OFF_RAD / (t_off - t_heel)
+        omega = -2 * push_off_angle(push_off) / (t_off - t_heel)
         v_off = (h_off[0] - h_pre[0]) / 1e-4
         states.append((t_on, t_on + ts, h_on[0], th_on[0], h_off[0], th_off[0], v_off, omega, th_off[0] - ps_off[0]))
     for a, b in zip(states[:-1], states[1:]):
@@ -206,7 +224,8 @@ def _loaded(t, on, off, t_c, stiffness_n_per_m):
 
 def simulate_feet(*, speed_mps: float, strike: str = "rearfoot", duration_s: float = 8.0,
                   rate_hz: float = 150.0, noise_m: float = 0.0, seed: int = 0,
-                  push_off: str = "rocker", sole_stiffness_n_per_m: float | None = None) -> FootSim:
+                  push_off: str = "rocker", sole_stiffness_n_per_m: float | None = None,
+                  marker_height_m: float = float(HEEL_MARKER[1])) -> FootSim:
     """Heel, forefoot and pelvis markers of a treadmill runner with planted stance, and the true contacts.
 
     push_off: "rocker" (rigid sole over a toe-spring arc) or "toe-hinge" (toes flat while the
@@ -234,6 +253,7 @@ def simulate_feet(*, speed_mps: float, strike: str = "rearfoot", duration_s: flo
         keep = (on > 0.0) & (off < duration_s)
         truth[side] = (on[keep], off[keep])
         for name, m in ((f"{side}.heel", HEEL_MARKER), (f"{side}.toe", FORE_MARKER)):
+            m = np.array([m[0], marker_height_m])
             p = heel + np.einsum("nij,j->ni", _rot(theta), m)
             xy = np.column_stack([np.interp(t_frames, t, p[:, k]) for k in range(2)])
             names.append(name)

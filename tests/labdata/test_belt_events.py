@@ -14,8 +14,10 @@ from gaitfit.events._footsim import (
     BALL_M,
     BODY_WEIGHT_N,
     FOOT_LENGTH_M,
+    MTP_END_RAD,
     MTP_FLEX_RAD,
     PUSH_OFF_RAD,
+    ROLL_OFF_RAD,
     PUSH_OFFS,
     TOES_M,
     _stance,
@@ -119,6 +121,46 @@ def test_toe_hinge_keeps_the_toes_on_the_belt():
     np.testing.assert_allclose(psi[flat], 0.0)
     np.testing.assert_allclose((theta - psi)[~flat], -MTP_FLEX_RAD)
     assert np.all(heel[t > 0.14, 1] > 0)                     # the heel is up in push-off
+
+
+def _rear_foot_icr_x(heel, theta, dt, v):
+    """x of the rear foot's instantaneous centre of rotation relative to the belt (moving at -v):
+    from the heel's velocity u and the angular rate w, c = heel + (-u_y, u_x) / w."""
+    u = np.gradient(heel, dt, axis=0)
+    u[:, 0] += v
+    w = np.gradient(theta, dt)
+    with np.errstate(invalid="ignore", divide="ignore"):     # w = 0 while flat
+        return heel[:, 0] - u[:, 1] / w
+
+
+def test_toe_roll_pins_the_tip_while_the_toes_outturn_the_rear_foot():
+    """The toe roll: the tip stays a belt point to the end; the toes lie flat until the rear foot
+    is MTP_FLEX_RAD up, then the MTP angle closes to MTP_END_RAD at ROLL_OFF_RAD, so the toes
+    turn faster than the rear foot and the rear foot's centre of rotation relative to the belt
+    lies ahead of the tip (where the shared runner's lies in its last ~15 ms of force)."""
+    v, t_off = 3.0, 0.25
+    t = np.linspace(0.13, t_off, 2001)
+    heel, theta, psi, _ = _stance(t, 0.0, t_off, v, "rearfoot", 0.0, "toe-roll")
+    tip = heel + BALL_M * np.column_stack([np.cos(theta), np.sin(theta)]) \
+        + TOES_M * np.column_stack([np.cos(psi), np.sin(psi)])
+    np.testing.assert_allclose(tip[:, 1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(tip[:, 0], FOOT_LENGTH_M - v * t, atol=1e-12)
+    np.testing.assert_allclose([theta[-1], (psi - theta)[-1]], [-ROLL_OFF_RAD, MTP_END_RAD])
+    rolling = theta < -MTP_FLEX_RAD - 0.01
+    assert rolling[-200:].all() and np.all(np.diff(psi[rolling]) < np.diff(theta[rolling]))
+    icr = _rear_foot_icr_x(heel, theta, t[1] - t[0], v)
+    assert np.all(icr[rolling][5:-5] > tip[rolling][5:-5, 0] + 0.5 * TOES_M)
+    hinge_heel, hinge_theta, _, _ = _stance(t, 0.0, t_off, v, "rearfoot", 0.0, "toe-hinge")
+    hinge_icr = _rear_foot_icr_x(hinge_heel, hinge_theta, t[1] - t[0], v)
+    np.testing.assert_allclose(hinge_icr[-100:-5], tip[-100:-5, 0], atol=2e-3)   # the hinge turns about the tip
+
+
+def test_marker_height_sets_the_flat_foot_markers():
+    sim = simulate_feet(speed_mps=3.0, duration_s=2.0, seed=2, marker_height_m=0.06, push_off="toe-roll")
+    on, off = sim.truth["R"]
+    mid = np.abs(sim.tracks.times_s - 0.5 * (on[0] + off[0])).argmin()
+    np.testing.assert_allclose(sim.tracks.marker("R.toe")[mid, 1], 0.06, atol=1e-9)
+    assert np.all(np.diff(sim.truth["R"][0]) > 0)
 
 
 def test_compliant_sole_sinks_by_force_over_stiffness():
