@@ -57,3 +57,28 @@ def toe_pivot_events(tracks, *, markerset, belt_speed_mps: float, sole_m: float)
             toe[i] = np.interp(_first_rise(speed, ux, k, stop, STRIKE_FRACTION * belt_speed_mps), frames, tracks.times_s)
     return GaitEvents(side=ev.side, strike_s=ev.strike_s, toe_off_s=toe, gap=ev.gap,
                       belt_speed_mps=ev.belt_speed_mps, method="markers")
+
+
+def forefoot_departure_events(tracks, *, markerset, belt_speed_mps: float) -> GaitEvents:
+    """The belt method's strikes; toe-off where the forefoot markers (the most distal ones)
+    stop moving with the belt: their speed relative to it rises above STRIKE_FRACTION * v
+    (the strike's rule mirrored) and stays there HOLD_FRAMES, searched from mid-contact."""
+    ev = marker_events(tracks, markerset=markerset, belt_speed_mps=belt_speed_mps)
+    frames, rate = np.arange(tracks.n_frames), tracks.rate_hz
+    toe = ev.toe_off_s.copy()
+    for side in ("R", "L"):
+        _, fore = _foot_points(tracks, markerset, side)
+        u = _smooth_velocity(fore[:, :2], rate)
+        u[:, 0] += belt_speed_mps
+        speed = np.linalg.norm(u, axis=1)
+        ones = np.ones_like(speed)
+        keep = np.flatnonzero(ev.side == side)
+        mids = 0.5 * (ev.strike_s[keep] + ev.toe_off_s[keep])
+        for i, f, g in zip(keep, np.interp(mids, tracks.times_s, frames), np.interp(ev.toe_off_s[keep], tracks.times_s, frames)):
+            if not (np.isfinite(f) and np.isfinite(g)):
+                continue
+            stop = int(min(speed.size - HOLD_FRAMES - 1, g + WINDOW_S * rate))
+            got = _first_rise(speed, ones, int(f), stop, STRIKE_FRACTION * belt_speed_mps)
+            toe[i] = np.interp(got, frames, tracks.times_s)
+    return GaitEvents(side=ev.side, strike_s=ev.strike_s, toe_off_s=toe, gap=ev.gap,
+                      belt_speed_mps=ev.belt_speed_mps, method="markers")

@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "bench")]
 
 from _coordinate_events import alvim_events, zeni_events  # noqa: E402
-from _toe_pivot import toe_pivot_events  # noqa: E402
+from _toe_pivot import forefoot_departure_events, toe_pivot_events  # noqa: E402
 
 from gaitfit.events import GaitEvents, compare_events, force_events, marker_events  # noqa: E402
 from gaitfit.events._footsim import HEEL_MARKER, PUSH_OFFS, SOLE_STIFFNESS_N_PER_M, simulate_feet  # noqa: E402
@@ -134,6 +134,8 @@ def evaluate(ts: list[dict]) -> dict:
                                                         method="thresholds"), t["ref"]) for t in ts]
     res["toe pivot (tried)"] = [_diffs(toe_pivot_events(t["tracks"], markerset=t["ms"], belt_speed_mps=t["belt"],
                                                         sole_m=t["sole_m"]), t["ref"]) for t in ts]
+    res["forefoot leaves the belt speed (tried)"] = [
+        _diffs(forefoot_departure_events(t["tracks"], markerset=t["ms"], belt_speed_mps=t["belt"]), t["ref"]) for t in ts]
     res["Zeni 2008"] = [_diffs(zeni_events(t["tracks"], t["ms"], sacrum=t["sacrum"], belt_speed_mps=t["belt"]),
                                t["ref"]) for t in ts]
     res["Alvim 2015 (our reading)"] = [_diffs(alvim_events(t["tracks"], t["ms"], belt_speed_mps=t["belt"]),
@@ -151,6 +153,9 @@ def summary(ds: list[dict]) -> dict:
            "worst_trial_support_ms": float(np.nanmax(np.abs(sup)))}
     for key, d in (("strike", on), ("toe_off", off)):
         d = d[np.isfinite(d)] * 1e3
+        if not d.size:                       # a trial where a method found none of this event
+            row[key] = {"bias_ms": np.nan, "sd_ms": np.nan, "p95_ms": np.nan}
+            continue
         row[key] = {"bias_ms": float(d.mean()), "sd_ms": float(d.std()), "p95_ms": float(np.percentile(np.abs(d), 95))}
     return row
 
@@ -190,6 +195,9 @@ def main() -> None:
         print(f"{p['trial']:<36} chosen {p['chosen']}  belt: strike {b['strike']['bias_ms']:+.1f}±{b['strike']['sd_ms']:.1f}"
               f"  toe-off {b['toe_off']['bias_ms']:+.1f}±{b['toe_off']['sd_ms']:.1f}  support {b['support_ms']:+.1f} ms"
               f"  | thresholds support {p['thresholds (present)']['support_ms']:+.1f} ms")
+    for m in methods:
+        sup = np.array([res[m][i]["support_ms"] for i in range(len(ts))])
+        print(f"{m}: mean support time within 5 ms of the truth on {int(np.sum(np.abs(sup) <= 5))} of {len(ts)} trials")
     (ROOT / "out").mkdir(exist_ok=True)
     (ROOT / "out" / f"eval_events_{args.push_off}_{args.sole_n_per_mm:g}.json").write_text(json.dumps({"table": table, "per_trial": per_trial}, indent=1,
                                                               default=float))

@@ -12,14 +12,26 @@ carrying a heel marker and a forefoot (metatarsal) marker 3 cm above the sole. A
    to the ball, the metatarsal heads, carrying both markers) and the toes (ball to the shoe
    tip) hinged at the ball. First the rear foot rotates about the ball while the toes stay
    flat on the belt (the MTP joints dorsiflex), up to MTP_FLEX_RAD; then the whole foot
-   rotates about the toe tip until it leaves at a rear-foot angle of 35 deg.
+   rotates about the toe tip until it leaves at a rear-foot angle of 35 deg;
+   `push_off="toe-roll"`: as the hinge, but once the MTP angle has reached MTP_FLEX_RAD the
+   toes turn about their (belt-locked) tip faster than the rear foot: the MTP angle closes
+   to MTP_END_RAD (15 deg) while the rear foot goes on to ROLL_OFF_RAD (40 deg), when the tip leaves.
 
 Why the hinge: the markers sit on the rear foot, and runners' toes stay on the belt while
 the rear foot already rises. A rigid sole lifts every marker only once its last point
 leaves, while on the force trial the metatarsal marker has risen 20 mm when the force ends
 and the virtual toe tip stops sinking ~13 ms before it. The hinge reproduces the first only
 in part and not the second (docs/labdata.md), so it is an option the evaluation can be run
-on, not the default. Optionally the sole is compliant (`sole_stiffness_n_per_m`).
+on, not the default. Why the roll: on the force trial the rear foot's centre of rotation
+relative to the belt passes the virtual toe tip ~16 ms before the force ends and is ~13 cm
+ahead of the metatarsal markers then, and the rear foot (heel to metatarsal markers) is
+~40 deg up: a rear foot turning about a pinned toe tip whose toes turn 1.67 times as fast
+as it (the MTP angle closes 10 deg over the last 15 deg of rear foot) has its centre 0.67
+toe lengths beyond the tip, ~12 cm ahead of the ball. The two angles were read off those
+marker figures of the force trial (so the variant's shape is not independent of it); no
+setting was fitted to an event score. Optionally the sole is compliant (`sole_stiffness_n_per_m`);
+`marker_height_m` sets the markers' height above the sole (3 cm; the shared runner's
+forefoot markers stand 6 cm above the floor in its static trial).
 
 The contact point moves with the belt at -v (no slip). Swing is a cubic
 Hermite curve from the toe-off pose and velocity to the touchdown pose (arriving with
@@ -46,8 +58,8 @@ TOES_M = FOOT_LENGTH_M - BALL_M             # ... then the toes (with the shoe's
 PUSH_OFF_RAD = np.deg2rad(35.0)             # rear-foot angle at toe-off
 MTP_FLEX_RAD = np.deg2rad(25.0)             # toe hinge: toes flat until the rear foot is this far up
 ROCKER_M = (FOOT_LENGTH_M - BALL_M) / np.sin(PUSH_OFF_RAD)   # rocker: the arc (toe spring) to the tip
-ROLL_OFF_RAD = np.deg2rad(45.0)             # toe roll: rear-foot angle at toe-off ...
-MTP_END_RAD = np.deg2rad(5.0)               # ... and the MTP angle left then (the toes caught up)
+ROLL_OFF_RAD = np.deg2rad(40.0)             # toe roll: rear-foot angle at toe-off ...
+MTP_END_RAD = np.deg2rad(15.0)              # ... and the MTP angle left then (the toes caught up)
 PUSH_OFFS = ("rocker", "toe-hinge", "toe-roll")
 BODY_WEIGHT_N = 70.0 * 9.81
 SOLE_STIFFNESS_N_PER_M = 2.0e5              # a compliant sole's shoe midsole + foot pad, 200 N/mm (an
