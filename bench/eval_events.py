@@ -5,13 +5,16 @@ and planted-foot simulated runners (gaitfit.events._footsim: rearfoot, midfoot a
 forefoot strikes, 2-6 m/s, marker noise 1 and 2 mm, 150 Hz). Methods: the first
 version's fixed thresholds, the belt method (constants chosen leave-one-trial-out: for
 each trial the strike fraction that does best on the other trials' strikes, then the
-toe-off fraction that does best on their toe-offs), Zeni 2008 and
-Alvim 2015 (bench/_coordinate_events.py). Prints a markdown table and writes
-out/eval_events.json.
+toe-off fraction that does best on their toe-offs), two tried toe-offs without a constant
+of their own (bench/_toe_pivot.py), Zeni 2008 and Alvim 2015 (bench/_coordinate_events.py).
+Prints a markdown table, per trial the chosen constants, per method how many trials have
+their mean support time within 5 ms, and writes out/eval_events_<push-off>_<sole>.json.
 
-    .venv/bin/python bench/eval_events.py [--quick] [--push-off rocker|toe-hinge] [--sole-n-per-mm K]
+    .venv/bin/python bench/eval_events.py [--quick] [--push-off rocker|toe-hinge|toe-roll|mixed]
+                                          [--sole-n-per-mm K]
 
---push-off picks the simulated feet's push-off model (gaitfit.events._footsim): how much the
+--push-off picks the simulated feet's push-off model (gaitfit.events._footsim; mixed: every
+simulated runner once with the rocker and once with the toe roll, 60 runners): how much the
 simulated runners' verdict on toe-off depends on it; --sole-n-per-mm the sole's stiffness
 (0: a rigid sole, truth where it touches).
 """
