@@ -15,7 +15,7 @@ carrying a heel marker and a forefoot (metatarsal) marker 3 cm above the sole. A
    rotates about the toe tip until it leaves at a rear-foot angle of 35 deg;
    `push_off="toe-roll"`: as the hinge, but once the MTP angle has reached MTP_FLEX_RAD the
    toes turn about their (belt-locked) tip faster than the rear foot: the MTP angle closes
-   to MTP_END_RAD (15 deg) while the rear foot goes on to ROLL_OFF_RAD (40 deg), when the tip leaves.
+   to MTP_END_RAD (15 deg) while the rear foot goes on to ROLL_OFF_RAD (45 deg), when the tip leaves.
 
 Why the hinge: the markers sit on the rear foot, and runners' toes stay on the belt while
 the rear foot already rises. A rigid sole lifts every marker only once its last point
@@ -25,11 +25,11 @@ in part and not the second (docs/labdata.md), so it is an option the evaluation 
 on, not the default. Why the roll: on the force trial the rear foot's centre of rotation
 relative to the belt passes the virtual toe tip ~16 ms before the force ends and is ~13 cm
 ahead of the metatarsal markers then, and the rear foot (heel to metatarsal markers) is
-~40 deg up: a rear foot turning about a pinned toe tip whose toes turn 1.67 times as fast
-as it (the MTP angle closes 10 deg over the last 15 deg of rear foot) has its centre 0.67
-toe lengths beyond the tip, ~12 cm ahead of the ball. The two angles were read off those
-marker figures of the force trial (so the variant's shape is not independent of it); no
-setting was fitted to an event score. Optionally the sole is compliant (`sole_stiffness_n_per_m`);
+44-45 deg up (bench/eval_toe_release.py): a rear foot turning about a pinned toe tip whose
+toes turn 1.5 times as fast as it (the MTP angle closes 10 deg over the last 20 deg of
+rear foot) has its centre half a toe length beyond the tip, ~10 cm ahead of the ball.
+The two angles were read off those marker figures of the force trial (so the variant's
+shape is not independent of it); no setting was fitted to an event score. Optionally the sole is compliant (`sole_stiffness_n_per_m`);
 `marker_height_m` sets the markers' height above the sole (3 cm; the shared runner's
 forefoot markers stand 6 cm above the floor in its static trial).
 
@@ -58,7 +58,7 @@ TOES_M = FOOT_LENGTH_M - BALL_M             # ... then the toes (with the shoe's
 PUSH_OFF_RAD = np.deg2rad(35.0)             # rear-foot angle at toe-off
 MTP_FLEX_RAD = np.deg2rad(25.0)             # toe hinge: toes flat until the rear foot is this far up
 ROCKER_M = (FOOT_LENGTH_M - BALL_M) / np.sin(PUSH_OFF_RAD)   # rocker: the arc (toe spring) to the tip
-ROLL_OFF_RAD = np.deg2rad(40.0)             # toe roll: rear-foot angle at toe-off ...
+ROLL_OFF_RAD = np.deg2rad(45.0)             # toe roll: rear-foot angle at toe-off ...
 MTP_END_RAD = np.deg2rad(15.0)              # ... and the MTP angle left then (the toes caught up)
 PUSH_OFFS = ("rocker", "toe-hinge", "toe-roll")
 BODY_WEIGHT_N = 70.0 * 9.81
