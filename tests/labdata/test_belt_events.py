@@ -123,14 +123,14 @@ def test_toe_hinge_keeps_the_toes_on_the_belt():
     assert np.all(heel[t > 0.14, 1] > 0)                     # the heel is up in push-off
 
 
-def _rear_foot_icr_x(heel, theta, dt, v):
-    """x of the rear foot's instantaneous centre of rotation relative to the belt (moving at -v):
+def _rear_foot_icr(heel, theta, dt, v):
+    """The rear foot's instantaneous centre of rotation relative to the belt (moving at -v):
     from the heel's velocity u and the angular rate w, c = heel + (-u_y, u_x) / w."""
     u = np.gradient(heel, dt, axis=0)
     u[:, 0] += v
     w = np.gradient(theta, dt)
     with np.errstate(invalid="ignore", divide="ignore"):     # w = 0 while flat
-        return heel[:, 0] - u[:, 1] / w
+        return heel + np.column_stack([-u[:, 1], u[:, 0]]) / w[:, None]
 
 
 def test_toe_roll_pins_the_tip_while_the_toes_outturn_the_rear_foot():
@@ -148,11 +148,15 @@ def test_toe_roll_pins_the_tip_while_the_toes_outturn_the_rear_foot():
     np.testing.assert_allclose([theta[-1], (psi - theta)[-1]], [-ROLL_OFF_RAD, MTP_END_RAD])
     rolling = theta < -MTP_FLEX_RAD - 0.01
     assert rolling[-200:].all() and np.all(np.diff(psi[rolling]) < np.diff(theta[rolling]))
-    icr = _rear_foot_icr_x(heel, theta, t[1] - t[0], v)
-    assert np.all(icr[rolling][5:-5] > tip[rolling][5:-5, 0] + 0.45 * TOES_M)   # 0.5 toe lengths
+    # toes turning r times as fast as the rear foot about the tip put the centre on the line
+    # ball -> tip, (r - 1) toe lengths beyond the tip
+    icr = _rear_foot_icr(heel, theta, t[1] - t[0], v)[rolling][5:-5]
+    r = 1 + (MTP_FLEX_RAD - MTP_END_RAD) / (ROLL_OFF_RAD - MTP_FLEX_RAD)
+    np.testing.assert_allclose(np.linalg.norm(icr - tip[rolling][5:-5], axis=1), (r - 1) * TOES_M, rtol=0.02)
+    assert np.all(icr[:, 0] > tip[rolling][5:-5, 0]) and np.all(icr[:, 1] < 0)      # ahead, under the belt
     hinge_heel, hinge_theta, _, _ = _stance(t, 0.0, t_off, v, "rearfoot", 0.0, "toe-hinge")
-    hinge_icr = _rear_foot_icr_x(hinge_heel, hinge_theta, t[1] - t[0], v)
-    np.testing.assert_allclose(hinge_icr[-100:-5], tip[-100:-5, 0], atol=2e-3)   # the hinge turns about the tip
+    hinge_icr = _rear_foot_icr(hinge_heel, hinge_theta, t[1] - t[0], v)
+    np.testing.assert_allclose(hinge_icr[-100:-5], tip[-100:-5], atol=2e-3)   # the hinge turns about the tip
 
 
 def test_marker_height_sets_the_flat_foot_markers():
