@@ -23,15 +23,17 @@ leaves, while on the force trial the metatarsal marker has risen 20 mm when the 
 and the virtual toe tip stops sinking ~13 ms before it. The hinge reproduces the first only
 in part and not the second (docs/labdata.md), so it is an option the evaluation can be run
 on, not the default. Why the roll: on the force trial the rear foot's centre of rotation
-relative to the belt passes the virtual toe tip ~16 ms before the force ends and is ~13 cm
-ahead of the metatarsal markers then, and the rear foot (heel to metatarsal markers) is
+relative to the belt passes the virtual toe tip ~15 ms before the force ends and is 11-14
+cm ahead of the metatarsal markers then, and the rear foot (heel to metatarsal markers) is
 44-45 deg up (bench/eval_toe_release.py): a rear foot turning about a pinned toe tip whose
 toes turn 1.5 times as fast as it (the MTP angle closes 10 deg over the last 20 deg of
 rear foot) has its centre half a toe length beyond the tip, ~10 cm ahead of the ball.
 The two angles were read off those marker figures of the force trial (so the variant's
-shape is not independent of it); no setting was fitted to an event score. Optionally the sole is compliant (`sole_stiffness_n_per_m`);
-`marker_height_m` sets the markers' height above the sole (3 cm; the shared runner's
-forefoot markers stand 6 cm above the floor in its static trial).
+shape is not independent of it); no setting was fitted to an event score.
+
+Optionally the sole is compliant (`sole_stiffness_n_per_m`); `marker_height_m` sets the
+markers' height above the sole (3 cm; the shared runner's forefoot markers stand 6 cm
+above the floor in its static trial).
 
 The contact point moves with the belt at -v (no slip). Swing is a cubic
 Hermite curve from the toe-off pose and velocity to the touchdown pose (arriving with
