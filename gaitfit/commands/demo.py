@@ -253,8 +253,13 @@ def step_viewer(out: Path, fitted, log):
 
 
 def run(args) -> int:
+    from gaitfit.defaults import DEMO_OUT_DIR
+    from gaitfit.io.atomic import FOLDER, check_outputs
+    if args.out == DEMO_OUT_DIR:
+        Path(DEMO_OUT_DIR).parent.mkdir(exist_ok=True)      # the git-ignored out/ of a fresh clone
+    check_outputs(args, out=FOLDER)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out.mkdir(exist_ok=True)
     print(f"gaitfit demo -> {out}")
     runner = step_laws(out)
     step_video(out)

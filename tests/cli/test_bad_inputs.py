@@ -161,6 +161,7 @@ CASES = [
                                                  w / "p_unused.csv", "--save-reports", w / "folder"], 2,
      ["--save-reports", "folder"]),
     ("defaults-out-wrong-extension", lambda w: ["defaults", w / "no-results", "--out", w / "d.txt"], 2, ["--out", ".json"]),
+    ("demo-out-existing-file", lambda w: ["demo", "--out", w / "existing.txt"], 2, ["--out", "existing.txt", "existing file"]),
     ("batch-out-existing-file", lambda w: ["batch", w / "no-manifest.csv", "--out", w / "existing.txt"], 2,
      ["--out", "existing.txt", "existing file"]),
     # numeric options: argparse names the option and its range
