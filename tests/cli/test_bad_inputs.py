@@ -289,10 +289,29 @@ def test_allow_implausible_is_recorded_and_not_exit_0(w, capsys):
 
 
 @pytest.mark.slow
-def test_fit_allow_implausible_is_recorded_in_the_profile_and_exits_1(w, capsys):
+def test_fit_allow_implausible_is_recorded_in_the_profile_and_exits_1(w, capsys, recwarn):
     out = w / "implausible.json"
     code, _, err = run_cli(["fit", "--trial", f"{sim(w, 'markers2d.csv')},belt_speed=3", "--harmonics", "2",
                             "--allow-implausible", "--out", out], capsys)
     assert code == 1 and "implausible events fitted" in err
     prov = json.loads(out.read_text())["provenance"]
     assert any("duty factor" in p and "markers2d.csv" in p for p in prov["implausible_events_allowed"])
+    assert not [str(x.message) for x in recwarn if "All-NaN" in str(x.message)]     # the issue's warning per fit
+
+
+def test_replay_mp4_is_60_fps_by_default_and_names_its_codec(tmp_path, capsys):
+    """The issue's smaller cases: replay.mp4 came out at 30 fps while the help said 60, and in mp4v
+    without saying so. Now 60 fps by default, and the codec printed is the one in the file."""
+    import cv2
+    assert main(["simulate", "--speed", "3", "--duration", "1", "--out", str(tmp_path / "s")]) == 0
+    capsys.readouterr()
+    code, out, err = run_cli(["replay", "--pulses", tmp_path / "s" / "pulses.csv", "--out", tmp_path / "r.mp4"], capsys)
+    assert code == 0, err
+    cap = cv2.VideoCapture(str(tmp_path / "r.mp4"))
+    fps, fourcc = cap.get(cv2.CAP_PROP_FPS), int(cap.get(cv2.CAP_PROP_FOURCC))
+    cap.release()
+    assert fps == pytest.approx(60.0)
+    tag = fourcc.to_bytes(4, "little").decode("ascii", "replace").lower()
+    assert "at 60 fps" in out
+    said = {"h264": "avc1", "avc1": "avc1", "fmp4": "mp4v", "mp4v": "mp4v"}[tag]     # FFmpeg's names for the two
+    assert f"({said})" in out, (tag, out)
