@@ -9,8 +9,9 @@ excursions (hip, knee, ankle about their means; `scale_swing`) at each speed unt
 stance sweep equals the belt's travel (`swing_scale`), starting from a profile designed
 to plant the foot (`planted_profile`). `plant_offsets` removes what is left: during each
 stance the pelvis is shifted so the lower of heel and toe stays on the belt at y = 0 and
-moves with it (rolling from heel to toe, no sliding); the shift is interpolated linearly
-through the flight phases. See docs/simulation.md.
+moves with it (rolling from heel to toe, no sliding). Through each flight the shift lifts the
+departing toe off the belt as a real toe leaves it and brings the landing foot onto the belt
+moving against it as a real heel does (`_flight_shift`). See docs/simulation.md.
 """
 from __future__ import annotations
 
@@ -40,6 +41,7 @@ PLANTED_ROOT_HEIGHT_LEG = 0.9356
 PLANTED_ROOT_BOUNCE_M = 0.0087
 PLANTED_ROOT_LOW_PHASE = 0.0605
 SWING_JOINTS = ("hip", "knee", "ankle")
+GRAVITY_MPS2 = 9.81
 _IDX = {n: i for i, n in enumerate(MODEL_POINTS)}
 _ROWS = np.array([PROFILE_JOINTS.index(j) for j in SWING_JOINTS])
 
@@ -107,6 +109,17 @@ def stance_sweep_m(skeleton, profile, duty: float, k: float = 1.0, n: int = 100)
     return float(-dx.sum())
 
 
+def stance_slip_m(skeleton, profile, stride_length_m: float, duty: float, n: int = 100) -> tuple[float, float]:
+    """How far a profile's right stance foot is from planted when drawn over a belt without any
+    pelvis shift (as the runtime and the stride figure do): (the fore-aft range of the rolling contact
+    point against the belt, the range of its height), over phases [0, duty] at `stride_length_m`."""
+    phase = np.linspace(0.0, duty, n)
+    pts = np.asarray(_pose_2d(skeleton, profile, jnp.ones(n), jnp.asarray(phase)))
+    dx, height = _pivot_steps(pts[:, _IDX["R.heel"]], pts[:, _IDX["R.toe"]])
+    against_belt = np.concatenate([[0.0], np.cumsum(dx + np.diff(phase) * stride_length_m)])
+    return float(np.ptp(against_belt)), float(np.ptp(height))
+
+
 def swing_scale(skeleton, profile, stride_length_m: float, duty: float) -> float:
     """The k of scale_swing whose stance sweep equals the belt's travel, stride_length x duty (bisection)."""
     lo, hi = 0.3, 2.5
@@ -119,7 +132,8 @@ def swing_scale(skeleton, profile, stride_length_m: float, duty: float) -> float
 
 def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.ndarray, belt_m: np.ndarray,
                   events: dict):
-    """Pelvis shift (dx, dy) [time] that keeps each stance foot's contact point on the belt.
+    """Pelvis shift (dx, dy) [time] that keeps each stance foot's contact point on the belt, lifts it
+    off at toe-off and lands the next foot as a real runner's (`_flight_shift`).
 
     t_s, phase, belt_m, angle_coef, root_coef: a fine time grid with the phase, the belt distance
     and the profile coefficients at each time; events: {foot: {"strike_s": [...], "toe_off_s": [...]}}
@@ -128,6 +142,7 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
     pts = np.asarray(_pose_2d_each(skeleton, jnp.asarray(angle_coef), jnp.asarray(root_coef), jnp.asarray(phase)))
     dx, dy = np.zeros(t_s.size), np.zeros(t_s.size)
     stance = np.zeros(t_s.size, bool)
+    leaves, lands = {}, {}      # first sample after / of a stance -> the departing toe / landing point [time, (x, y)]
     for foot, ev in events.items():
         heel, toe = pts[:, _IDX[f"{foot}.heel"]], pts[:, _IDX[f"{foot}.toe"]]
         step_dx, height = _pivot_steps(heel, toe)
@@ -139,7 +154,55 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
             dx[k0:k1] = np.concatenate([[0.0], np.cumsum(drift)])
             dy[k0:k1] = -height[k0:k1]
             stance[k0:k1] = True
+            leaves[k1] = toe
+            lands[k0] = heel if heel[k0, 1] < toe[k0, 1] else toe
     if stance.any() and not stance.all():
         dx[~stance] = np.interp(t_s[~stance], t_s[stance], dx[stance])
         dy[~stance] = np.interp(t_s[~stance], t_s[stance], dy[stance])
+        for a, b in _runs(~stance):
+            if a in leaves and b in lands:
+                k = slice(a - 1, b + 1)
+                shift = np.stack([dx[k], dy[k]], axis=-1)
+                add = _flight_shift(t_s[k], belt_m[k], pts[k, _IDX["pelvis"], 1], leaves[a][k] + shift,
+                                    lands[b][k] + shift)
+                dx[a:b] += add[:, 0]
+                dy[a:b] += add[:, 1]
     return dx, dy
+
+
+# How a real foot leaves and meets the belt, from the shared force trial (2.5 m/s; median of 78
+# contacts against the vertical force, 20 N): the virtual toe tip rises at 0.21 m/s at toe-off and
+# 0.29 m/s 10-20 ms after it; at the strike the heel still moves forward against the belt at 0.95 m/s,
+# 0.38 of the belt speed.
+LIFT_OFF_VY_MPS = 0.3
+LANDING_VX_BELT = 0.38
+
+
+def _flight_shift(t_s, belt_m, pelvis_y, toe, contact) -> np.ndarray:
+    """What one flight adds to the straight-line pelvis shift [sample, (x, y)], from the last stance
+    sample to the next stance's first (both ends excluded from the result).
+
+    pelvis_y: the profile's own pelvis height; toe: the departing toe and contact: the landing foot's
+    contact point [sample, (x, y)] with the straight-line shift. Height: the pelvis's own bounce is
+    removed and it flies a parabola, c (t - t0)(t1 - t) above the chord (falling at 2c), with the c
+    that lifts the departing toe at LIFT_OFF_VY_MPS as it leaves the belt, held between 0 (never
+    pulled up in flight) and g (falling at most at 2 g). Fore-aft: a cubic (t - t0)^2 (t1 - t), which
+    leaves the take-off alone, brings the landing point onto the belt moving forward against it at
+    LANDING_VX_BELT times the belt speed."""
+    t0, t1 = t_s[0], t_s[-1]
+    fall = (t_s - t0) ** 2 * (t1 - t_s) / (t1 - t0) ** 2
+    own = pelvis_y - np.interp(t_s, [t0, t1], [pelvis_y[0], pelvis_y[-1]])
+    slope = lambda y, i, j: (y[j] - y[i]) / (t_s[j] - t_s[i])
+    belt_mps = slope(belt_m, -3, -1)
+    lift_vy = slope(toe[:, 1] - own, 0, 2)
+    land_vx = slope(contact[:, 0], -3, -1) + belt_mps
+    c = np.clip((LIFT_OFF_VY_MPS - lift_vy) / (t1 - t0), 0.0, GRAVITY_MPS2)
+    y = c * (t_s - t0) * (t1 - t_s) - own
+    x = (land_vx - LANDING_VX_BELT * belt_mps) * fall
+    return np.stack([x, y], axis=-1)[1:-1]
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, stop) index pairs of the True runs of a boolean array."""
+    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
