@@ -21,6 +21,9 @@ every z entry by less than `step_tol_se` (standard errors) and every whitened re
 less than that many SDs; the answers are then known far better than their intervals. The
 passes before it stop at EARLY_PASS_TOL_FACTOR times that: they only supply the residuals
 that set the next pass's SDs and robust weights, which a step of 0.1 SE does not change.
+A pass re-whitens every REWHITEN_STEPS steps (one more Jacobian): the first pass starts far
+from the optimum, where the start's information is a poor metric (on the shared runner's
+30 s trials its steps fell from 54 to 28).
 "none" keeps the earlier solver (LM in the raw parameters, Cauchy rtol/atol), the baseline.
 """
 from __future__ import annotations
@@ -42,6 +45,7 @@ from gaitfit.fit._settings import FitSettings
 
 CONDITIONINGS = ("fisher", "none")
 EARLY_PASS_TOL_FACTOR = 10.0
+REWHITEN_STEPS = 10
 RIDGE = 1e-10      # added to the unit diagonal of the scaled information (a safeguard for rank deficiency)
 
 
@@ -90,10 +94,15 @@ def solve_pass(theta, pb, settings: FitSettings, *, last: bool = True):
     if settings.conditioning == "none":
         return solve_lm(theta, pb, max_steps=settings.max_steps, rtol=settings.rtol, atol=settings.atol)
     from gaitfit.fit._uncertainty import jacobian_and_residuals   # the same compiled Jacobian as the intervals
-    J, _ = jacobian_and_residuals(theta, pb)
-    coords = jnp.asarray(whitening(np.asarray(J)))
-    tol = settings.step_tol_se * (1.0 if last else EARLY_PASS_TOL_FACTOR)
-    return solve_lm_whitened(theta, coords, pb, jnp.asarray(tol), max_steps=settings.max_steps)
+    tol = jnp.asarray(settings.step_tol_se * (1.0 if last else EARLY_PASS_TOL_FACTOR))
+    steps = 0
+    while True:
+        J, _ = jacobian_and_residuals(theta, pb)
+        coords = jnp.asarray(whitening(np.asarray(J)))
+        theta, result, n = solve_lm_whitened(theta, coords, pb, tol, max_steps=REWHITEN_STEPS)
+        steps += int(n)
+        if not bool(result == optx.RESULTS.nonlinear_max_steps_reached) or steps >= settings.max_steps:
+            return theta, result, steps
 
 
 @eqx.filter_jit
