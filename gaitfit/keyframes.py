@@ -17,7 +17,7 @@ from jaxtyping import Array, ArrayLike, Float
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit.checks import check_positive, check_range
-from gaitfit.motion import JointProfiles, pose_angles, root_position
+from gaitfit.motion import JointProfiles, SpeedSlope, speed_pose
 
 
 class Keyframe(eqx.Module):
@@ -30,22 +30,29 @@ class Keyframe(eqx.Module):
     phase: Float[Array, "*keyframe"]
 
 
-def keyframe_at(profile: JointProfiles, phase: ArrayLike, distance_m: ArrayLike, t_s: ArrayLike) -> Keyframe:
-    """The keyframe at a phase after `distance_m` of belt travel, at time t_s."""
-    root = root_position(profile, phase)
+def keyframe_at(profile: JointProfiles, phase: ArrayLike, distance_m: ArrayLike, t_s: ArrayLike,
+                slope: SpeedSlope | None = None, speed_mps: ArrayLike = 0.0) -> Keyframe:
+    """The keyframe at a phase after `distance_m` of belt travel, at time t_s (and belt speed,
+    with the profile's speed slope: gaitfit.motion.speed_pose)."""
+    theta, root = speed_pose(profile, slope, phase, speed_mps)
     return Keyframe(t_s=jnp.asarray(t_s, dtype=jnp.float64),
                     L_m=jnp.asarray(distance_m, dtype=jnp.float64) + root[..., 0],
-                    height_m=root[..., 1], theta_rad=pose_angles(profile, phase),
+                    height_m=root[..., 1], theta_rad=theta,
                     phase=jnp.asarray(phase, dtype=jnp.float64))
 
 
 def keyframes_from_pulses(profile: JointProfiles, pulse_t_s: Float[ArrayLike, " pulse"], phase: Float[ArrayLike, " pulse"],
-                          delta_s_m: ArrayLike) -> Keyframe:
-    """One keyframe per pulse: pulse k is at belt distance k * delta_s and phase phase[k]."""
+                          delta_s_m: ArrayLike, slope: SpeedSlope | None = None,
+                          speed_mps: Float[ArrayLike, " pulse"] | None = None) -> Keyframe:
+    """One keyframe per pulse: pulse k is at belt distance k * delta_s and phase phase[k] (and at
+    belt speed speed_mps[k], for a profile with a speed slope)."""
     check_positive(delta_s_m, "delta_s_m", "m")
     n = jnp.asarray(pulse_t_s).shape[0]
     distance = jnp.arange(n, dtype=jnp.float64) * delta_s_m
-    return jax.vmap(lambda p, s, t: keyframe_at(profile, p, s, t))(phase, distance, pulse_t_s)
+    if slope is not None and speed_mps is None:
+        raise ValueError("keyframes_from_pulses: a speed slope needs the belt speed at each pulse (speed_mps)")
+    v = jnp.zeros(n) if speed_mps is None else jnp.asarray(speed_mps, dtype=jnp.float64)
+    return jax.vmap(lambda p, s, t, u: keyframe_at(profile, p, s, t, slope, u))(phase, distance, pulse_t_s, v)
 
 
 def lt_interpolate(k0: Keyframe, k1: Keyframe, t_s: ArrayLike) -> Keyframe:

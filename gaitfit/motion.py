@@ -103,6 +103,33 @@ class JointProfiles(eqx.Module):
         return (self.angle_coef_rad.shape[-1] - 1) // 2
 
 
+class SpeedSlope(eqx.Module):
+    """The profiles' change per m/s of belt speed about a reference speed: at speed v the joint
+    angles and pelvis are those of `profile` plus (v - reference_speed_mps) times those of `slope`
+    (the fit's speed-dependent profile; the runtime and keyframes replay it the same way)."""
+
+    slope: JointProfiles                          # coefficients per m/s (angles rad, pelvis m)
+    reference_speed_mps: Float[AnyArray, ""] = eqx.field(converter=jnp.asarray)
+
+
+def speed_offset_mps(slope: SpeedSlope | None, speed_mps: ArrayLike, *, xp=jnp):
+    """v - v_ref (0 without a slope): the factor of the slope's profile at speed v."""
+    if slope is None:
+        return xp.zeros_like(xp.asarray(speed_mps, dtype=xp.float64))
+    return xp.asarray(speed_mps, dtype=xp.float64) - xp.asarray(slope.reference_speed_mps, dtype=xp.float64)
+
+
+def speed_pose(profile: JointProfiles, slope: SpeedSlope | None, phase: ArrayLike, speed_mps: ArrayLike):
+    """(POSE_ANGLES [*phase, angle] rad, pelvis [*phase, 2] m) at phase phi and belt speed v (one
+    speed per phase, or one for all): the profile plus (v - v_ref) x the slope's profile. The one
+    definition of the speed-dependent pose (the series are linear in their coefficients)."""
+    angles, root = pose_angles(profile, phase), root_position(profile, phase)
+    if slope is None:
+        return angles, root
+    dv = jnp.broadcast_to(speed_offset_mps(slope, speed_mps), jnp.shape(phase))[..., None]
+    return angles + dv * pose_angles(slope.slope, phase), root + dv * root_position(slope.slope, phase)
+
+
 def default_profile(skeleton: Skeleton, n_harmonics: int = DEFAULT_HARMONICS) -> JointProfiles:
     """The default running profile for a skeleton (pelvis height from its leg and ankle height)."""
     angles = np.stack([series_from_peaks(*DEFAULT_PROFILE_DEG[j], n_harmonics) for j in PROFILE_JOINTS])

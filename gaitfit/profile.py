@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gaitfit.laws import BodySize, GaitLaws
-from gaitfit.motion import JointProfiles, default_profile
+from gaitfit.motion import JointProfiles, SpeedSlope, default_profile
 from gaitfit.skeleton import Skeleton, skeleton_from_height
 
 DEFAULT_HEIGHT_M = 1.75  # height of the paper's default runner when no profile is given
@@ -16,6 +16,8 @@ class RunnerProfile:
 
     fit:        fit quality and uncertainty (ci95 per coefficient, marker RMSE, ...), free-form
     provenance: input files with hashes, gaitfit version, settings, free-form
+    speed_slope: the profiles' change per m/s about a reference speed (a fit over several speeds),
+                 or None: `profile` at every speed
     """
 
     laws: GaitLaws
@@ -24,6 +26,7 @@ class RunnerProfile:
     name: str = "runner"
     fit: dict = field(default_factory=dict)
     provenance: dict = field(default_factory=dict)
+    speed_slope: SpeedSlope | None = None
 
     @property
     def body(self) -> BodySize:

@@ -4,7 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit import __version__
+from gaitfit.motion import SpeedSlope
 from gaitfit.profile import RunnerProfile
+from gaitfit.fit._params import slope_of
 from gaitfit.fit._compare import compare_normalizations
 from gaitfit.fit._report_data import report_data
 from gaitfit.fit._select import information_criteria
@@ -95,5 +97,6 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
                                         "root_coef_m": np.asarray(p.root_slope_m).tolist()}
     prov = {"gaitfit_version": __version__, "inputs": list(inputs), "settings": s.to_dict(),
             "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
+    slope = SpeedSlope(slope_of(p), float(result.problem.v_ref_mps)) if s.speed_dependent_profile else None
     return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=json_safe(fit),
-                         provenance=json_safe(prov))
+                         provenance=json_safe(prov), speed_slope=slope)

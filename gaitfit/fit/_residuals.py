@@ -20,7 +20,7 @@ from jaxtyping import Array
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit.laws import BodySize, GaitLaws, gait_timing
-from gaitfit.motion import pose_angles, root_position
+from gaitfit.motion import SpeedSlope, speed_pose
 from gaitfit.skeleton import planar_points
 from gaitfit.fit._terms import TrialState
 from gaitfit.fit._params import FitParams, laws_of, profile_of, skeleton_of, slope_of, template, unflatten
@@ -80,19 +80,23 @@ def drift_basis(d, n_drift: int):
 
 def predict_points(p: FitParams, k: int, d, pb: Problem, phase):
     """[time, point, 2] predicted sagittal positions of trial k's observed model points."""
-    dv = (d.v_mps - pb.v_ref_mps)[:, None]
-    angles = pose_angles(profile_of(p), phase) + dv * pose_angles(slope_of(p), phase)
-    root = root_position(profile_of(p), phase) + dv * root_position(slope_of(p), phase) + p.offset_m[k]
+    return predict_model_points(p, k, d, pb, phase)[:, d.point_idx, :]
+
+
+def predict_model_points(p: FitParams, k: int, d, pb: Problem, phase):
+    """[time, point, 2] predicted sagittal positions of every model point (MODEL_POINTS) in trial k."""
+    angles, root = speed_pose(profile_of(p), SpeedSlope(slope_of(p), pb.v_ref_mps), phase, d.v_mps)
+    root = root + p.offset_m[k]
     if p.position_drift_m.shape[1]:
         wander = drift_basis(d, p.position_drift_m.shape[1]) @ p.position_drift_m[k]
         root = root + jnp.stack([wander, jnp.zeros_like(wander)], axis=-1)
-    pts = jax.vmap(planar_points, in_axes=(None, 0, 0))(skeleton_of(p), angles, root)
-    return pts[:, d.point_idx, :]
+    return jax.vmap(planar_points, in_axes=(None, 0, 0))(skeleton_of(p), angles, root)
 
 
 def trial_state(p: FitParams, k: int, d, pb: Problem) -> TrialState:
     phase, laws = trial_phase(p, k, d, pb)
-    return TrialState(phase, laws, body_of_params(p), predict_points(p, k, d, pb, phase))
+    every = predict_model_points(p, k, d, pb, phase)
+    return TrialState(phase, laws, body_of_params(p), every[:, d.point_idx, :], every)
 
 
 def data_residuals(p: FitParams, pb: Problem) -> list[dict]:

@@ -7,11 +7,16 @@
               "flight": {"form": "linear_in_cycle", "per_cycle":.., "offset":..}},
      "skeleton": {"lengths_m": {segment: m, ...}, "hip_half_width_m":.., "shoulder_half_width_m":..,
                   "heel_back_m":.., "heel_down_m":..},
-     "profile": {"angle_coef_deg": {joint: [c0, a1, b1, ...], ...}, "root_coef_m": [[x...], [y...]]},
+     "profile": {"angle_coef_deg": {joint: [c0, a1, b1, ...], ...}, "root_coef_m": [[x...], [y...]],
+                 "speed_slope": {"reference_speed_mps":.., "angle_coef_deg_per_mps": {joint: [...]},
+                                 "root_coef_m_per_mps": [[...], [...]]}},   (optional)
      "fit": {...}, "provenance": {...}}
 
 Each law is stored as its form's name (gaitfit.laws.LAW_FORMS) and the form's coefficients.
 Version 1 files (laws as the flat a, b, c1, c0, d1, d0 of the paper's forms) are still read.
+The optional speed slope (gaitfit.motion.SpeedSlope: the profile at speed v is the profile plus
+(v - reference) x the slope) is replayed by the runtime; files written before it kept the slope
+in fit.profile_slope_per_mps, which is read as the same.
 """
 from __future__ import annotations
 
@@ -28,13 +33,14 @@ from gaitfit.io.profile_checks import validate_profile
 from gaitfit.io.text import read_text
 from gaitfit.io.atomic import write_atomic
 from gaitfit.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, GaitLaws
-from gaitfit.motion import JointProfiles
+from gaitfit.motion import JointProfiles, SpeedSlope
 from gaitfit.profile import RunnerProfile
 from gaitfit.skeleton import SEGMENTS, skeleton_from_lengths
 
 FORMAT = "gaitfit-profile"
 FORMAT_VERSION = 2
 READABLE_VERSIONS = (1, 2)
+SLOPE_SUFFIX = "_per_mps"
 SKELETON_EXTRAS = ("hip_half_width_m", "shoulder_half_width_m", "heel_back_m", "heel_down_m")
 
 
@@ -45,10 +51,21 @@ def profile_to_dict(p: RunnerProfile) -> dict:
         "laws": laws_to_dict(p.laws),
         "skeleton": {"lengths_m": dict(zip(SEGMENTS, map(float, sk.lengths_m))),
                      **{k: float(getattr(sk, k)) for k in SKELETON_EXTRAS}},
-        "profile": {"angle_coef_deg": dict(zip(PROFILE_JOINTS, np.rad2deg(np.asarray(p.profile.angle_coef_rad)).tolist())),
-                    "root_coef_m": np.asarray(p.profile.root_coef_m).tolist()},
+        "profile": {**_series_to_dict(p.profile, ""), **_slope_to_dict(p.speed_slope)},
         "fit": p.fit, "provenance": p.provenance,
     }
+
+
+def _series_to_dict(prof: JointProfiles, suffix: str) -> dict:
+    return {f"angle_coef_deg{suffix}": dict(zip(PROFILE_JOINTS, np.rad2deg(np.asarray(prof.angle_coef_rad)).tolist())),
+            f"root_coef_m{suffix}": np.asarray(prof.root_coef_m).tolist()}
+
+
+def _slope_to_dict(slope: SpeedSlope | None) -> dict:
+    if slope is None:
+        return {}
+    return {"speed_slope": {"reference_speed_mps": float(slope.reference_speed_mps),
+                            **_series_to_dict(slope.slope, SLOPE_SUFFIX)}}
 
 
 def laws_to_dict(laws: GaitLaws) -> dict:
@@ -102,16 +119,40 @@ def _skeleton(d, path):
 
 
 def _profile(d, path) -> JointProfiles:
-    pr = _get(d, "profile", dict, path, "")
-    coef = _get(pr, "angle_coef_deg", dict, path, "profile.")
-    rows = [_get(coef, j, list, path, "profile.angle_coef_deg.") for j in PROFILE_JOINTS]
-    root = _get(pr, "root_coef_m", list, path, "profile.")
+    return _series(_get(d, "profile", dict, path, ""), path, "profile.", "")
+
+
+def _speed_slope(d, path, base: JointProfiles) -> SpeedSlope | None:
+    """profile.speed_slope, or (files written before it) the fit's profile_slope_per_mps; None without."""
+    pr, fit = d["profile"], d.get("fit") or {}
+    if "speed_slope" in pr:
+        sl = _get(pr, "speed_slope", dict, path, "profile.")
+        slope = _series(sl, path, "profile.speed_slope.", SLOPE_SUFFIX)
+        v_ref = _get(sl, "reference_speed_mps", float, path, "profile.speed_slope.")
+    elif isinstance(fit.get("profile_slope_per_mps"), dict) and isinstance(fit.get("reference_speed_mps"), (int, float)):
+        slope = _series(fit["profile_slope_per_mps"], path, "fit.profile_slope_per_mps.", "", listed=True)
+        v_ref = float(fit["reference_speed_mps"])
+    else:
+        return None
+    if slope.angle_coef_rad.shape != base.angle_coef_rad.shape or not v_ref > 0:
+        raise InputError(f"{path}: profile speed slope: expected series of the profile's shape "
+                         f"{tuple(base.angle_coef_rad.shape)} and a reference speed > 0; found "
+                         f"{tuple(slope.angle_coef_rad.shape)} and {v_ref!r}")
+    return SpeedSlope(slope, v_ref)
+
+
+def _series(pr: dict, path, where: str, suffix: str, listed: bool = False) -> JointProfiles:
+    """Angle series (degrees, by joint; or one list per joint in PROFILE_JOINTS order) and root series."""
+    key = f"angle_coef_deg{suffix}"
+    coef = _get(pr, key, list if listed else dict, path, where)
+    rows = coef if listed else [_get(coef, j, list, path, f"{where}{key}.") for j in PROFILE_JOINTS]
+    root = _get(pr, f"root_coef_m{suffix}", list, path, where)
     try:
         angles, root = np.asarray(rows, dtype=float), np.asarray(root, dtype=float)
     except ValueError:
         raise InputError(f"{path}: profile coefficients must be equal-length lists of numbers") from None
-    n = angles.shape[1]
-    if n % 2 != 1 or root.shape != (2, n) or not np.all(np.isfinite(angles)) or not np.all(np.isfinite(root)):
+    n = angles.shape[1] if angles.ndim == 2 else 0
+    if n % 2 != 1 or angles.shape[0] != len(PROFILE_JOINTS) or root.shape != (2, n) or not np.all(np.isfinite(angles)) or not np.all(np.isfinite(root)):
         raise InputError(f"{path}: profile: expected {len(PROFILE_JOINTS)} angle series and 2 root series of one odd "
                          f"length 2H+1 with finite values; found shapes {angles.shape} and {root.shape}")
     return JointProfiles(jnp.deg2rad(jnp.asarray(angles)), jnp.asarray(root))
@@ -123,8 +164,10 @@ def profile_from_dict(d: dict, path="<profile>") -> RunnerProfile:
     version = d.get("format_version")
     if version not in READABLE_VERSIONS:
         raise InputError(f"{path}: format_version = {version!r}; this gaitfit reads {READABLE_VERSIONS}")
-    return RunnerProfile(_laws(d, path, version), _skeleton(d, path), _profile(d, path), name=str(d.get("name", "runner")),
-                         fit=d.get("fit", {}) or {}, provenance=d.get("provenance", {}) or {})
+    profile = _profile(d, path)
+    return RunnerProfile(_laws(d, path, version), _skeleton(d, path), profile, name=str(d.get("name", "runner")),
+                         fit=d.get("fit", {}) or {}, provenance=d.get("provenance", {}) or {},
+                         speed_slope=_speed_slope(d, path, profile))
 
 
 def load_profile(path) -> RunnerProfile:

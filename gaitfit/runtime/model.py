@@ -7,7 +7,7 @@ with numpy as its array namespace: one definition, no per-frame JAX dispatch.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
@@ -37,9 +37,18 @@ def plain_laws(laws: GaitLaws) -> SimpleNamespace:
     return SimpleNamespace(normalization=laws.normalization, **{r: _PlainForm(f) for r, f in laws.forms().items()})
 
 
+def _slope_fields(slope) -> dict:
+    if slope is None:
+        return {}
+    return dict(angle_slope_rad=np.asarray(slope.slope.angle_coef_rad, dtype=float),
+                root_slope_m=np.asarray(slope.slope.root_coef_m, dtype=float),
+                reference_speed_mps=float(slope.reference_speed_mps))
+
+
 @dataclass(frozen=True)
 class RuntimeModel:
-    """Plain-float copy of a RunnerProfile: laws at one speed, angles and points at one phase."""
+    """Plain-float copy of a RunnerProfile: laws at one speed, angles and points at one phase
+    (and speed, where the profile has a speed slope)."""
 
     name: str
     laws: SimpleNamespace        # the profile's law forms on plain floats (plain_laws)
@@ -53,6 +62,10 @@ class RuntimeModel:
     hip_half_width_m: float
     shoulder_half_width_m: float
     link_lengths_m: np.ndarray   # gaitfit.skeleton.LINKS order
+    angle_slope_rad: np.ndarray | None = None   # per m/s about reference_speed_mps (RunnerProfile.speed_slope)
+    root_slope_m: np.ndarray | None = None
+    reference_speed_mps: float = 0.0
+    _coef_cache: list = field(default_factory=lambda: [None, None, None], repr=False, compare=False)
 
     @classmethod
     def from_profile(cls, p: RunnerProfile) -> "RuntimeModel":
@@ -64,7 +77,7 @@ class RuntimeModel:
                    lengths_m=dict(zip(SEGMENTS, np.asarray(sk.lengths_m, dtype=float).tolist())),
                    heel_back_m=float(sk.heel_back_m), heel_down_m=float(sk.heel_down_m),
                    hip_half_width_m=float(sk.hip_half_width_m), shoulder_half_width_m=float(sk.shoulder_half_width_m),
-                   link_lengths_m=np.asarray(link_lengths(sk), dtype=float))
+                   link_lengths_m=np.asarray(link_lengths(sk), dtype=float), **_slope_fields(p.speed_slope))
 
     @property
     def n_harmonics(self) -> int:
@@ -84,14 +97,26 @@ class RuntimeModel:
         _, cycle_s, support_s, _ = self.timing(speed_mps)
         return min(max(support_s / cycle_s, 0.0), 1.0)
 
-    def angles_rad(self, phase: float) -> np.ndarray:
-        """POSE_ANGLES (radians) at one phase."""
-        series = fourier_basis(np.array([phase, phase + 0.5]), self.n_harmonics, xp=np) @ self.angle_coef_rad.T
+    def coef_at(self, speed_mps: float | None) -> tuple[np.ndarray, np.ndarray]:
+        """(angle, root) coefficients at a belt speed: gaitfit.motion.speed_pose's profile plus
+        (v - v_ref) x slope, here on the coefficients (the series are linear in them), kept for
+        the last speed asked. None, or a profile without a slope: the profile itself."""
+        if self.angle_slope_rad is None or speed_mps is None:
+            return self.angle_coef_rad, self.root_coef_m
+        cache = self._coef_cache
+        if cache[0] != speed_mps:
+            dv = float(speed_mps) - self.reference_speed_mps
+            cache[:] = speed_mps, self.angle_coef_rad + dv * self.angle_slope_rad, self.root_coef_m + dv * self.root_slope_m
+        return cache[1], cache[2]
+
+    def angles_rad(self, phase: float, speed_mps: float | None = None) -> np.ndarray:
+        """POSE_ANGLES (radians) at one phase (and belt speed, for a profile with a speed slope)."""
+        series = fourier_basis(np.array([phase, phase + 0.5]), self.n_harmonics, xp=np) @ self.coef_at(speed_mps)[0].T
         return angles_from_series(series[0], series[1], xp=np)
 
-    def root_xy_m(self, phase: float) -> np.ndarray:
-        """Pelvis (fore-aft offset, height above the belt) at one phase."""
-        return self.root_coef_m @ fourier_basis(phase, self.n_harmonics, xp=np)
+    def root_xy_m(self, phase: float, speed_mps: float | None = None) -> np.ndarray:
+        """Pelvis (fore-aft offset, height above the belt) at one phase (and belt speed)."""
+        return self.coef_at(speed_mps)[1] @ fourier_basis(phase, self.n_harmonics, xp=np)
 
     def points_m(self, angles_rad: np.ndarray, root_xy_m) -> np.ndarray:
         """Planar chain (eq 10-12): [point, 2] in MODEL_POINTS order."""

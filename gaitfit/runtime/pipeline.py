@@ -130,9 +130,10 @@ class Runtime:
             return math.nan
         return self.est.speed_at(max(t_s, self.last_pulse[0]))
 
-    def _pose_key(self, t_s, distance_m, phase) -> _Key:
+    def _pose_key(self, t_s, distance_m, phase, speed_mps=None) -> _Key:
+        """The pose at a phase and belt speed (None: the profile's reference speed)."""
         m = self.model
-        return _Key(t_s, 0.0, distance_m, phase, m.root_xy_m(phase), m.angles_rad(phase))
+        return _Key(t_s, 0.0, distance_m, phase, m.root_xy_m(phase, speed_mps), m.angles_rad(phase, speed_mps))
 
     def _new_key(self, t_key: float, T_s: float | None = None) -> None:
         """K0 = the pose shown at t_key; K1 = the keyframe at the next keyframe event, expected
@@ -140,7 +141,7 @@ class Runtime:
         (or after T_s: an overdue pulse makes the keyframes follow the display clock)."""
         now = max(t_key, self.clock.state.t_s)
         pred = self.clock.predict(now)
-        k0 = _lerp_key(*self.keys, t_key) if self.keys else self._pose_key(t_key, pred.distance_m, pred.phase)
+        k0 = _lerp_key(*self.keys, t_key) if self.keys else self._pose_key(t_key, pred.distance_m, pred.phase, pred.rate_mps)
         if T_s is None:
             v = self._speed(now)
             if not v > MIN_KEY_SPEED_MPS:
@@ -150,7 +151,7 @@ class Runtime:
         T = T_s
         r = pred.rate_mps
         phase1 = max(k0.phase, pred.phase + r * T / self.model.stride_length_m(r))
-        k1 = self._pose_key(now + T, max(k0.distance_m, pred.distance_m + r * T), phase1)
+        k1 = self._pose_key(now + T, max(k0.distance_m, pred.distance_m + r * T), phase1, r)
         k1.T_s = now + T - t_key
         self.keys, self.keyframes = (k0, k1), self.keyframes + 1
 
@@ -204,7 +205,7 @@ class Runtime:
                 self._new_key(self.keys[1].t_s, T_s=max(t_s - t_prev, 1e-3))
             key = _lerp_key(*self.keys, t_s)
         else:
-            key = self._pose_key(t_s, st.distance_m, st.phase)
+            key = self._pose_key(t_s, st.distance_m, st.phase, st.rate_mps)
         m = self.model
         duty = m.duty_factor(rate)
         contact = (key.phase % 1.0 < duty, (key.phase - 0.5) % 1.0 < duty)

@@ -75,3 +75,42 @@ def test_a_non_paper_form_round_trips_by_name(tmp_path):
     q = load_profile(tmp_path / "p.json")
     assert isinstance(q.laws.stride, SaturatingPowerLaw) and q.laws.normalization == "si"
     assert {k: float(v) for k, v in q.laws.coefficients().items()} == {k: float(v) for k, v in laws.coefficients().items()}
+
+
+def _with_slope():
+    import dataclasses
+    from gaitfit.motion import JointProfiles, SpeedSlope
+    r = sample_runner(4)
+    c = r.profile.angle_coef_rad.shape[1]
+    rng = np.random.default_rng(0)
+    slope = SpeedSlope(JointProfiles(rng.normal(0, 0.05, (6, c)), rng.normal(0, 0.01, (2, c))), 3.4)
+    return dataclasses.replace(RunnerProfile(r.laws, r.skeleton, r.profile), speed_slope=slope)
+
+
+def test_speed_slope_round_trip_and_the_older_fit_copy(tmp_path):
+    """The profile's speed slope survives a round trip; a file written before it (slope only in
+    fit.profile_slope_per_mps, degrees, with fit.reference_speed_mps) reads as the same slope."""
+    p = _with_slope()
+    q = load_profile(save_profile(tmp_path / "p.json", p))
+    np.testing.assert_allclose(q.speed_slope.slope.angle_coef_rad, p.speed_slope.slope.angle_coef_rad, rtol=1e-14)
+    np.testing.assert_array_equal(q.speed_slope.slope.root_coef_m, p.speed_slope.slope.root_coef_m)
+    assert float(q.speed_slope.reference_speed_mps) == 3.4
+    d = profile_to_dict(p)
+    sl = d["profile"].pop("speed_slope")
+    d["fit"] = {"reference_speed_mps": 3.4, "profile_slope_per_mps": {
+        "angle_coef_deg": [sl["angle_coef_deg_per_mps"][j] for j in sl["angle_coef_deg_per_mps"]],
+        "root_coef_m": sl["root_coef_m_per_mps"]}}
+    (tmp_path / "old.json").write_text(json.dumps(d))
+    old = load_profile(tmp_path / "old.json")
+    np.testing.assert_allclose(old.speed_slope.slope.angle_coef_rad, p.speed_slope.slope.angle_coef_rad, rtol=1e-14)
+    d["fit"] = {}
+    (tmp_path / "none.json").write_text(json.dumps(d))
+    assert load_profile(tmp_path / "none.json").speed_slope is None
+
+
+def test_speed_slope_of_another_shape_is_rejected(tmp_path):
+    d = profile_to_dict(_with_slope())
+    d["profile"]["speed_slope"]["root_coef_m_per_mps"] = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    (tmp_path / "bad.json").write_text(json.dumps(d))
+    with pytest.raises(Exception, match="profile.*expected 6 angle series and 2 root series"):
+        load_profile(tmp_path / "bad.json")

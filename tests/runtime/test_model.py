@@ -88,3 +88,30 @@ def test_runtime_fast_path_equals_the_core_on_random_profiles(seed):
         _, cycle, support, flight = m.timing(v)
         assert (cycle, support, flight) == pytest.approx(
             (float(t.cycle_time_s), float(t.support_time_s), float(t.flight_time_s)), rel=RANDOM_TOL, abs=RANDOM_TOL)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_runtime_speed_slope_equals_the_core(seed):
+    """With a speed slope the runtime's pose at (phase, speed) is the core's speed_pose (the fit's
+    definition), and the slope really moves it (a runtime ignoring it would fail)."""
+    import dataclasses
+    from gaitfit.keyframes import keyframe_at
+    from gaitfit.motion import JointProfiles, SpeedSlope, speed_pose
+    base = _random_profile(seed, n_harmonics=2 + seed, form="power")
+    rng = np.random.default_rng([seed, 2])
+    c = base.profile.angle_coef_rad.shape[1]
+    slope = SpeedSlope(JointProfiles(np.deg2rad(rng.normal(0, 5, (6, c))), rng.normal(0, 0.01, (2, c))), 3.2)
+    profile = dataclasses.replace(base, speed_slope=slope)
+    m = RuntimeModel.from_profile(profile)
+    for phi, v in zip(rng.uniform(-3, 9, 4), (2.5, 3.2, 4.5, 6.0)):
+        angles, root = speed_pose(profile.profile, slope, phi, v)
+        np.testing.assert_allclose(m.angles_rad(phi, v), np.asarray(angles), atol=RANDOM_TOL, rtol=0)
+        np.testing.assert_allclose(m.root_xy_m(phi, v), np.asarray(root), atol=RANDOM_TOL, rtol=0)
+        k = keyframe_at(profile.profile, phi, 0.0, 0.0, slope, v)
+        np.testing.assert_allclose(np.asarray(k.theta_rad), np.asarray(angles), atol=RANDOM_TOL, rtol=0)
+        if v != 3.2:
+            assert np.max(np.abs(m.angles_rad(phi, v) - m.angles_rad(phi))) > 1e-3
+        # hand check: the series are linear in their coefficients
+        by_hand = pose_angles(profile.profile, phi) + (v - 3.2) * pose_angles(slope.slope, phi)
+        np.testing.assert_allclose(m.angles_rad(phi, v), np.asarray(by_hand), atol=RANDOM_TOL, rtol=0)
+    np.testing.assert_array_equal(m.angles_rad(0.3, None), m.angles_rad(0.3, 3.2))
