@@ -65,6 +65,7 @@ class TrialData(eqx.Module):
     cycle_t_s: Array                     # mid-stride time (strike to next strike of the same foot)
     cycle_s: Array                       # measured stride (cycle) time
     cycle_valid: Array
+    stance_valid: Array                  # [interval, foot R/L]: 1 where frames k and k+1 both lie in one contact
     t0_s: Array
     duration_s: Array
     belt_t_s: Array                      # the belt (s_m, v_mps) on a grid reaching CLOCK_REACH_S beyond the
@@ -125,6 +126,16 @@ def strides(events: dict) -> tuple[np.ndarray, np.ndarray]:
     mids, dur = np.asarray(mids), np.asarray(dur)
     ok = np.abs(dur - np.median(dur)) < 0.25 * np.median(dur) if dur.size else np.zeros(0, bool)
     return mids[ok], dur[ok]
+
+
+def stance_intervals(events: dict, t: np.ndarray) -> np.ndarray:
+    """[interval, foot R/L] 1.0 where frame interval [t_k, t_k+1] lies inside one measured contact
+    (a strike to the toe-off of the same foot, as `supports` takes them) of that foot."""
+    out = np.zeros((max(t.size - 1, 0), 2))
+    for side, on, off in contacts(events):
+        if np.isfinite(off - on) and 0 < off - on < MAX_SUPPORT_S:
+            out[:, "RL".index(side)] += (t[:-1] >= on) & (t[1:] <= off)
+    return np.minimum(out, 1.0)
 
 
 def _pad(values, fill=0.0):
@@ -219,6 +230,7 @@ def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float)
                      support_t_s=jnp.asarray(sm), support_s=jnp.asarray(sd), support_valid=jnp.asarray(sdv),
                      flight_t_s=jnp.asarray(fm), flight_s=jnp.asarray(fd), flight_valid=jnp.asarray(fv),
                      cycle_t_s=jnp.asarray(cm), cycle_s=jnp.asarray(cd), cycle_valid=jnp.asarray(cv),
+                     stance_valid=jnp.asarray(stance_intervals(trial.events, t)),
                      t0_s=jnp.asarray(t[0]), duration_s=jnp.asarray(t[-1] - t[0]),
                      belt_t_s=jnp.asarray(tb), belt_s_m=jnp.asarray(sb), belt_v_mps=jnp.asarray(vb),
                      points=tuple(names), name=trial.name)

@@ -28,6 +28,8 @@ def _groups(result):
     out = []
     for d, terms, raw in zip(pb.trials, pb.terms, result.raw):
         for t in terms:
+            if not t.data_term:               # a constraint (the stance term), not a measurement
+                continue
             r = np.asarray(raw[t.name])
             on = (np.asarray(t.valid(d)) > 0) & (np.asarray(type(t).start(d, result.settings).scale) != 0)
             if t.name == "markers":           # one group per model point, both coordinates

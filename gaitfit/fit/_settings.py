@@ -38,6 +38,8 @@ class FitSettings:
     slope_prior_sd_deg: float = 10.0     # per m/s, for the speed-dependent profile
     pulse_speed_window_s: float = 0.2    # centred window of the belt speed from pulses
     trial_cadence_sd: float = 0.0        # >0: each trial's cadence may leave eq 1-2 by this relative SD
+    stance_sd_mps: float = 0.0           # >0: a stance foot's heel and toe move with the belt, SD of their
+                                         # world velocity (m/s) between strike and toe-off (0 = no stance term)
 
     def __post_init__(self):
         from gaitfit.laws import NORMALIZATIONS
@@ -50,6 +52,8 @@ class FitSettings:
         if self.n_harmonics < 1 or self.outer_iterations < 1 or self.max_steps < 1:
             raise InputError(f"fit settings: n_harmonics, outer_iterations and max_steps must be >= 1, got "
                              f"{self.n_harmonics}, {self.outer_iterations}, {self.max_steps}")
+        if not self.stance_sd_mps >= 0:
+            raise InputError(f"fit settings: stance_sd_mps must be >= 0 (0 = no stance term), got {self.stance_sd_mps}")
         for name in ("fit_rate_hz", "marker_sd_m", "event_sd_s", "robust_scale"):
             if not getattr(self, name) > 0:
                 raise InputError(f"fit settings: {name} must be > 0, got {getattr(self, name)}")

@@ -10,6 +10,14 @@ Reweighting, the uncertainty's bread rows and the result's statistics loop over 
     SupportTerm    eq 3 minus each measured contact (toe-off - strike), s
     FlightTerm     eq 4 minus each measured flight (toe-off to the other foot's strike), s
     CycleTerm      eq 1-2 minus each measured stride time, s (only with free trial cadences)
+    StanceTerm     world velocity of the predicted heel and toe while their foot is on the belt
+                   (between its strike and toe-off), m/s: a stance foot moves with the belt
+                   (only with FitSettings.stance_sd_mps > 0)
+
+The stance term is a constraint of physics, not a measurement: its SD is the stated
+stance_sd_mps, not re-estimated (its scatter would only say how well the profile can follow it),
+and its robust weights (about that SD) let the heel rise at push-off and the foot roll over
+the toe where the profile's series cannot keep both still.
 
 An event term's SD is its scatter about its mean (a law that misses one speed by a constant
 must not make that trial's events count less, nor look like outliers); a duration is the
@@ -28,9 +36,16 @@ from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit.laws import BodySize, GaitLaws, gait_timing
+from gaitfit.skeleton import MODEL_POINTS
 
 MIN_MARKER_SD_M = 5e-4
 MIN_EVENT_SD_S = 1e-3
+STANCE_POINTS = ("R.heel", "R.toe", "L.heel", "L.toe")    # foot of each: STANCE_FEET[i // 2]
+STANCE_FEET = ("R", "L")
+# which world velocity components of each STANCE_POINTS entry the term holds to the belt's:
+# both horizontal; the toe's vertical (it stays on the belt), not the heel's (it rises at heel-off)
+STANCE_AXES = ((1.0, 0.0), (1.0, 1.0), (1.0, 0.0), (1.0, 1.0))
+_STANCE_IDX = np.asarray([MODEL_POINTS.index(n) for n in STANCE_POINTS])
 
 
 class TrialState(eqx.Module):
@@ -40,6 +55,7 @@ class TrialState(eqx.Module):
     laws: GaitLaws
     body: BodySize
     points_m: Float[Array, "time point 2"]      # predicted observed model points
+    model_points_m: Float[Array, "time model_point 2"]   # every model point (MODEL_POINTS order)
 
 
 def robust_weight(z, kind: str, c: float):
@@ -76,6 +92,7 @@ class AbstractTerm(eqx.Module):
 
     scale: Array
     name: ClassVar[str]
+    data_term: ClassVar[bool] = True     # a measurement (in the likelihood of the information criteria)
 
     @abc.abstractmethod
     def raw(self, d, state: TrialState) -> Array:
@@ -85,6 +102,11 @@ class AbstractTerm(eqx.Module):
     @abc.abstractmethod
     def valid(d) -> Array:
         """1 where a residual is measured, 0 where it is padding or missing."""
+
+    @staticmethod
+    def included(settings) -> bool:
+        """Whether the fit has this term at all (a term left out adds no rows to the problem)."""
+        return True
 
     @classmethod
     @abc.abstractmethod
@@ -219,12 +241,52 @@ class CycleTerm(AbstractEventTerm):
         return d.cycle_valid
 
 
-TRIAL_TERMS = (MarkerTerm, StrikeTerm, SupportTerm, FlightTerm, CycleTerm)
+class StanceTerm(AbstractTerm):
+    """Heel and toe of a foot on the belt move with it: their world velocity (treadmill-frame
+    velocity plus the belt's, x forward) over each frame interval inside a measured contact,
+    [interval, STANCE_POINTS, 2] m/s; the axes of STANCE_AXES only. One stated SD
+    (FitSettings.stance_sd_mps) for every row, robust weights about it."""
+
+    name: ClassVar[str] = "stance"
+    data_term: ClassVar[bool] = False
+
+    @staticmethod
+    def included(settings) -> bool:
+        return settings.stance_sd_mps > 0
+
+    def raw(self, d, state):
+        return stance_velocity(d, state.model_points_m)
+
+    @staticmethod
+    def valid(d):
+        return jnp.repeat(d.stance_valid, 2, axis=1)[..., None] * jnp.asarray(STANCE_AXES, dtype=float)
+
+    @classmethod
+    def start(cls, d, settings):
+        return cls(cls.valid(d) / settings.stance_sd_mps)
+
+    def reweighted(self, d, raw, settings):
+        z = np.abs(np.asarray(raw)) / settings.stance_sd_mps
+        kind, c = settings.robust_loss, settings.robust_scale
+        valid = np.asarray(self.valid(d))
+        return StanceTerm(jnp.asarray(valid * np.sqrt(robust_weight(z, kind, c)) / settings.stance_sd_mps)), \
+            bread_factor(z, kind, c)
+
+
+def stance_velocity(d, model_points_m):
+    """[interval, STANCE_POINTS, 2] world velocity (m/s) of the heels and toes between frames."""
+    p = model_points_m[:, _STANCE_IDX, :]
+    dt = jnp.diff(d.t_s)[:, None, None]
+    belt = (jnp.diff(d.s_m)[:, None] / dt[:, 0]) * jnp.asarray([1.0, 0.0])
+    return jnp.diff(p, axis=0) / dt + belt[:, None, :]
+
+
+TRIAL_TERMS = (MarkerTerm, StrikeTerm, SupportTerm, FlightTerm, CycleTerm, StanceTerm)
 EVENT_TERMS = tuple(t.name for t in TRIAL_TERMS if issubclass(t, AbstractEventTerm))
 
 
 def start_terms(d, settings, kinds=TRIAL_TERMS) -> tuple:
-    return tuple(k.start(d, settings) for k in kinds)
+    return tuple(k.start(d, settings) for k in kinds if k.included(settings))
 
 
 def reweight_terms(trials, terms, raw, settings):
