@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitfit.events._gait import GAP_MARGIN_S, GaitEvents
+from gaitfit.strides import GaitStrides
 
 SUMMARY_KEYS = ("cycle_time_s", "stride_length_m", "support_time_s", "flight_time_s",
                 "step_time_s", "cadence_spm", "duty_factor")
@@ -44,21 +45,13 @@ class StrideTable:
         return out
 
 
-def _next_index(side: np.ndarray, i: int, same: bool) -> int | None:
-    for j in range(i + 1, side.size):
-        if (side[j] == side[i]) == same:
-            return j
-    return None
-
-
-def _row(ev: GaitEvents, i: int, k: int, j: int) -> dict:
-    t_c = ev.strike_s[j] - ev.strike_s[i]
-    t_s = ev.toe_off_s[i] - ev.strike_s[i]
+def _row(ev: GaitEvents, durations: dict, i: int, j: int) -> dict:
+    """Stride i's row; its durations are GaitStrides' (j = the same foot's next contact)."""
+    t_c, t_s = durations["cycle"][i], durations["support"][i]
     return {"foot": str(ev.side[i]), "strike_s": float(ev.strike_s[i]), "toe_off_s": float(ev.toe_off_s[i]),
             "next_strike_s": float(ev.strike_s[j]), "cycle_time_s": float(t_c),
             "stride_length_m": float(ev.belt_speed_mps * t_c), "support_time_s": float(t_s),
-            "flight_time_s": float(ev.strike_s[k] - ev.toe_off_s[i]),
-            "step_time_s": float(ev.strike_s[k] - ev.strike_s[i]),
+            "flight_time_s": float(durations["flight"][i]), "step_time_s": float(durations["step"][i]),
             "cadence_spm": float(120.0 / t_c), "duty_factor": float(t_s / t_c)}
 
 
@@ -83,13 +76,15 @@ def _reason(ev: GaitEvents, i: int, k: int | None, j: int | None) -> str | None:
 def stride_table(events: GaitEvents) -> StrideTable:
     """One row per stride that starts at a contact and ends at the same foot's next strike."""
     side = np.asarray(events.side)
+    g = GaitStrides(side, events.strike_s, events.toe_off_s, source=events.source)
+    durations = {"cycle": g.cycle_s(), "support": g.support_s(), "flight": g.flight_s(), "step": g.step_s()}
     rows, dropped = [], {}
     for i in range(side.size):
-        j = _next_index(side, i, same=True)
-        k = _next_index(side, i, same=False)
+        j = g.next_index(i, same=True)
+        k = g.next_index(i, same=False)
         reason = _reason(events, i, k, j)
         if reason is None:
-            rows.append(_row(events, i, k, j))
+            rows.append(_row(events, durations, i, j))
         else:
             dropped[reason] = dropped.get(reason, 0) + 1
     return StrideTable(rows=tuple(rows), dropped=dropped, belt_speed_mps=events.belt_speed_mps,

@@ -18,6 +18,7 @@ from jaxtyping import Array, Float
 from gaitfit import _jax  # noqa: F401
 from gaitfit.errors import InputError
 from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.strides import GaitStrides
 
 EVENT_PAD = 16
 MIN_STRIKES = 3
@@ -85,45 +86,34 @@ def events_from_gait_events(ev) -> dict:
 
 
 def contacts(events: dict) -> list[tuple[str, float, float]]:
-    """(side, strike_s, toe_off_s) in time order (NaN where one event is missing)."""
-    rows = []
-    for side in ("R", "L"):
-        e = events.get(side, {})
-        for a, b in zip(np.asarray(e.get("strike_s", []), float), np.asarray(e.get("toe_off_s", []), float)):
-            rows.append((side, float(a), float(b)))
-    return sorted(rows, key=lambda r: r[1] if np.isfinite(r[1]) else r[2])
+    """(side, strike_s, toe_off_s) in time order (NaN where one event is missing): GaitStrides' contacts."""
+    g = GaitStrides.from_events(events)
+    return list(zip(g.side.tolist(), g.strike_s.tolist(), g.toe_off_s.tolist()))
 
 
 def flights(events: dict) -> tuple[np.ndarray, np.ndarray]:
     """(mid time, duration) of each flight: toe-off of one foot to the next strike of the other."""
-    c = contacts(events)
-    mids, durs = [], []
-    for (s0, _, off0), (s1, on1, _) in zip(c, c[1:]):
-        f = on1 - off0
-        if s0 != s1 and np.isfinite(f) and abs(f) < MAX_FLIGHT_S:
-            mids.append(0.5 * (on1 + off0)), durs.append(f)
-    return np.asarray(mids), np.asarray(durs)
+    g = GaitStrides.from_events(events)
+    f = g.flight_s()
+    ok = np.isfinite(f) & (np.abs(f) < MAX_FLIGHT_S)
+    return g.toe_off_s[ok] + 0.5 * f[ok], f[ok]
 
 
 def supports(events: dict) -> tuple[np.ndarray, np.ndarray]:
     """(mid time, duration) of each contact: a strike to the toe-off of the same foot."""
-    mids, durs = [], []
-    for _, on, off in contacts(events):
-        d = off - on
-        if np.isfinite(d) and 0 < d < MAX_SUPPORT_S:
-            mids.append(0.5 * (on + off)), durs.append(d)
-    return np.asarray(mids), np.asarray(durs)
+    g = GaitStrides.from_events(events)
+    d = g.support_s()
+    ok = np.isfinite(d) & (d > 0) & (d < MAX_SUPPORT_S)
+    return g.strike_s[ok] + 0.5 * d[ok], d[ok]
 
 
 def strides(events: dict) -> tuple[np.ndarray, np.ndarray]:
-    """(mid time, cycle time) of each stride: a strike to the next strike of the same foot."""
-    mids, dur = [], []
-    for side in ("R", "L"):
-        s = np.sort(np.asarray(events.get(side, {}).get("strike_s", []), float))
-        s = s[np.isfinite(s)]
-        mids += list(0.5 * (s[1:] + s[:-1]))
-        dur += list(np.diff(s))
-    mids, dur = np.asarray(mids), np.asarray(dur)
+    """(mid time, cycle time) of each stride: a strike to the next strike of the same foot (right
+    strides, then left), within 25 % of their median."""
+    g = GaitStrides.from_events(events)
+    c = g.cycle_s()
+    order = [i for side in ("R", "L") for i in np.flatnonzero(g.of_side(side) & np.isfinite(c))]
+    mids, dur = g.strike_s[order] + 0.5 * c[order], c[order]
     ok = np.abs(dur - np.median(dur)) < 0.25 * np.median(dur) if dur.size else np.zeros(0, bool)
     return mids[ok], dur[ok]
 
@@ -186,10 +176,9 @@ def _belt_reach(trial: Trial, t: np.ndarray, window_s: float):
 
 def _event_arrays(trial: Trial, t0: float, t1: float):
     times, offsets, toes, toe_offsets = [], [], [], []
+    g = GaitStrides.from_events(trial.events, source=trial.name)
     for side, off in (("R", 0.0), ("L", 0.5)):
-        e = trial.events.get(side, {})
-        st = np.asarray(e.get("strike_s", []), float)
-        to = np.asarray(e.get("toe_off_s", []), float)
+        st, to = g.strike_s[g.of_side(side)], g.toe_off_s[g.of_side(side)]
         st, to = st[(st >= t0) & (st <= t1)], to[(to >= t0) & (to <= t1)]
         times += list(st)
         offsets += [off] * st.size

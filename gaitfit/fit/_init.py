@@ -16,6 +16,7 @@ from gaitfit.errors import InputError
 from gaitfit.laws import BodySize, GaitLaws, gait_timing, normalization_units
 from gaitfit.motion import DEFAULT_PROFILE_DEG, fourier_basis, series_from_peaks
 from gaitfit.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEG
+from gaitfit.strides import GaitStrides
 from gaitfit.fit._params import LENGTH_PARAMS
 
 MIN_SPEED_SPREAD_MPS = 0.2
@@ -92,15 +93,11 @@ def stride_points(d):
     t, v = np.asarray(d.t_s), np.asarray(d.v_mps)
     st, so, sv = (np.asarray(x) for x in (d.strike_t_s, d.strike_offset, d.strike_valid))
     to, too, tv = (np.asarray(x) for x in (d.toe_t_s, d.toe_offset, d.toe_valid))
-    rows = []
-    for off in (0.0, 0.5):
-        s = np.sort(st[(sv > 0) & (so == off)])
-        toes = np.sort(to[(tv > 0) & (too == off)])
-        for a, b in zip(s, s[1:]):
-            after = toes[(toes > a) & (toes < b)]
-            sup = after[0] - a if after.size else np.nan
-            rows.append((float(np.interp(0.5 * (a + b), t, v)), b - a, sup, a))
-    rows = np.asarray(rows)
+    g = GaitStrides.from_times({f: st[(sv > 0) & (so == off)] for f, off in (("R", 0.0), ("L", 0.5))},
+                               {f: to[(tv > 0) & (too == off)] for f, off in (("R", 0.0), ("L", 0.5))}, source=d.name)
+    cycle, support = g.cycle_s(), g.support_s()
+    rows = np.asarray([(float(np.interp(g.strike_s[i] + 0.5 * cycle[i], t, v)), cycle[i], support[i], g.strike_s[i])
+                       for side in ("R", "L") for i in np.flatnonzero(g.of_side(side) & np.isfinite(cycle))])
     if rows.size == 0:
         raise InputError(f"{d.name}: no complete stride (two strikes of one foot) among the events")
     ok = np.abs(rows[:, 1] - np.median(rows[:, 1])) < 0.25 * np.median(rows[:, 1])
