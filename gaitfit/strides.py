@@ -126,7 +126,7 @@ def _validate(g: GaitStrides) -> None:
                          f"{g.side.shape}, {g.strike_s.shape}, {g.toe_off_s.shape}")
     bad = [i for i in range(n) if g.side[i] not in SIDES]
     if bad:
-        raise InputError(f"{where}: contact {bad[0]}: side {g.side[bad[0]]!r}; expected one of {SIDES}")
+        raise InputError(f"{where}: contact {bad[0]}: side {str(g.side[bad[0]])!r}; expected one of {SIDES}")
     for name in ("strike_s", "toe_off_s"):
         inf = np.flatnonzero(np.isinf(getattr(g, name)))
         if inf.size:
