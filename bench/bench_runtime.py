@@ -2,7 +2,8 @@
 
 1. Per-frame pose computation: gaitfit's NumPy runtime vs a baseline that evaluates the
    JAX core per frame (jitted pose_angles + planar_points, one dispatch per frame), and a
-   jitted batched evaluation of a whole chunk, all in this process.
+   jitted batched evaluation of a whole chunk, all in this process; also the runtime with a
+   profile's speed slope, at one speed and at a new speed every frame.
 2. A real-time replay of a simulated 60 s log (3 m/s, delta_s 1 cm, i.e. 300 pulses/s)
    at 120 Hz, lt mode, gaitfit then baseline: pulse-to-keyframe latency (arrival -> its
    keyframe solved, when the pulse arrives), pulse-to-frame latency (arrival -> the first
@@ -128,6 +129,35 @@ class WaveOneNumpyModel:
         return out
 
 
+class AtSpeed:
+    """The runtime's model asked at a belt speed per frame (a profile with a speed slope): one speed
+    throughout (its coefficients kept), or a new speed every frame (recomputed each time)."""
+
+    def __init__(self, model, speeds_mps):
+        self._m, self._v, self._i = model, speeds_mps, 0
+
+    def angles_rad(self, phase):
+        self._i += 1
+        return self._m.angles_rad(phase, self._v[self._i % self._v.size])
+
+    def root_xy_m(self, phase):
+        return self._m.root_xy_m(phase, self._v[self._i % self._v.size])
+
+    def points_m(self, a, root):
+        return self._m.points_m(a, root)
+
+
+def sloped_model(profile):
+    """The profile with a speed slope (2 degrees and 1 cm per m/s on every coefficient, about 3 m/s)."""
+    import dataclasses
+
+    from gaitfit.motion import JointProfiles, SpeedSlope
+    from gaitfit.runtime.model import RuntimeModel
+    p = profile.profile
+    slope = SpeedSlope(JointProfiles(np.full(p.angle_coef_rad.shape, np.deg2rad(2.0)), np.full(p.root_coef_m.shape, 0.01)), 3.0)
+    return RuntimeModel.from_profile(dataclasses.replace(profile, speed_slope=slope))
+
+
 def per_frame(profile, model, n=3000) -> dict:
     import jax
     import jax.numpy as jnp
@@ -140,8 +170,11 @@ def per_frame(profile, model, n=3000) -> dict:
     p0 = 0.37
     gap = np.max(np.abs(old.points_m(old.angles_rad(p0), old.root_xy_m(p0)) - model.points_m(model.angles_rad(p0), model.root_xy_m(p0))))
     print(f"  core definitions on numpy vs the wave-1 copy: max point difference {gap:.1e} m")
+    sloped = sloped_model(profile)
     for label, m in (("gaitfit numpy", model), ("baseline JAX per frame", JaxPoseModel(profile, model)),
-                     ("wave-1 NumPy copy", old), ("gaitfit numpy (again)", model)):
+                     ("wave-1 NumPy copy", old), ("gaitfit numpy (again)", model),
+                     ("gaitfit numpy, slope, one speed", AtSpeed(sloped, np.array([3.4]))),
+                     ("gaitfit numpy, slope, speed per frame", AtSpeed(sloped, np.linspace(2.0, 5.0, 997)))):
         t0 = time.perf_counter()
         for p in phases:
             m.points_m(m.angles_rad(p), m.root_xy_m(p))
