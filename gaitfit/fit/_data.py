@@ -85,32 +85,37 @@ def events_from_gait_events(ev) -> dict:
     return out
 
 
-def contacts(events: dict) -> list[tuple[str, float, float]]:
+def as_strides(events: dict | GaitStrides) -> GaitStrides:
+    """The events as a validated GaitStrides ({"R"/"L": {"strike_s", "toe_off_s"}} or one already)."""
+    return events if isinstance(events, GaitStrides) else GaitStrides.from_events(events)
+
+
+def contacts(events: dict | GaitStrides) -> list[tuple[str, float, float]]:
     """(side, strike_s, toe_off_s) in time order (NaN where one event is missing): GaitStrides' contacts."""
-    g = GaitStrides.from_events(events)
+    g = as_strides(events)
     return list(zip(g.side.tolist(), g.strike_s.tolist(), g.toe_off_s.tolist()))
 
 
-def flights(events: dict) -> tuple[np.ndarray, np.ndarray]:
+def flights(events: dict | GaitStrides) -> tuple[np.ndarray, np.ndarray]:
     """(mid time, duration) of each flight: toe-off of one foot to the next strike of the other."""
-    g = GaitStrides.from_events(events)
+    g = as_strides(events)
     f = g.flight_s()
     ok = np.isfinite(f) & (np.abs(f) < MAX_FLIGHT_S)
     return g.toe_off_s[ok] + 0.5 * f[ok], f[ok]
 
 
-def supports(events: dict) -> tuple[np.ndarray, np.ndarray]:
+def supports(events: dict | GaitStrides) -> tuple[np.ndarray, np.ndarray]:
     """(mid time, duration) of each contact: a strike to the toe-off of the same foot."""
-    g = GaitStrides.from_events(events)
+    g = as_strides(events)
     d = g.support_s()
     ok = np.isfinite(d) & (d > 0) & (d < MAX_SUPPORT_S)
     return g.strike_s[ok] + 0.5 * d[ok], d[ok]
 
 
-def strides(events: dict) -> tuple[np.ndarray, np.ndarray]:
+def strides(events: dict | GaitStrides) -> tuple[np.ndarray, np.ndarray]:
     """(mid time, cycle time) of each stride: a strike to the next strike of the same foot (right
     strides, then left), within 25 % of their median."""
-    g = GaitStrides.from_events(events)
+    g = as_strides(events)
     c = g.cycle_s()
     order = [i for side in ("R", "L") for i in np.flatnonzero(g.of_side(side) & np.isfinite(c))]
     mids, dur = g.strike_s[order] + 0.5 * c[order], c[order]
@@ -118,7 +123,7 @@ def strides(events: dict) -> tuple[np.ndarray, np.ndarray]:
     return mids[ok], dur[ok]
 
 
-def stance_intervals(events: dict, t: np.ndarray) -> np.ndarray:
+def stance_intervals(events: dict | GaitStrides, t: np.ndarray) -> np.ndarray:
     """[interval, foot R/L] 1.0 where frame interval [t_k, t_k+1] lies inside one measured contact
     (a strike to the toe-off of the same foot, as `supports` takes them) of that foot."""
     out = np.zeros((max(t.size - 1, 0), 2))
@@ -189,7 +194,7 @@ def _event_arrays(trial: Trial, t0: float, t1: float):
         raise InputError(f"{trial.name}: {n_strikes} foot strikes inside the tracks' time span; the fit needs "
                          f"at least {MIN_STRIKES} (give events from forces or foot markers)")
     out = [_pad(times), _pad(offsets), _pad(toes), _pad(toe_offsets)]
-    for mids, durs in (supports(trial.events), flights(trial.events), strides(trial.events)):
+    for mids, durs in (supports(g), flights(g), strides(g)):
         inside = (mids >= t0) & (mids <= t1)
         out += [_pad(mids[inside]), _pad(durs[inside])]
     return out

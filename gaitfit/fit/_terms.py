@@ -16,8 +16,8 @@ Reweighting, the uncertainty's bread rows and the result's statistics loop over 
 
 The stance term is a constraint of physics, not a measurement: its SD is the stated
 stance_sd_mps, not re-estimated (its scatter would only say how well the profile can follow it),
-and its robust weights (about that SD) let the heel rise at push-off and the foot roll over
-the toe where the profile's series cannot keep both still.
+and its robust weights (about that SD) let the foot roll over the toe at push-off, where the
+heel moves forward; the heel's vertical is free (it rises at heel-off), the toe's is held.
 
 An event term's SD is its scatter about its mean (a law that misses one speed by a constant
 must not make that trial's events count less, nor look like outliers); a duration is the
@@ -40,8 +40,7 @@ from gaitfit.skeleton import MODEL_POINTS
 
 MIN_MARKER_SD_M = 5e-4
 MIN_EVENT_SD_S = 1e-3
-STANCE_POINTS = ("R.heel", "R.toe", "L.heel", "L.toe")    # foot of each: STANCE_FEET[i // 2]
-STANCE_FEET = ("R", "L")
+STANCE_POINTS = ("R.heel", "R.toe", "L.heel", "L.toe")    # TrialData.stance_valid's foot R, R, L, L
 # which world velocity components of each STANCE_POINTS entry the term holds to the belt's:
 # both horizontal; the toe's vertical (it stays on the belt), not the heel's (it rises at heel-off)
 STANCE_AXES = ((1.0, 0.0), (1.0, 1.0), (1.0, 0.0), (1.0, 1.0))
