@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import time
@@ -158,6 +159,17 @@ def sloped_model(profile):
     return RuntimeModel.from_profile(dataclasses.replace(profile, speed_slope=slope))
 
 
+def min_of_repeats(m, phases, repeats: int = 300) -> float:
+    """Per-frame time, the fastest of many short runs (steadier than the mean on a loaded machine)."""
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for p in phases:
+            m.points_m(m.angles_rad(p), m.root_xy_m(p))
+        best = min(best, (time.perf_counter() - t0) / phases.size)
+    return best
+
+
 def per_frame(profile, model, n=3000) -> dict:
     import jax
     import jax.numpy as jnp
@@ -179,6 +191,7 @@ def per_frame(profile, model, n=3000) -> dict:
         for p in phases:
             m.points_m(m.angles_rad(p), m.root_xy_m(p))
         out[label] = (time.perf_counter() - t0) / n
+        out[label + " [min of repeats]"] = min_of_repeats(m, phases[:40])
     batched = jax.jit(jax.vmap(lambda p: pose_points_2d(profile.skeleton, profile.profile, p)))
     chunk = jnp.asarray(phases[:120])
     batched(chunk).block_until_ready()
@@ -293,7 +306,8 @@ def main() -> None:
     base = pf["baseline JAX per frame"]
     print("\nper-frame pose computation (angles + root + 19 points):")
     for k, v in pf.items():
-        print(f"  {k:38s} {v * 1e6:9.1f} us   ({base / v:5.1f}x faster than the baseline)")
+        b = pf["baseline JAX per frame [min of repeats]"] if k.endswith("[min of repeats]") else base
+        print(f"  {k:56s} {v * 1e6:9.1f} us   ({b / v:5.1f}x faster than the baseline)")
     print(f"  wave-1 copy / gaitfit numpy (best of the two runs): "
           f"{pf['wave-1 NumPy copy'] / min(pf['gaitfit numpy'], pf['gaitfit numpy (again)']):.2f}x")
     if args.per_frame:
