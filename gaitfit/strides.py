@@ -11,9 +11,11 @@ contacts, in this one place:
     flight_s[i]   the next contact's strike - toe_off_s[i], when it is the other foot's
 
 NaN where an event is missing or there is no such next contact. Validation refuses, naming the
-contact: a side other than R/L, arrays of different lengths, a time that is infinite, a contact
-with neither event, contacts out of time order, a toe-off at or before its strike, and a
-contact of one foot that lasts past that foot's next strike.
+contact: a side other than R/L, arrays of different lengths, a time that is infinite, contacts
+out of time order, a toe-off at or before its strike, and a contact of one foot that lasts past
+that foot's next strike. NaN is not refused: it is how the detectors say "not found", and they
+report contacts with neither event too (kept in place, so that a stride table's rows keep the
+detector's contact numbers; from_events drops them, having no time to sort them by).
 """
 from __future__ import annotations
 
@@ -132,10 +134,6 @@ def _validate(g: GaitStrides) -> None:
         if inf.size:
             raise InputError(f"{where}: contact {inf[0]} ({g.side[inf[0]]}): {name} = {getattr(g, name)[inf[0]]}; "
                              f"expected a time in seconds (NaN where not found)")
-    none = np.flatnonzero(np.isnan(g.strike_s) & np.isnan(g.toe_off_s))
-    if none.size:
-        raise InputError(f"{where}: contact {none[0]} ({g.side[none[0]]}): strike_s and toe_off_s are both NaN; "
-                         f"a contact needs at least one of its events")
     _validate_order(g, where)
 
 

@@ -43,7 +43,7 @@ def test_unpaired_times_pair_each_strike_with_its_toe_off():
 @pytest.mark.parametrize("side, on, off, message", [
     (["R", "L", "R"], [0.0, 0.72, 0.36], [0.25, 0.98, 0.60], "contact 2 (R) at 0.3600 s comes before contact 1"),
     (["R", "L"], [0.0, 0.36], [0.25, 0.30], "contact 1 (L): toe-off 0.3000 s is not after its strike 0.3600 s"),
-    (["R", "L"], [0.0, np.nan], [0.25, np.nan], "contact 1 (L): strike_s and toe_off_s are both NaN"),
+    (["R", "L"], [0.0, -np.inf], [0.25, 0.6], "contact 1 (L): strike_s = -inf"),
     (["R", "L"], [0.0, 0.36], [0.25, np.inf], "contact 1 (L): toe_off_s = inf"),
     (["R", "X"], [0.0, 0.36], [0.25, 0.60], "contact 1: side 'X'"),
     (["R", "R"], [0.0, 0.2], [0.25, 0.45], "foot R's contact 0 ends at 0.2500 s, after that foot's next contact"),
@@ -52,6 +52,13 @@ def test_unpaired_times_pair_each_strike_with_its_toe_off():
 def test_bad_contacts_are_refused_with_the_contact_named(side, on, off, message):
     with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
         GaitStrides(side, on, off, source="trial.csv")
+
+
+def test_not_found_events_stay_nan_and_contacts_without_either_are_kept_in_place():
+    g = GaitStrides(["R", "L", "R"], [0.0, np.nan, 0.72], [0.25, np.nan, 0.98])
+    np.testing.assert_allclose(g.cycle_s(), [0.72, np.nan, np.nan])
+    assert np.isnan(g.flight_s()[0]) and np.isnan(g.support_s()[1])
+    assert GaitStrides.from_events({"R": {"strike_s": [0.0, np.nan], "toe_off_s": [0.25, np.nan]}}).n_contacts == 1
 
 
 def test_unequal_event_lists_are_refused():
