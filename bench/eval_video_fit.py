@@ -12,8 +12,13 @@ support, flight and stride of the video fit against the measured events; then ea
 law coefficient of the video fit against the lab fit's 95 % interval. Run from the repo
 root (CPU heavy; nice it):
 
-    .venv/bin/python bench/eval_video_fit.py [--seconds 10] [--fps 60 150] [--out out/video_fit]
+    .venv/bin/python bench/eval_video_fit.py [--seconds 30] [--fps 60 150] [--out out/video_fit]
+                                             [--law-form select|power|saturating] [--fit-rate HZ]
                                              [--reuse] [--lab-from out/video_fit/eval_video_fit.json]
+
+Eq 1's form (--law-form select, the default) is chosen for each fit from that fit's own
+measured stride times (gaitfit.fit.stride_form_by_lack_of_fit: the paper's power law
+unless the trial means reject it), so the video fit's choice sees the video events only.
 """
 from __future__ import annotations
 
@@ -83,29 +88,47 @@ def plane_error(data: Path, trial: str, tracks, ms) -> dict:
     return out
 
 
-def fit_video(out: Path, fps: float, static):
+def fit_video(out: Path, fps: float, static, opts: dict):
     from gaitfit.io.trials import load_trial
-    from gaitfit.fit import fit
     trials = []
     for trial in TRIALS:
         stem = out / f"T{trial}_{int(fps)}fps"
         trials.append(load_trial(f"{stem}.tracks.csv,pulses={stem}.pulses.csv", static=static))
-    return fit([t for t, _ in trials], settings()), [m for _, m in trials]
+    res, form = fit_selected([t for t, _ in trials], opts)
+    return res, [m for _, m in trials], form
 
 
-def fit_lab(data: Path, seconds: float, static):
+def fit_selected(trials, opts: dict):
+    """The fit with eq 1's form chosen from these trials' own stride times (--law-form select)."""
+    from dataclasses import replace
+
+    from gaitfit.fit import fit
+    from gaitfit.fit._lack_of_fit import stride_form_by_lack_of_fit
+    s = settings()
+    if opts.get("fit_rate_hz"):
+        s = replace(s, fit_rate_hz=opts["fit_rate_hz"])
+    form, test = opts.get("law_form", "select"), None
+    if form == "select":
+        form, test = stride_form_by_lack_of_fit(trials)
+        print(f"  eq 1 form: {form} ({test.summary()})", flush=True)
+    res = fit(trials, replace(s, law_form=form))
+    return res, {"form": form, "test": test.summary() if test else "given", "fit_rate_hz": s.fit_rate_hz}
+
+
+def fit_lab(data: Path, seconds: float, static, opts: dict):
     from dataclasses import replace
 
     from gaitfit.io.trials import load_trial
-    from gaitfit.fit import fit
     trials = []
     for trial in TRIALS:
         spec = str(data / f"RBDS0041runT{trial}.txt")
         if (data / f"RBDS0041runT{trial}forces.txt").exists():
             spec += f",forces={data / f'RBDS0041runT{trial}forces.txt'}"
         t, m = load_trial(spec, static=static)
-        trials.append((replace(t, tracks=t.tracks.slice_time(t.tracks.times_s[0], t.tracks.times_s[0] + seconds)), m))
-    return fit([t for t, _ in trials], settings()), [m for _, m in trials]
+        t0 = t.tracks.times_s[0]
+        trials.append((replace(t, tracks=t.tracks.slice_time(t0, t0 + seconds)), m))
+    res, form = fit_selected([t for t, _ in trials], opts)
+    return res, [m for _, m in trials], form
 
 
 def settings():
@@ -138,17 +161,20 @@ def compare(video, lab) -> list[dict]:
         p = video.predict(tv["measured"]["speed_mps"])
         row = {"trial": tl["name"], "speed_mps": m["speed_mps"], "video_marker_rmse_mm": 1000 * tv["marker_rmse_all_m"],
                "lab_marker_rmse_mm": 1000 * tl["marker_rmse_all_m"]}
+        pl = lab.predict(m["speed_mps"]) if hasattr(lab, "predict") else {}
         for k in KEYS:
             row[k] = {"measured": m[k], "video_fit": p[k], "error": p[k] - m[k]}
+            if k in pl:
+                row[k]["lab_fit_error"] = pl[k] - m[k]
         rows.append(row)
     return rows
 
 
 def law_table(video, lab) -> dict:
-    ci = lab.ci95()
-    return {k: {"video": float(v), "lab": float(lv), "lab_ci95": ci[k], "video_ci95": video.ci95()[k],
+    ci, lab_v = lab.ci95(), dict(zip(lab.ci95(), lab.law_values()))
+    return {k: {"video": float(v), "lab": float(lab_v[k]), "lab_ci95": ci[k], "video_ci95": video.ci95()[k],
                 "inside": bool(ci[k][0] <= v <= ci[k][1])}
-            for k, v, lv in zip(ci, video.law_values(), lab.law_values())}
+            for k, v in zip(video.ci95(), video.law_values()) if k in ci}
 
 
 def print_rows(fps, tracking, rows, laws):
@@ -162,7 +188,8 @@ def print_rows(fps, tracking, rows, laws):
         s, f, L = r["support_time_s"], r["flight_time_s"], r["stride_length_m"]
         print(f"  {r['trial']}: cycle {c['video_fit']:.3f} vs {c['measured']:.3f} s ({100 * c['error'] / c['measured']:+.2f}%), "
               f"support {1000 * s['error']:+.1f} ms, flight {1000 * f['error']:+.1f} ms, stride "
-              f"{L['video_fit']:.3f} vs {L['measured']:.3f} m ({100 * L['error'] / L['measured']:+.2f}%), "
+              f"{L['video_fit']:.3f} vs {L['measured']:.3f} m ({100 * L['error'] / L['measured']:+.2f}%), lab law cycle "
+              f"{100 * c.get('lab_fit_error', float('nan')) / c['measured']:+.2f}%, "
               f"marker RMSE video {r['video_marker_rmse_mm']:.1f} mm / lab {r['lab_marker_rmse_mm']:.1f} mm")
     for k, v in laws.items():
         print(f"  {k}: video {v['video']:.4f} [{v['video_ci95'][0]:.4f}, {v['video_ci95'][1]:.4f}], lab {v['lab']:.4f} "
@@ -172,37 +199,50 @@ def print_rows(fps, tracking, rows, laws):
 def main():
     warnings.filterwarnings("ignore", category=RuntimeWarning)
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--fps", type=float, nargs="+", default=[60.0, 150.0])
     ap.add_argument("--out", default=str(ROOT / "out" / "video_fit"))
     ap.add_argument("--reuse", action="store_true", help="reuse rendered videos already in --out")
     ap.add_argument("--lab-from", help="take the lab-marker fit from an earlier run's eval_video_fit.json")
+    ap.add_argument("--law-form", default="select", help="eq 1's form: select (lack-of-fit test), power, saturating")
+    ap.add_argument("--fit-rate", type=float, help="marker frames per second in the fits (default: configs/fit.toml)")
     args = ap.parse_args()
     from gaitfit.io.markers import load_markers
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     data = data_dir(args.seconds)
     static = load_markers(data / "RBDS0041static.txt")
-    print(f"machine: {platform.machine()}, python {platform.python_version()}; data {data.name}, {args.seconds:g} s per trial")
+    opts = {"law_form": args.law_form, "fit_rate_hz": args.fit_rate}
+    print(f"machine: {platform.machine()}, python {platform.python_version()}; data {data.name}, {args.seconds:g} s per trial",
+          flush=True)
+    t0 = time.perf_counter()
+    tracking = {fps: {trial: render_and_track(data, trial, fps, args.seconds, out, args.reuse) for trial in TRIALS}
+                for fps in args.fps}
+    print(f"rendered and tracked ({time.perf_counter() - t0:.0f} s)", flush=True)
     t0 = time.perf_counter()
     if args.lab_from:
         lab = LabFromJson(Path(args.lab_from), next(iter(json.loads(Path(args.lab_from).read_text()))))
+        lab_form = {"form": "from " + args.lab_from}
         print(f"lab-marker fit: from {args.lab_from}")
     else:
-        lab, _ = fit_lab(data, args.seconds, static)
-        print(f"lab-marker fit: {lab.status} ({time.perf_counter() - t0:.0f} s)")
+        lab, _, lab_form = fit_lab(data, args.seconds, static, opts)
+        print(f"lab-marker fit: {lab.status} ({time.perf_counter() - t0:.0f} s)", flush=True)
     result = {}
     for fps in args.fps:
-        tracking = {trial: render_and_track(data, trial, fps, args.seconds, out, args.reuse) for trial in TRIALS}
         t0 = time.perf_counter()
-        video, methods = fit_video(out, fps, static)
+        video, methods, form = fit_video(out, fps, static, opts)
         rows, laws = compare(video, lab), law_table(video, lab)
         print(f"video fit at {fps:g} fps: {video.status} ({time.perf_counter() - t0:.0f} s); events {methods}")
-        print_rows(fps, tracking, rows, laws)
-        result[str(fps)] = {"tracking": tracking, "rows": rows, "laws": laws, "status": video.status}
+        print_rows(fps, tracking[fps], rows, laws)
+        result[str(fps)] = {"tracking": tracking[fps], "rows": rows, "laws": laws, "status": video.status,
+                            "form": form, "lab_form": lab_form, "seconds": args.seconds}
+        save(out, result, args.lab_from)
+
+
+def save(out: Path, result: dict, lab_from) -> None:
     from gaitfit.fit._profile import json_safe
     from gaitfit.io.atomic import write_atomic
-    name = "eval_video_fit.json" if not args.lab_from else "eval_video_fit_rerun.json"
+    name = "eval_video_fit.json" if not lab_from else "eval_video_fit_rerun.json"
     write_atomic(out / name, json.dumps(json_safe(result), indent=1) + "\n")
 
 

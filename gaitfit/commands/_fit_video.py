@@ -4,7 +4,12 @@ Landmarks in plane metres (each in its own plane, see gaitfit.vision.landmarks) 
 the fit's model points through the video marker set's [model] table; the offsets are
 the set's stated priors, or measured on the standing trial when --static is given.
 Events come from the landmark tracks (near foot always seen, far foot with gaps;
-contacts touching a gap are dropped), from forces=FILE or from events=CSV.
+contacts touching a gap are dropped), from forces=FILE or from events=CSV. They pass the
+same plausibility gates as lab events (gaitfit.checks), with the far foot's gaps
+understood: the far foot hides behind the near leg during its swing in every stride, so a
+stride is dropped for a gap only where the gap touches one of its own contacts (the
+contact's gap flag); a contact hidden whole breaks the feet's alternation and is caught
+there.
 """
 from __future__ import annotations
 
@@ -91,18 +96,30 @@ def _belt(opts: dict, spec: str):
 
 
 def _events(landmarks, ms, opts: dict, speed_mps: float):
+    """(events, method, plausibility problems) of a video trial."""
+    from gaitfit.checks import event_file_problems
     from gaitfit.events import detect_events
     from gaitfit.fit import events_from_gait_events
     if "events" in opts:
         from gaitfit.io.simfiles import load_events_csv
-        return load_events_csv(opts["events"]), "file"
+        events = load_events_csv(opts["events"])
+        return events, "file", event_file_problems(events, speed_mps)
     forces = None
     if "forces" in opts:
         from gaitfit.io.forces import load_forces
         forces = load_forces(opts["forces"])
-    ge = detect_events(with_toe_tips(landmarks, ms), markerset=event_markerset(ms), belt_speed_mps=speed_mps,
-                       forces=forces, marker_method=VIDEO_EVENT_METHOD)
-    return events_from_gait_events(ge), f"video {ge.method}"
+    feet, ems = with_toe_tips(landmarks, ms), event_markerset(ms)
+    ge = detect_events(feet, markerset=ems, belt_speed_mps=speed_mps, forces=forces, marker_method=VIDEO_EVENT_METHOD)
+    return events_from_gait_events(ge), f"video {ge.method}", video_event_problems(feet, ems, ge)
+
+
+def video_event_problems(feet, ems, ge) -> list[str]:
+    """gaitfit.checks.gait_event_problems for video events: the far foot's swing-phase gaps
+    (gaps_s) do not drop strides; a gap at a contact still does (GaitEvents.gap)."""
+    from dataclasses import replace
+
+    from gaitfit.checks import gait_event_problems
+    return gait_event_problems(feet, ems, replace(ge, gaps_s=np.zeros((0, 2))))
 
 
 def static_offsets(static, ms):
@@ -114,15 +131,21 @@ def static_offsets(static, ms):
     return offsets_from_static(static, ms, load_markerset("rbds"))
 
 
-def load_video_trial(path: str, opts: dict, *, spec: str, static=None):
-    """(gaitfit.fit.Trial of model points, event method) from a video or its tracks."""
+def load_video_trial(path: str, opts: dict, *, spec: str, static=None, allowed_problems: list | None = None):
+    """(gaitfit.fit.Trial of model points, event method) from a video or its tracks. Events that
+    fail the plausibility gates raise gaitfit.checks.ImplausibleEvents, unless `allowed_problems`
+    is a list: then the problems are appended to it (as gaitfit.io.trials.load_trial)."""
+    from gaitfit.checks import check_events
     from gaitfit.fit import Trial
     from gaitfit.io.video_tracks import load_video_markerset
     from gaitfit.vision.landmarks import model_points
     ms = load_video_markerset(opts.get("markerset", DEFAULT_VIDEO_MARKERSET))
     landmarks = landmark_tracks(path, opts, ms, spec=spec)
     speed, pulses, ev_speed = _belt(opts, spec)
-    events, method = _events(landmarks, ms, opts, ev_speed)
+    events, method, problems = _events(landmarks, ms, opts, ev_speed)
+    check_events(f"--trial {spec!r}", problems, allow=allowed_problems is not None)
+    if allowed_problems is not None:
+        allowed_problems += [f"{path}: {p}" for p in problems]
     tracks = model_points(landmarks, ms, static_offsets(static, ms))
     sources = {"markers": path, **{k: v for k, v in opts.items() if k in ("pulses", "forces", "events", "calibration")}}
     return Trial(tracks, events, belt_speed_mps=speed, pulses=pulses, name=Path(path).stem, sources=sources), method

@@ -104,7 +104,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     path, opts = parse_trial(spec)
     if _is_video_trial(path):
         from gaitfit.commands._fit_video import load_video_trial
-        return load_video_trial(path, opts, spec=spec, static=static)
+        return load_video_trial(path, opts, spec=spec, static=static, allowed_problems=allowed_problems)
     raw, fmt = _load_tracks(path)
     ms = load_markerset(markerset_name) if markerset_name else detect_markerset(raw)[0]
     speed = opts.get("belt_speed")

@@ -59,3 +59,66 @@ def test_pixel_only_tracks_ask_for_a_calibration(rendered, capsys):
     assert main(["fit", "--trial", f"{video},markerset=video_sagittal,pulses={d / 'pulses.csv'}",
                  "--out", str(d / "p.json")]) == 2
     assert "calibration=" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def tracked(rendered):
+    d, video = rendered
+    tracks = d / "gates.tracks.csv"
+    assert main(["track", str(video), "--markerset", "video_sagittal", "--calibration", str(d / "run.camera.toml"),
+                 "--out", str(tracks)]) == 0
+    return d, tracks
+
+
+def _feet(tracks_path):
+    from gaitfit.commands._fit_video import event_markerset, with_toe_tips
+    from gaitfit.events import detect_events
+    from gaitfit.io.video_tracks import load_video_markerset, load_video_tracks
+    ms = load_video_markerset("video_sagittal")
+    feet, ems = with_toe_tips(load_video_tracks(tracks_path), ms), event_markerset(ms)
+    return feet, ems, detect_events(feet, markerset=ems, belt_speed_mps=3.5, marker_method="thresholds")
+
+
+def test_video_events_pass_the_gates_with_the_far_foot_hidden_in_swing(tracked):
+    """The far foot hides behind the near leg in every stride: the lab gates would drop every stride
+    for a marker gap; the video gates keep those whose own contacts are seen."""
+    from gaitfit.checks import gait_event_problems
+    from gaitfit.commands._fit_video import video_event_problems
+    from gaitfit.io.trials import load_trial
+    d, tracks = tracked
+    feet, ems, ge = _feet(tracks)
+    assert ge.gaps_s.shape[0] >= 2 and not ge.gap.any()         # gaps between the far foot's contacts, none at one
+    assert any("strides kept" in p for p in gait_event_problems(feet, ems, ge))
+    assert video_event_problems(feet, ems, ge) == []
+    trial, method = load_trial(f"{tracks},pulses={d / 'pulses.csv'}")
+    assert method == "video markers" and trial.events["L"]["strike_s"].size >= 2
+
+
+def test_video_events_hidden_at_every_far_contact_are_implausible(tracked, capsys):
+    """The far foot occluded whenever it is on the belt (e.g. by the treadmill's side): its contacts
+    are gap-flagged, too few strides remain, the fit refuses (or goes on with the problem recorded)."""
+    from dataclasses import replace
+
+    from gaitfit.checks import ImplausibleEvents
+    from gaitfit.io.trials import load_trial
+    from gaitfit.io.video_tracks import load_video_tracks, save_video_tracks
+    d, tracks = tracked
+    t = load_video_tracks(tracks)
+    heel = t.names.index("L.Heel")
+    low = t.positions_m[:, heel, 1] < np.nanmin(t.positions_m[:, heel, 1]) + 0.04     # the far heel near the belt
+    pos, pix = t.positions_m.copy(), t.pixels.copy()
+    for n in ("L.Heel", "L.MT5", "L.Ankle"):
+        pos[low, t.names.index(n)] = np.nan
+        pix[low, t.names.index(n)] = np.nan
+    bad = d / "hidden_far_contacts.tracks.csv"
+    save_video_tracks(bad, replace(t, positions_m=pos, pixels=pix))
+    spec = f"{bad},pulses={d / 'pulses.csv'}"
+    with pytest.raises(ImplausibleEvents, match="strides kept") as exc:
+        load_trial(spec)
+    assert str(bad) in str(exc.value)
+    allowed = []
+    load_trial(spec, allowed_problems=allowed)
+    assert len(allowed) == 1 and allowed[0].startswith(str(bad)) and "strides kept" in allowed[0]
+    assert main(["fit", "--trial", spec, "--out", str(d / "bad.json")]) == 2
+    assert "implausible gait events" in capsys.readouterr().err
+    assert not (d / "bad.json").exists()
