@@ -14,7 +14,11 @@ root (CPU heavy; nice it):
 
     .venv/bin/python bench/eval_video_fit.py [--seconds 30] [--fps 60 150] [--out out/video_fit]
                                              [--law-form select|power|saturating] [--fit-rate HZ]
-                                             [--reuse] [--lab-from out/video_fit/eval_video_fit.json]
+                                             [--stage all|videos|lab|video] [--reuse]
+                                             [--lab-from out/video_fit/lab_fit.json]
+
+--stage lab fits the lab markers alone (-> OUT/lab_fit.json); --stage video renders, tracks
+and fits the videos against that file (--lab-from), so the two can run one after the other.
 
 Eq 1's form (--law-form select, the default) is chosen for each fit from that fit's own
 measured stride times (gaitfit.fit.stride_form_by_lack_of_fit: the paper's power law
@@ -137,31 +141,50 @@ def settings():
     return settings_from_dict(load_fit_config(ROOT / "configs" / "fit.toml"))
 
 
-class LabFromJson:
-    """The lab-marker fit's numbers as an earlier run of this script stored them (--lab-from)."""
+class LabSnapshot:
+    """What the comparison needs of the lab-marker fit, stored as lab_fit.json (--stage lab) and read
+    back (--lab-from): per trial the measured means, the marker RMSE and the law's prediction."""
 
-    def __init__(self, path: Path, fps: str):
-        r = json.loads(Path(path).read_text())[fps]
-        self._laws = r["laws"]
-        self.trials = [{"name": row["trial"], "marker_rmse_all_m": row["lab_marker_rmse_mm"] / 1000,
-                        "measured": {"speed_mps": row["speed_mps"], **{k: row[k]["measured"] for k in KEYS}}}
-                       for row in r["rows"]]
+    def __init__(self, d: dict):
+        self.d = d
+        self.trials = d["trials"]
+        self.status = d["status"]
+
+    @classmethod
+    def of(cls, res, form: dict) -> "LabSnapshot":
+        trials = [{"name": t["name"], "marker_rmse_all_m": t["marker_rmse_all_m"], "measured": t["measured"],
+                   "predicted": {k: float(v) for k, v in res.predict(t["measured"]["speed_mps"]).items() if k in KEYS}}
+                  for t in res.trials]
+        return cls({"trials": trials, "ci95": res.ci95(), "values": dict(zip(res.ci95(), map(float, res.law_values()))),
+                    "status": str(res.status), "form": form})
+
+    @classmethod
+    def load(cls, path) -> "LabSnapshot":
+        return cls(json.loads(Path(path).read_text()))
+
+    def save(self, path) -> None:
+        from gaitfit.fit._profile import json_safe
+        from gaitfit.io.atomic import write_atomic
+        write_atomic(path, json.dumps(json_safe(self.d), indent=1) + "\n")
 
     def ci95(self):
-        return {k: v["lab_ci95"] for k, v in self._laws.items()}
+        return self.d["ci95"]
 
     def law_values(self):
-        return [v["lab"] for v in self._laws.values()]
+        return list(self.d["values"].values())
+
+    def predicted(self, i: int) -> dict:
+        return self.trials[i]["predicted"]
 
 
 def compare(video, lab) -> list[dict]:
     rows = []
-    for tv, tl in zip(video.trials, lab.trials):
+    for i, (tv, tl) in enumerate(zip(video.trials, lab.trials)):
         m = tl["measured"]
         p = video.predict(tv["measured"]["speed_mps"])
         row = {"trial": tl["name"], "speed_mps": m["speed_mps"], "video_marker_rmse_mm": 1000 * tv["marker_rmse_all_m"],
                "lab_marker_rmse_mm": 1000 * tl["marker_rmse_all_m"]}
-        pl = lab.predict(m["speed_mps"]) if hasattr(lab, "predict") else {}
+        pl = lab.predicted(i)
         for k in KEYS:
             row[k] = {"measured": m[k], "video_fit": p[k], "error": p[k] - m[k]}
             if k in pl:
@@ -203,7 +226,10 @@ def main():
     ap.add_argument("--fps", type=float, nargs="+", default=[60.0, 150.0])
     ap.add_argument("--out", default=str(ROOT / "out" / "video_fit"))
     ap.add_argument("--reuse", action="store_true", help="reuse rendered videos already in --out")
-    ap.add_argument("--lab-from", help="take the lab-marker fit from an earlier run's eval_video_fit.json")
+    ap.add_argument("--stage", choices=("all", "videos", "lab", "video"), default="all",
+                    help="videos: render and track only; lab: the lab-marker fit only (-> OUT/lab_fit.json); "
+                         "video: render, track and the video fits, the lab fit read from --lab-from")
+    ap.add_argument("--lab-from", help="the lab-marker fit of an earlier --stage lab (its lab_fit.json)")
     ap.add_argument("--law-form", default="select", help="eq 1's form: select (lack-of-fit test), power, saturating")
     ap.add_argument("--fit-rate", type=float, help="marker frames per second in the fits (default: configs/fit.toml)")
     args = ap.parse_args()
@@ -213,20 +239,25 @@ def main():
     data = data_dir(args.seconds)
     static = load_markers(data / "RBDS0041static.txt")
     opts = {"law_form": args.law_form, "fit_rate_hz": args.fit_rate}
-    print(f"machine: {platform.machine()}, python {platform.python_version()}; data {data.name}, {args.seconds:g} s per trial",
-          flush=True)
+    print(f"machine: {platform.machine()}, python {platform.python_version()}; data {data.name}, {args.seconds:g} s per trial; "
+          f"stage {args.stage}", flush=True)
+    t0 = time.perf_counter()
+    if args.stage in ("all", "lab") or (args.stage == "video" and not args.lab_from):
+        lab_res, _, lab_form = fit_lab(data, args.seconds, static, opts)
+        lab = LabSnapshot.of(lab_res, lab_form)
+        lab.save(out / "lab_fit.json")
+        print(f"lab-marker fit: {lab.status} ({time.perf_counter() - t0:.0f} s) -> {out / 'lab_fit.json'}", flush=True)
+        if args.stage == "lab":
+            return
+    elif args.lab_from:
+        lab = LabSnapshot.load(args.lab_from)
+        print(f"lab-marker fit: from {args.lab_from} ({lab.d['form']})")
     t0 = time.perf_counter()
     tracking = {fps: {trial: render_and_track(data, trial, fps, args.seconds, out, args.reuse) for trial in TRIALS}
                 for fps in args.fps}
     print(f"rendered and tracked ({time.perf_counter() - t0:.0f} s)", flush=True)
-    t0 = time.perf_counter()
-    if args.lab_from:
-        lab = LabFromJson(Path(args.lab_from), next(iter(json.loads(Path(args.lab_from).read_text()))))
-        lab_form = {"form": "from " + args.lab_from}
-        print(f"lab-marker fit: from {args.lab_from}")
-    else:
-        lab, _, lab_form = fit_lab(data, args.seconds, static, opts)
-        print(f"lab-marker fit: {lab.status} ({time.perf_counter() - t0:.0f} s)", flush=True)
+    if args.stage == "videos":
+        return
     result = {}
     for fps in args.fps:
         t0 = time.perf_counter()
@@ -234,16 +265,15 @@ def main():
         rows, laws = compare(video, lab), law_table(video, lab)
         print(f"video fit at {fps:g} fps: {video.status} ({time.perf_counter() - t0:.0f} s); events {methods}")
         print_rows(fps, tracking[fps], rows, laws)
-        result[str(fps)] = {"tracking": tracking[fps], "rows": rows, "laws": laws, "status": video.status,
-                            "form": form, "lab_form": lab_form, "seconds": args.seconds}
-        save(out, result, args.lab_from)
+        result[str(fps)] = {"tracking": tracking[fps], "rows": rows, "laws": laws, "status": str(video.status),
+                            "form": form, "lab_form": lab.d["form"], "seconds": args.seconds}
+        save(out, result)
 
 
-def save(out: Path, result: dict, lab_from) -> None:
+def save(out: Path, result: dict) -> None:
     from gaitfit.fit._profile import json_safe
     from gaitfit.io.atomic import write_atomic
-    name = "eval_video_fit.json" if not lab_from else "eval_video_fit_rerun.json"
-    write_atomic(out / name, json.dumps(json_safe(result), indent=1) + "\n")
+    write_atomic(out / "eval_video_fit.json", json.dumps(json_safe(result), indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -84,6 +84,8 @@ def _track_backward(pixels, dets, forward: Tracker, labels, settings: TrackSetti
     tracker = Tracker(forward.state.names, forward.state.groups, back, settings)
     for i, det in enumerate(dets[f0::-1]):
         row = tracker.step(det, max_extra)
+        if i == 0 and f0 + 1 < len(pixels):
+            tracker.seed_velocity(pixels[f0] - pixels[f0 + 1])     # the forward pass's motion, reversed
         k = f0 - i
         if i:
             gap = np.isnan(pixels[k, :, 0])

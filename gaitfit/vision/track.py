@@ -59,17 +59,18 @@ class TrackState:
         self.vel_known = np.zeros(m, dtype=bool)
 
 
-def _assign(pred: np.ndarray, gate: np.ndarray, det: np.ndarray, weight: np.ndarray | None = None):
+def _assign(pred: np.ndarray, gate: np.ndarray, det: np.ndarray, weight: np.ndarray | None = None,
+            extra: np.ndarray | None = None):
     """Pairs (row, detection) of the optimal assignment inside each row's gate.
 
     Forbidden pairs cost BIG, so the solver first matches as many rows as the gates
-    allow, then minimises the (weighted) distance.
+    allow, then minimises the (weighted) distance plus `extra` [row, detection] (pixels).
     """
     if len(pred) == 0 or len(det) == 0:
         return []
     w = np.ones(len(pred)) if weight is None else weight
     d = np.linalg.norm(pred[:, None, :] - det[None, :, :2], axis=2)
-    cost = np.where(d <= gate[:, None], d * w[:, None], BIG)
+    cost = np.where(d <= gate[:, None], d * w[:, None] + (0.0 if extra is None else extra), BIG)
     rows, cols = linear_sum_assignment(cost)
     return [(r, c) for r, c in zip(rows, cols) if cost[r, c] < BIG]
 
@@ -164,7 +165,7 @@ class Tracker:
                 reach = max(2 * float(gate[rows].max()), self.s.init_gate_px)
                 pred[rows] += _common_offset(pred[rows], det[free, :2], reach, self.s.vote_tol_px)
         weight = np.where(st.lost[idx] == 0, 1.0, self.s.lost_cost_factor)
-        pairs = _assign(pred, gate, det[free], weight)
+        pairs = _assign(pred, gate, det[free], weight, self._length_cost(idx, det[free, :2]))
         taken = {r for r, _ in pairs}
         rival = [r for r in range(len(idx)) if r not in taken and st.lost[idx[r]] <= 1]
         for r, c in pairs:
@@ -172,6 +173,24 @@ class Tracker:
                 continue
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
+
+    def _length_cost(self, idx, det) -> np.ndarray:
+        """[row, detection]: for a marker coming back after a loss, how far each detection would put
+        it from its group partners seen last frame, against the group's learnt distances (pixels,
+        summed). A rigid segment's image length changes slowly, so a marker reappearing beside
+        an unlabelled look-alike (the far side's landmark, emerging from behind the near side)
+        takes the detection that keeps its segment's length, not the one nearer its extrapolation."""
+        st, gm = self.state, self.model
+        cost = np.zeros((len(idx), len(det)))
+        for r, m in enumerate(idx):
+            if st.lost[m] == 0:
+                continue
+            for a, b, ref in zip(gm.ia, gm.ib, gm.ref):
+                k = b if a == m else a if b == m else None
+                if k is None or st.lost[k] != 0 or not np.isfinite(ref):
+                    continue
+                cost[r] += np.abs(np.linalg.norm(det - (st.pos[k] + st.vel[k]), axis=1) - ref)
+        return cost
 
     def _ambiguous(self, idx, r, c, rival, pred, det) -> bool:
         """True when an unmatched marker of another group, seen until just now, explains detection c about as well.
@@ -349,6 +368,14 @@ class Tracker:
         st.pos[seen] = out[seen]
         st.lost[seen] = 0
         st.lost[~seen & (st.lost < 10 ** 6)] += 1
+
+    def seed_velocity(self, vel: np.ndarray) -> None:
+        """Per-frame velocities [marker, 2] known from elsewhere (NaN = unknown), e.g. a backward pass
+        from the forward pass's first frames: the first step then gates on motion, not a wide circle."""
+        st = self.state
+        ok = ~np.isnan(vel[:, 0]) & (st.lost == 0)
+        st.vel[ok] = vel[ok]
+        st.vel_known[ok] = True
 
     # -- one frame ------------------------------------------------------------------------
     def step(self, det: np.ndarray, max_extrapolate_frames: int) -> np.ndarray:

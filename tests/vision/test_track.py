@@ -75,3 +75,22 @@ def test_fill_gaps_fills_only_short_interior_gaps_and_flags_them():
     assert not fill_gaps(p, 0)[1].any()
     with pytest.raises(InputError):
         fill_gaps(p, -1)
+
+
+def test_marker_back_from_a_gap_keeps_its_segment_length_not_a_look_alike():
+    """A pelvis marker C (group with G, 100 px apart) hides for two frames while the segment turns
+    (C moves 14 px across the G-C line); it comes back beside an unlabelled look-alike (the far
+    side's landmark, never labelled) that lies nearer its straight-line extrapolation but 10 px
+    too close to G: C takes its own detection, and the look-alike stays unlabelled afterwards."""
+    t = np.arange(30)
+    g = np.stack([300 + 3.0 * t, np.full(30, 300.0)], axis=1)
+    c = g + [0.0, -100.0]
+    c[12:] += [14.0, 0.0]                                                      # the segment turned
+    far = g + [-4.0, -90.0]                                                    # look-alike, 90 px from G
+    hidden = (t >= 10) & (t < 12)
+    frames = [_det([g[k], None if hidden[k] else c[k]] + ([far[k]] if k >= 12 else [])) for k in t]
+    out = _run(Tracker(["G", "C"], [(0, 1)], {0: {0: tuple(g[0]), 1: tuple(c[0])}}), frames)
+    pred = c[9] + 3 * (c[9] - c[8])
+    assert np.linalg.norm(far[12] - pred) < np.linalg.norm(c[12] - pred)     # the trap: nearer the extrapolation
+    np.testing.assert_allclose(out[~hidden, 1], c[~hidden])
+    assert np.isnan(out[hidden, 1]).all()
