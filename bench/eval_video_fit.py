@@ -185,6 +185,9 @@ def compare(video, lab) -> list[dict]:
         row = {"trial": tl["name"], "speed_mps": m["speed_mps"], "video_marker_rmse_mm": 1000 * tv["marker_rmse_all_m"],
                "lab_marker_rmse_mm": 1000 * tl["marker_rmse_all_m"]}
         pl = lab.predicted(i)
+        eps = float(np.asarray(video.params.cadence_eps)[i])       # trial cadence / law cadence - 1
+        row["trial_cycle_s"] = {"measured": m["cycle_time_s"], "video_fit": p["cycle_time_s"] / (1 + eps),
+                                "error": p["cycle_time_s"] / (1 + eps) - m["cycle_time_s"]}
         for k in KEYS:
             row[k] = {"measured": m[k], "video_fit": p[k], "error": p[k] - m[k]}
             if k in pl:
@@ -212,7 +215,8 @@ def print_rows(fps, tracking, rows, laws):
         print(f"  {r['trial']}: cycle {c['video_fit']:.3f} vs {c['measured']:.3f} s ({100 * c['error'] / c['measured']:+.2f}%), "
               f"support {1000 * s['error']:+.1f} ms, flight {1000 * f['error']:+.1f} ms, stride "
               f"{L['video_fit']:.3f} vs {L['measured']:.3f} m ({100 * L['error'] / L['measured']:+.2f}%), lab law cycle "
-              f"{100 * c.get('lab_fit_error', float('nan')) / c['measured']:+.2f}%, "
+              f"{100 * c.get('lab_fit_error', float('nan')) / c['measured']:+.2f}%, the fit's own trial cycle "
+              f"{100 * r['trial_cycle_s']['error'] / c['measured']:+.2f}%, "
               f"marker RMSE video {r['video_marker_rmse_mm']:.1f} mm / lab {r['lab_marker_rmse_mm']:.1f} mm")
     for k, v in laws.items():
         print(f"  {k}: video {v['video']:.4f} [{v['video_ci95'][0]:.4f}, {v['video_ci95'][1]:.4f}], lab {v['lab']:.4f} "
