@@ -253,9 +253,8 @@ def main():
         print(f"lab-marker fit: {lab.status} ({time.perf_counter() - t0:.0f} s) -> {out / 'lab_fit.json'}", flush=True)
         if args.stage == "lab":
             return
-    elif args.lab_from:
-        lab = LabSnapshot.load(args.lab_from)
-        print(f"lab-marker fit: from {args.lab_from} ({lab.d['form']})")
+    else:
+        lab = None         # read when the first video fit is done (a --stage lab run may still be writing it)
     t0 = time.perf_counter()
     tracking = {fps: {trial: render_and_track(data, trial, fps, args.seconds, out, args.reuse) for trial in TRIALS}
                 for fps in args.fps}
@@ -266,12 +265,25 @@ def main():
     for fps in args.fps:
         t0 = time.perf_counter()
         video, methods, form = fit_video(out, fps, static, opts)
+        snap = LabSnapshot.of(video, form)          # the video fit's numbers, kept before any comparison
+        snap.d.update(cadence_eps=np.asarray(video.params.cadence_eps).tolist(), tracking=tracking[fps], events=methods)
+        snap.save(out / f"video_fit_{int(fps)}fps.json")
+        lab = lab or wait_for_lab(Path(args.lab_from))
         rows, laws = compare(video, lab), law_table(video, lab)
         print(f"video fit at {fps:g} fps: {video.status} ({time.perf_counter() - t0:.0f} s); events {methods}")
         print_rows(fps, tracking[fps], rows, laws)
         result[str(fps)] = {"tracking": tracking[fps], "rows": rows, "laws": laws, "status": str(video.status),
                             "form": form, "lab_form": lab.d["form"], "seconds": args.seconds}
         save(out, result)
+
+
+def wait_for_lab(path: Path) -> LabSnapshot:
+    while not path.exists():
+        print(f"waiting for {path}", flush=True)
+        time.sleep(30)
+    lab = LabSnapshot.load(path)
+    print(f"lab-marker fit: from {path} ({lab.d['form']})", flush=True)
+    return lab
 
 
 def save(out: Path, result: dict) -> None:
