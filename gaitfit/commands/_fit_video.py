@@ -38,24 +38,39 @@ def _toe_extension(ms, side: str) -> float:
                          f"found {k!r}") from None
 
 
+HEEL = "{S}.Heel.Event"
+
+
+def foot_markers(ms, key: str, side: str) -> list[str]:
+    """The [events] heel or forefoot markers of one side: a list with {S}, or a table { R = [...], L = [...] }
+    (a cluster set's far foot may carry other markers than the near one, e.g. MT1 for MT5)."""
+    spec = ms.events.get(key)
+    if isinstance(spec, dict):
+        spec = spec.get(side)
+    if not spec or not isinstance(spec, list):
+        raise InputError(f"{ms.path}: events from video need [events] {key} = [names with {{S}}] or "
+                         f"{{ R = [...], L = [...] }}; found {ms.events.get(key)!r}")
+    return [n.replace("{S}", side) for n in spec]
+
+
 def event_markerset(ms):
-    """The lab-style MarkerSet that gaitfit.events reads the landmark feet from (toe tips made by with_toe_tips)."""
+    """The lab-style MarkerSet that gaitfit.events reads the video feet from (heel points and toe tips
+    made by with_toe_tips)."""
     from gaitfit.markerset import MarkerSet
-    ev = ms.events
-    if not ev.get("heel") or not ev.get("forefoot"):
-        raise InputError(f"{ms.path}: events from video need an [events] table with heel and forefoot landmarks")
-    return MarkerSet(name=ms.name, points={}, heel=tuple(ev["heel"]), forefoot=(TOE_TIP,), toe_extension=0.0)
+    for side in ("R", "L"):
+        foot_markers(ms, "heel", side), foot_markers(ms, "forefoot", side)
+    return MarkerSet(name=ms.name, points={}, heel=(HEEL,), forefoot=(TOE_TIP,), toe_extension=0.0)
 
 
 def with_toe_tips(tracks, ms):
-    """Landmark tracks plus each side's virtual toe tip (forefoot + k (forefoot - heel), k per side)."""
+    """Video tracks plus each side's heel point and virtual toe tip (forefoot + k (forefoot - heel), k per side)."""
     from gaitfit.tracks import MarkerTracks
     cols, names = [tracks.positions_m], list(tracks.names)
     for side in ("R", "L"):
-        heel = np.mean([tracks.marker(n.replace("{S}", side)) for n in ms.events["heel"]], axis=0)
-        fore = np.mean([tracks.marker(n.replace("{S}", side)) for n in ms.events["forefoot"]], axis=0)
-        cols.append((fore + _toe_extension(ms, side) * (fore - heel))[:, None])
-        names.append(TOE_TIP.replace("{S}", side))
+        heel = np.mean([tracks.marker(n) for n in foot_markers(ms, "heel", side)], axis=0)
+        fore = np.mean([tracks.marker(n) for n in foot_markers(ms, "forefoot", side)], axis=0)
+        cols += [heel[:, None], (fore + _toe_extension(ms, side) * (fore - heel))[:, None]]
+        names += [HEEL.replace("{S}", side), TOE_TIP.replace("{S}", side)]
     return MarkerTracks(times_s=tracks.times_s, positions_m=np.concatenate(cols, axis=1), names=tuple(names),
                         rate_hz=tracks.rate_hz, source=tracks.source, meta=dict(tracks.meta))
 

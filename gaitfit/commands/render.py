@@ -81,7 +81,9 @@ def run(args) -> int:
                 sys.stderr.write(f"\rrendered {k + 1}/{n} frames")
     sys.stderr.write("\n")
     near = [k for k, n in enumerate(present) if ms.get("near_side") and n.startswith(ms["near_side"] + ".")]
-    z_mid = float(np.nanmedian(pos[:, near or slice(None), 2]))     # a landmark set: the near side's plane
+    # the calibrated plane: a landmark set's near side, else where the set's stated depths are 0
+    depth = np.array([float(ms.get("depth_m", {}).get(n, 0.0)) for n in present])
+    z_mid = float(np.nanmedian(pos[:, near, 2])) if near else float(np.nanmedian(pos[:, :, 2] + depth))
     calib = Calibration(camera=truth.camera, plane_h=plane_of_camera(truth.camera, z_mid), plane_method="renderer",
                         meta={"pose": True})
     stem = out.with_suffix("")

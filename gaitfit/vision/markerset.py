@@ -2,11 +2,12 @@
 
 Keys: `markers` (names), `links` (overlay skeleton), `[groups]` (rigid groups, top of
 the body first), `[detection]`, `[template]` (standing x, y metres per marker, for
-automatic labels), and for a landmark set (one marker per landmark, e.g.
-video_sagittal): `near_side`, `[depth_m]` (depth behind the calibrated plane),
-`[synthesis]` (how `gaitfit render` makes landmarks a lab trial lacks: lab marker-set
-point definitions) and `[model]` (the fit marker set: model point = landmark + offset
-in its segment's frame, see gaitfit.vision.landmarks). Pure Python + numpy.
+automatic labels), `[depth_m]` (depth behind the calibrated plane), `[model]` (the fit
+marker set: model point = marker + offset in its segment's frame, see
+gaitfit.vision.landmarks) and `[events]` (the feet's heel and forefoot markers), and for
+a landmark set (one marker per landmark, e.g. video_sagittal): `near_side` (whole-body
+automatic labels) and `[synthesis]` (how `gaitfit render` makes landmarks a lab trial
+lacks: lab marker-set point definitions). Pure Python + numpy.
 """
 from __future__ import annotations
 
@@ -138,8 +139,6 @@ def video_markerset_from_dict(p, data: dict) -> VideoMarkerSet:
     if bad:
         raise InputError(f"{p}: [depth_m] entries must be markers of the set with -1 < depth < 2 m: {bad}")
     model = _model(p, data.get("model", {}), names)
-    if model and not near:
-        raise InputError(f"{p}: a [model] table needs near_side (the side facing the camera)")
     return VideoMarkerSet(name=str(data.get("name", getattr(p, "stem", p))), names=tuple(names),
                           groups=_groups(p, data, names), template=_template(p, data, names),
                           links=tuple(tuple(x) for x in data.get("links", [])),

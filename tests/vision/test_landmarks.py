@@ -131,3 +131,28 @@ def test_no_labels_when_a_leg_is_missing(sag):
     from gaitfit.vision.autolabel_body import label_body
     det = _body_detections(sag)
     assert label_body(det[:-3], sag) is None
+
+
+def test_cluster_set_gives_the_lab_joint_centres_on_running_trials(rbds_dir):
+    """video_side (cluster plates): joint centres carried by the plates with offsets from the standing
+    trial match the rbds joint centres on the running trials (the plates' sagittal projection, i.e.
+    perfect tracks in their planes); the far leg's hip and knee are not in the set."""
+    from gaitfit.io.markers import load_markerset
+    from gaitfit.io.rbds import load_rbds_markers
+    from gaitfit.markerset import joint_centres
+    from gaitfit.vision.landmarks import model_points, offsets_from_static
+    side = load_video_markerset("video_side")
+    assert "L.knee" not in side.model and "L.hip" not in side.model
+    rbds = load_markerset("rbds")
+    static = load_rbds_markers(rbds_dir / "RBDS0041static.txt")
+    offsets = offsets_from_static(static, side, rbds)
+    np.testing.assert_allclose(offsets["R.knee"], side.model["R.knee"].offset_m, atol=1e-3)   # the stated priors
+    for trial in ("RBDS0041runT252.txt", "RBDS0041runT452.txt"):
+        run = load_rbds_markers(rbds_dir / trial).slice_time(0.0, 3.0)
+        plane = MarkerTracks(times_s=run.times_s, positions_m=run.select(side.names).positions_m[:, :, :2],
+                             names=side.names, rate_hz=run.rate_hz)
+        got = model_points(plane, side, offsets)
+        ref = joint_centres(run, rbds, static=static, names=list(side.model))
+        for name in side.model:       # measured 5-13 mm RMS over the three trials
+            err = np.linalg.norm(got.marker(name) - ref.marker(name)[:, :2], axis=1)
+            assert np.sqrt(np.nanmean(err ** 2)) < 0.015, (trial, name)

@@ -122,3 +122,33 @@ def test_video_events_hidden_at_every_far_contact_are_implausible(tracked, capsy
     assert main(["fit", "--trial", spec, "--out", str(d / "bad.json")]) == 2
     assert "implausible gait events" in capsys.readouterr().err
     assert not (d / "bad.json").exists()
+
+
+def test_cluster_plate_video_reaches_the_fit_inputs(tmp_path, rbds_dir, capsys):
+    """video_side: render -> track (automatic labels) -> the fit's trial (plate-carried joint centres with
+    offsets from the standing trial, events from the feet): joint centres within 15 mm of the lab's."""
+    from scipy.interpolate import interp1d
+
+    from gaitfit.io.markers import load_markers, load_markerset
+    from gaitfit.io.pulselog import save_pulse_log
+    from gaitfit.io.trials import load_trial
+    from gaitfit.markerset import joint_centres
+    from gaitfit.vision.evaluate import belt_pulse_log
+    run, static = rbds_dir / "RBDS0041runT352.txt", rbds_dir / "RBDS0041static.txt"
+    video, tracks = tmp_path / "side.avi", tmp_path / "side.tracks.csv"
+    assert main(["render", str(run), "--markerset", "video_side", "--out", str(video), "--fps", "60",
+                 "--size", "960x540", "--seconds", "3"]) == 0
+    assert main(["track", str(video), "--markerset", "video_side", "--calibration", str(tmp_path / "side.camera.toml"),
+                 "--out", str(tracks)]) == 0
+    capsys.readouterr()
+    save_pulse_log(tmp_path / "pulses.csv", belt_pulse_log(3.5, 3.0, jitter_s=1e-4))
+    st = load_markers(static)
+    trial, method = load_trial(f"{tracks},pulses={tmp_path / 'pulses.csv'},markerset=video_side", static=st)
+    assert method == "video markers" and min(len(e["strike_s"]) for e in trial.events.values()) >= 3
+    assert set(trial.tracks.names) == {"R.hip", "R.knee", "R.ankle", "R.heel", "R.toe", "L.ankle", "L.heel", "L.toe"}
+    lab = load_markers(run)
+    ref = joint_centres(lab, load_markerset("rbds"), static=st, names=list(trial.tracks.names))
+    for name in trial.tracks.names:     # measured 3-13 mm RMS on a 4 s clip
+        r = interp1d(ref.times_s, ref.marker(name)[:, :2], axis=0)(lab.times_s[0] + trial.tracks.times_s)
+        err = np.linalg.norm(trial.tracks.marker(name) - r, axis=1)
+        assert np.isfinite(err).mean() > 0.9 and np.sqrt(np.nanmean(err ** 2)) < 0.015, name
