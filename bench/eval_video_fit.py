@@ -274,7 +274,7 @@ def main():
         print_rows(fps, tracking[fps], rows, laws)
         result[str(fps)] = {"tracking": tracking[fps], "rows": rows, "laws": laws, "status": str(video.status),
                             "form": form, "lab_form": lab.d["form"], "seconds": args.seconds}
-        save(out, result)
+        save(out, result, "eval_video_fit.json" if len(args.fps) > 1 else f"eval_video_fit_{int(args.fps[0])}fps.json")
 
 
 def wait_for_lab(path: Path) -> LabSnapshot:
@@ -286,10 +286,10 @@ def wait_for_lab(path: Path) -> LabSnapshot:
     return lab
 
 
-def save(out: Path, result: dict) -> None:
+def save(out: Path, result: dict, name: str) -> None:
     from gaitfit.fit._profile import json_safe
     from gaitfit.io.atomic import write_atomic
-    write_atomic(out / "eval_video_fit.json", json.dumps(json_safe(result), indent=1) + "\n")
+    write_atomic(out / name, json.dumps(json_safe(result), indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -31,8 +31,11 @@ class GroupModel:
         self.ia, self.ib, self.pg = p[:, 0], p[:, 1], p[:, 2]
         self.ta, self.tb, self.tc, self.tg = t[:, 0], t[:, 1], t[:, 2], t[:, 3]
         self.ref = np.full(len(p), np.nan)
+        self.last = np.full(len(p), np.nan)      # each pair's distance when last seen together
+        self.prev = np.full(len(p), np.nan)      # ... in the previous frame (NaN unless seen together then)
+        self.rate = np.zeros(len(p))             # the fastest change per frame seen while tracked
         self.sign = np.zeros(len(t))
-        self.tol, self.tol_px, self.min_area, self.rate = length_tolerance, length_tolerance_px, min_area_fraction, learn_rate
+        self.tol, self.tol_px, self.min_area, self.learn_rate = length_tolerance, length_tolerance_px, min_area_fraction, learn_rate
 
     def _pair_bad(self, pts, sel=slice(None)):
         d = np.linalg.norm(pts[self.ia[sel]] - pts[self.ib[sel]], axis=1)
@@ -70,7 +73,18 @@ class GroupModel:
         new = ok & np.isnan(self.ref)
         self.ref[new] = d[new]
         upd = ok & ~new
-        self.ref[upd] = (1 - self.rate) * self.ref[upd] + self.rate * d[upd]
+        self.ref[upd] = (1 - self.learn_rate) * self.ref[upd] + self.learn_rate * d[upd]
+        both = ok & ~np.isnan(self.prev)
+        self.rate[both] = np.maximum(self.rate[both], np.abs(d[both] - self.prev[both]))
+        self.last[ok] = d[ok]
+        self.prev = np.where(ok, d, np.nan)
+
+    def reachable(self, pair: int, d_px, frames: int):
+        """Whether distance d_px of a pair can follow, after `frames` frames apart, its distance when last
+        seen together: it changes by at most its fastest change per frame seen so far (plus the tolerance)."""
+        if np.isnan(self.last[pair]):
+            return np.ones_like(np.asarray(d_px), dtype=bool)
+        return np.abs(np.asarray(d_px) - self.last[pair]) <= self.tol_px + self.rate[pair] * frames
         unknown = self.sign == 0
         if unknown.any():
             f = flatness(pts[self.ta], pts[self.tb], pts[self.tc])

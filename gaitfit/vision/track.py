@@ -179,17 +179,21 @@ class Tracker:
         it from its group partners seen last frame, against the group's learnt distances (pixels,
         summed). A rigid segment's image length changes slowly, so a marker reappearing beside
         an unlabelled look-alike (the far side's landmark, emerging from behind the near side)
-        takes the detection that keeps its segment's length, not the one nearer its extrapolation."""
+        takes the detection that keeps its segment's length, not the one nearer its extrapolation.
+        A detection the segment could not reach (its length changed faster than it has been seen
+        to change per frame) is refused (BIG): the look-alike alone, while the marker still hides."""
         st, gm = self.state, self.model
         cost = np.zeros((len(idx), len(det)))
         for r, m in enumerate(idx):
             if st.lost[m] == 0:
                 continue
-            for a, b, ref in zip(gm.ia, gm.ib, gm.ref):
+            for pair, (a, b, ref) in enumerate(zip(gm.ia, gm.ib, gm.ref)):
                 k = b if a == m else a if b == m else None
                 if k is None or st.lost[k] != 0 or not np.isfinite(ref):
                     continue
-                cost[r] += np.abs(np.linalg.norm(det - (st.pos[k] + st.vel[k]), axis=1) - ref)
+                d = np.linalg.norm(det - (st.pos[k] + st.vel[k]), axis=1)
+                cost[r] += np.abs(d - ref)
+                cost[r, ~gm.reachable(pair, d, int(st.lost[m]) + 1)] = BIG
         return cost
 
     def _ambiguous(self, idx, r, c, rival, pred, det) -> bool:
@@ -281,7 +285,7 @@ class Tracker:
                 if m in g:
                     pred[i] += r
         gate = self.s.reacquire_gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
-        for r, c in _assign(pred, gate, det[free]):
+        for r, c in _assign(pred, gate, det[free], extra=self._length_cost(idx, det[free, :2])):
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
 
