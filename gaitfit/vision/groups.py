@@ -78,6 +78,12 @@ class GroupModel:
         self.rate[both] = np.maximum(self.rate[both], np.abs(d[both] - self.prev[both]))
         self.last[ok] = d[ok]
         self.prev = np.where(ok, d, np.nan)
+        unknown = self.sign == 0
+        if unknown.any():
+            f = flatness(pts[self.ta], pts[self.tb], pts[self.tc])
+            with np.errstate(invalid="ignore"):
+                fix = unknown & (np.abs(f) > self.min_area)
+            self.sign[fix] = np.sign(f[fix])
 
     def reachable(self, pair: int, d_px, frames: int):
         """Whether distance d_px of a pair can follow, after `frames` frames apart, its distance when last
@@ -85,9 +91,3 @@ class GroupModel:
         if np.isnan(self.last[pair]):
             return np.ones_like(np.asarray(d_px), dtype=bool)
         return np.abs(np.asarray(d_px) - self.last[pair]) <= self.tol_px + self.rate[pair] * frames
-        unknown = self.sign == 0
-        if unknown.any():
-            f = flatness(pts[self.ta], pts[self.tb], pts[self.tc])
-            with np.errstate(invalid="ignore"):
-                fix = unknown & (np.abs(f) > self.min_area)
-            self.sign[fix] = np.sign(f[fix])
