@@ -20,9 +20,11 @@ import numpy as np
 from gaitfit.errors import InputError
 
 DEFAULT_VIDEO_MARKERSET = "video_sagittal"
-# gaitfit.events' marker method for video: on the 2.5 m/s trial's 60 fps landmark video the
-# threshold method's strikes are +3.8 / -2.8 ms from the force plate, the belt method's
-# +14.2 / +7.1 ms (its belt-speed match needs more than 60 samples a second); toe-offs agree.
+# gaitfit.events' marker method for video. Against the force plate on the full 2.5 m/s trial
+# (30 s landmark videos, near / far foot): threshold strikes +4.4 / -2.5 ms at 60 fps and
+# +3.0 / -2.6 ms at 150 fps, the belt method's +14.7 / +7.4 ms and +7.0 / +0.6 ms (its
+# belt-speed match needs more samples per contact than 60 fps gives). At 3.5 and 4.5 m/s the
+# belt method agrees better with the lab-marker events, which are the belt method themselves.
 VIDEO_EVENT_METHOD = "thresholds"
 
 
