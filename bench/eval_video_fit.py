@@ -45,7 +45,8 @@ def data_dir(seconds: float) -> Path:
     return ROOT / "data" / "rbds_sample" if seconds <= 10 else ROOT.parent / "shared" / "data" / "rbds"
 
 
-def render_and_track(data: Path, trial: str, fps: float, seconds: float, out: Path, reuse: bool = False) -> dict:
+def render_and_track(data: Path, trial: str, fps: float, seconds: float, out: Path, reuse: bool = False,
+                     reuse_tracks: bool = False) -> dict:
     from gaitfit.cli import main
     from gaitfit.commands.track import track_to_tracks
     from gaitfit.io.calibration import load_calibration
@@ -62,11 +63,16 @@ def render_and_track(data: Path, trial: str, fps: float, seconds: float, out: Pa
     t0 = time.perf_counter()
     from gaitfit.vision.autolabel import labels_from_template
     label_frame = min(labels_from_template(video, ms))
-    res, tracks = track_to_tracks(video, ms, load_calibration(f"{stem}.camera.toml"))
+    if reuse_tracks and Path(f"{stem}.tracks.csv").exists():
+        tracks = load_video_tracks(f"{stem}.tracks.csv")      # tracked by an earlier run
+        pixels, filled = tracks.pixels, tracks.filled
+    else:
+        res, tracks = track_to_tracks(video, ms, load_calibration(f"{stem}.camera.toml"))
+        pixels, filled = res.pixels, res.filled
+        save_video_tracks(f"{stem}.tracks.csv", tracks)
     track_s = time.perf_counter() - t0
-    save_video_tracks(f"{stem}.tracks.csv", tracks)
     truth = load_video_tracks(f"{stem}.truth.csv").select(ms.names)
-    st = compare_tracks(res.pixels, res.filled, truth.pixels, np.isnan(truth.pixels[..., 0]))
+    st = compare_tracks(pixels, filled, truth.pixels, np.isnan(truth.pixels[..., 0]))
     save_pulse_log(f"{stem}.pulses.csv", belt_pulse_log(TRIALS[trial], seconds, jitter_s=1e-4, seed=int(trial)))
     st.update(label_frame=label_frame, label_time_s=label_frame / fps, track_s=track_s,
               plane=plane_error(data, trial, tracks, ms))
@@ -230,6 +236,7 @@ def main():
     ap.add_argument("--fps", type=float, nargs="+", default=[60.0, 150.0])
     ap.add_argument("--out", default=str(ROOT / "out" / "video_fit"))
     ap.add_argument("--reuse", action="store_true", help="reuse rendered videos already in --out")
+    ap.add_argument("--reuse-tracks", action="store_true", help="reuse the tracks of an earlier run too")
     ap.add_argument("--stage", choices=("all", "videos", "lab", "video"), default="all",
                     help="videos: render and track only; lab: the lab-marker fit only (-> OUT/lab_fit.json); "
                          "video: render, track and the video fits, the lab fit read from --lab-from")
@@ -256,7 +263,8 @@ def main():
     else:
         lab = None         # read when the first video fit is done (a --stage lab run may still be writing it)
     t0 = time.perf_counter()
-    tracking = {fps: {trial: render_and_track(data, trial, fps, args.seconds, out, args.reuse) for trial in TRIALS}
+    tracking = {fps: {trial: render_and_track(data, trial, fps, args.seconds, out, args.reuse, args.reuse_tracks)
+                      for trial in TRIALS}
                 for fps in args.fps}
     print(f"rendered and tracked ({time.perf_counter() - t0:.0f} s)", flush=True)
     if args.stage == "videos":
