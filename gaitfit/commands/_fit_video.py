@@ -4,7 +4,12 @@ Landmarks in plane metres (each in its own plane, see gaitfit.vision.landmarks) 
 the fit's model points through the video marker set's [model] table; the offsets are
 the set's stated priors, or measured on the standing trial when --static is given.
 Events come from the landmark tracks (near foot always seen, far foot with gaps;
-contacts touching a gap are dropped), from forces=FILE or from events=CSV.
+contacts touching a gap are dropped), from forces=FILE or from events=CSV. They pass the
+same plausibility gates as lab events (gaitfit.checks), with the far foot's gaps
+understood: the far foot hides behind the near leg during its swing in every stride, so a
+stride is dropped for a gap only where the gap touches one of its own contacts (the
+contact's gap flag); a contact hidden whole breaks the feet's alternation and is caught
+there.
 """
 from __future__ import annotations
 
@@ -15,9 +20,11 @@ import numpy as np
 from gaitfit.errors import InputError
 
 DEFAULT_VIDEO_MARKERSET = "video_sagittal"
-# gaitfit.events' marker method for video: on the 2.5 m/s trial's 60 fps landmark video the
-# threshold method's strikes are +3.8 / -2.8 ms from the force plate, the belt method's
-# +14.2 / +7.1 ms (its belt-speed match needs more than 60 samples a second); toe-offs agree.
+# gaitfit.events' marker method for video. Against the force plate on the full 2.5 m/s trial
+# (30 s landmark videos, near / far foot): threshold strikes +4.4 / -2.5 ms at 60 fps and
+# +3.0 / -2.6 ms at 150 fps, the belt method's +14.7 / +7.4 ms and +7.0 / +0.6 ms (its
+# belt-speed match needs more samples per contact than 60 fps gives). At 3.5 and 4.5 m/s the
+# belt method agrees better with the lab-marker events, which are the belt method themselves.
 VIDEO_EVENT_METHOD = "thresholds"
 
 
@@ -33,24 +40,39 @@ def _toe_extension(ms, side: str) -> float:
                          f"found {k!r}") from None
 
 
+HEEL = "{S}.Heel.Event"
+
+
+def foot_markers(ms, key: str, side: str) -> list[str]:
+    """The [events] heel or forefoot markers of one side: a list with {S}, or a table { R = [...], L = [...] }
+    (a cluster set's far foot may carry other markers than the near one, e.g. MT1 for MT5)."""
+    spec = ms.events.get(key)
+    if isinstance(spec, dict):
+        spec = spec.get(side)
+    if not spec or not isinstance(spec, list):
+        raise InputError(f"{ms.path}: events from video need [events] {key} = [names with {{S}}] or "
+                         f"{{ R = [...], L = [...] }}; found {ms.events.get(key)!r}")
+    return [n.replace("{S}", side) for n in spec]
+
+
 def event_markerset(ms):
-    """The lab-style MarkerSet that gaitfit.events reads the landmark feet from (toe tips made by with_toe_tips)."""
+    """The lab-style MarkerSet that gaitfit.events reads the video feet from (heel points and toe tips
+    made by with_toe_tips)."""
     from gaitfit.markerset import MarkerSet
-    ev = ms.events
-    if not ev.get("heel") or not ev.get("forefoot"):
-        raise InputError(f"{ms.path}: events from video need an [events] table with heel and forefoot landmarks")
-    return MarkerSet(name=ms.name, points={}, heel=tuple(ev["heel"]), forefoot=(TOE_TIP,), toe_extension=0.0)
+    for side in ("R", "L"):
+        foot_markers(ms, "heel", side), foot_markers(ms, "forefoot", side)
+    return MarkerSet(name=ms.name, points={}, heel=(HEEL,), forefoot=(TOE_TIP,), toe_extension=0.0)
 
 
 def with_toe_tips(tracks, ms):
-    """Landmark tracks plus each side's virtual toe tip (forefoot + k (forefoot - heel), k per side)."""
+    """Video tracks plus each side's heel point and virtual toe tip (forefoot + k (forefoot - heel), k per side)."""
     from gaitfit.tracks import MarkerTracks
     cols, names = [tracks.positions_m], list(tracks.names)
     for side in ("R", "L"):
-        heel = np.mean([tracks.marker(n.replace("{S}", side)) for n in ms.events["heel"]], axis=0)
-        fore = np.mean([tracks.marker(n.replace("{S}", side)) for n in ms.events["forefoot"]], axis=0)
-        cols.append((fore + _toe_extension(ms, side) * (fore - heel))[:, None])
-        names.append(TOE_TIP.replace("{S}", side))
+        heel = np.mean([tracks.marker(n) for n in foot_markers(ms, "heel", side)], axis=0)
+        fore = np.mean([tracks.marker(n) for n in foot_markers(ms, "forefoot", side)], axis=0)
+        cols += [heel[:, None], (fore + _toe_extension(ms, side) * (fore - heel))[:, None]]
+        names += [HEEL.replace("{S}", side), TOE_TIP.replace("{S}", side)]
     return MarkerTracks(times_s=tracks.times_s, positions_m=np.concatenate(cols, axis=1), names=tuple(names),
                         rate_hz=tracks.rate_hz, source=tracks.source, meta=dict(tracks.meta))
 
@@ -91,18 +113,30 @@ def _belt(opts: dict, spec: str):
 
 
 def _events(landmarks, ms, opts: dict, speed_mps: float):
+    """(events, method, plausibility problems) of a video trial."""
+    from gaitfit.checks import event_file_problems
     from gaitfit.events import detect_events
     from gaitfit.fit import events_from_gait_events
     if "events" in opts:
         from gaitfit.io.simfiles import load_events_csv
-        return load_events_csv(opts["events"]), "file"
+        events = load_events_csv(opts["events"])
+        return events, "file", event_file_problems(events, speed_mps)
     forces = None
     if "forces" in opts:
         from gaitfit.io.forces import load_forces
         forces = load_forces(opts["forces"])
-    ge = detect_events(with_toe_tips(landmarks, ms), markerset=event_markerset(ms), belt_speed_mps=speed_mps,
-                       forces=forces, marker_method=VIDEO_EVENT_METHOD)
-    return events_from_gait_events(ge), f"video {ge.method}"
+    feet, ems = with_toe_tips(landmarks, ms), event_markerset(ms)
+    ge = detect_events(feet, markerset=ems, belt_speed_mps=speed_mps, forces=forces, marker_method=VIDEO_EVENT_METHOD)
+    return events_from_gait_events(ge), f"video {ge.method}", video_event_problems(feet, ems, ge)
+
+
+def video_event_problems(feet, ems, ge) -> list[str]:
+    """gaitfit.checks.gait_event_problems for video events: the far foot's swing-phase gaps
+    (gaps_s) do not drop strides; a gap at a contact still does (GaitEvents.gap)."""
+    from dataclasses import replace
+
+    from gaitfit.checks import gait_event_problems
+    return gait_event_problems(feet, ems, replace(ge, gaps_s=np.zeros((0, 2))))
 
 
 def static_offsets(static, ms):
@@ -114,15 +148,21 @@ def static_offsets(static, ms):
     return offsets_from_static(static, ms, load_markerset("rbds"))
 
 
-def load_video_trial(path: str, opts: dict, *, spec: str, static=None):
-    """(gaitfit.fit.Trial of model points, event method) from a video or its tracks."""
+def load_video_trial(path: str, opts: dict, *, spec: str, static=None, allowed_problems: list | None = None):
+    """(gaitfit.fit.Trial of model points, event method) from a video or its tracks. Events that
+    fail the plausibility gates raise gaitfit.checks.ImplausibleEvents, unless `allowed_problems`
+    is a list: then the problems are appended to it (as gaitfit.io.trials.load_trial)."""
+    from gaitfit.checks import check_events
     from gaitfit.fit import Trial
     from gaitfit.io.video_tracks import load_video_markerset
     from gaitfit.vision.landmarks import model_points
     ms = load_video_markerset(opts.get("markerset", DEFAULT_VIDEO_MARKERSET))
     landmarks = landmark_tracks(path, opts, ms, spec=spec)
     speed, pulses, ev_speed = _belt(opts, spec)
-    events, method = _events(landmarks, ms, opts, ev_speed)
+    events, method, problems = _events(landmarks, ms, opts, ev_speed)
+    check_events(f"--trial {spec!r}", problems, allow=allowed_problems is not None)
+    if allowed_problems is not None:
+        allowed_problems += [f"{path}: {p}" for p in problems]
     tracks = model_points(landmarks, ms, static_offsets(static, ms))
     sources = {"markers": path, **{k: v for k, v in opts.items() if k in ("pulses", "forces", "events", "calibration")}}
     return Trial(tracks, events, belt_speed_mps=speed, pulses=pulses, name=Path(path).stem, sources=sources), method
