@@ -18,6 +18,7 @@ from jaxtyping import Array, Float
 from gaitfit import _jax  # noqa: F401
 from gaitfit.errors import InputError
 from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.strides import GaitStrides
 
 EVENT_PAD = 16
 MIN_STRIKES = 3
@@ -65,6 +66,7 @@ class TrialData(eqx.Module):
     cycle_t_s: Array                     # mid-stride time (strike to next strike of the same foot)
     cycle_s: Array                       # measured stride (cycle) time
     cycle_valid: Array
+    stance_valid: Array                  # [interval, foot R/L]: 1 where frames k and k+1 both lie in one contact
     t0_s: Array
     duration_s: Array
     belt_t_s: Array                      # the belt (s_m, v_mps) on a grid reaching CLOCK_REACH_S beyond the
@@ -83,48 +85,52 @@ def events_from_gait_events(ev) -> dict:
     return out
 
 
-def contacts(events: dict) -> list[tuple[str, float, float]]:
-    """(side, strike_s, toe_off_s) in time order (NaN where one event is missing)."""
-    rows = []
-    for side in ("R", "L"):
-        e = events.get(side, {})
-        for a, b in zip(np.asarray(e.get("strike_s", []), float), np.asarray(e.get("toe_off_s", []), float)):
-            rows.append((side, float(a), float(b)))
-    return sorted(rows, key=lambda r: r[1] if np.isfinite(r[1]) else r[2])
+def as_strides(events: dict | GaitStrides) -> GaitStrides:
+    """The events as a validated GaitStrides ({"R"/"L": {"strike_s", "toe_off_s"}} or one already)."""
+    return events if isinstance(events, GaitStrides) else GaitStrides.from_events(events)
 
 
-def flights(events: dict) -> tuple[np.ndarray, np.ndarray]:
+def contacts(events: dict | GaitStrides) -> list[tuple[str, float, float]]:
+    """(side, strike_s, toe_off_s) in time order (NaN where one event is missing): GaitStrides' contacts."""
+    g = as_strides(events)
+    return list(zip(g.side.tolist(), g.strike_s.tolist(), g.toe_off_s.tolist()))
+
+
+def flights(events: dict | GaitStrides) -> tuple[np.ndarray, np.ndarray]:
     """(mid time, duration) of each flight: toe-off of one foot to the next strike of the other."""
-    c = contacts(events)
-    mids, durs = [], []
-    for (s0, _, off0), (s1, on1, _) in zip(c, c[1:]):
-        f = on1 - off0
-        if s0 != s1 and np.isfinite(f) and abs(f) < MAX_FLIGHT_S:
-            mids.append(0.5 * (on1 + off0)), durs.append(f)
-    return np.asarray(mids), np.asarray(durs)
+    g = as_strides(events)
+    f = g.flight_s()
+    ok = np.isfinite(f) & (np.abs(f) < MAX_FLIGHT_S)
+    return g.toe_off_s[ok] + 0.5 * f[ok], f[ok]
 
 
-def supports(events: dict) -> tuple[np.ndarray, np.ndarray]:
+def supports(events: dict | GaitStrides) -> tuple[np.ndarray, np.ndarray]:
     """(mid time, duration) of each contact: a strike to the toe-off of the same foot."""
-    mids, durs = [], []
-    for _, on, off in contacts(events):
-        d = off - on
-        if np.isfinite(d) and 0 < d < MAX_SUPPORT_S:
-            mids.append(0.5 * (on + off)), durs.append(d)
-    return np.asarray(mids), np.asarray(durs)
+    g = as_strides(events)
+    d = g.support_s()
+    ok = np.isfinite(d) & (d > 0) & (d < MAX_SUPPORT_S)
+    return g.strike_s[ok] + 0.5 * d[ok], d[ok]
 
 
-def strides(events: dict) -> tuple[np.ndarray, np.ndarray]:
-    """(mid time, cycle time) of each stride: a strike to the next strike of the same foot."""
-    mids, dur = [], []
-    for side in ("R", "L"):
-        s = np.sort(np.asarray(events.get(side, {}).get("strike_s", []), float))
-        s = s[np.isfinite(s)]
-        mids += list(0.5 * (s[1:] + s[:-1]))
-        dur += list(np.diff(s))
-    mids, dur = np.asarray(mids), np.asarray(dur)
+def strides(events: dict | GaitStrides) -> tuple[np.ndarray, np.ndarray]:
+    """(mid time, cycle time) of each stride: a strike to the next strike of the same foot (right
+    strides, then left), within 25 % of their median."""
+    g = as_strides(events)
+    c = g.cycle_s()
+    order = [i for side in ("R", "L") for i in np.flatnonzero(g.of_side(side) & np.isfinite(c))]
+    mids, dur = g.strike_s[order] + 0.5 * c[order], c[order]
     ok = np.abs(dur - np.median(dur)) < 0.25 * np.median(dur) if dur.size else np.zeros(0, bool)
     return mids[ok], dur[ok]
+
+
+def stance_intervals(events: dict | GaitStrides, t: np.ndarray) -> np.ndarray:
+    """[interval, foot R/L] 1.0 where frame interval [t_k, t_k+1] lies inside one measured contact
+    (a strike to the toe-off of the same foot, as `supports` takes them) of that foot."""
+    out = np.zeros((max(t.size - 1, 0), 2))
+    for side, on, off in contacts(events):
+        if np.isfinite(off - on) and 0 < off - on < MAX_SUPPORT_S:
+            out[:, "RL".index(side)] += (t[:-1] >= on) & (t[1:] <= off)
+    return np.minimum(out, 1.0)
 
 
 def _pad(values, fill=0.0):
@@ -175,10 +181,9 @@ def _belt_reach(trial: Trial, t: np.ndarray, window_s: float):
 
 def _event_arrays(trial: Trial, t0: float, t1: float):
     times, offsets, toes, toe_offsets = [], [], [], []
+    g = GaitStrides.from_events(trial.events, source=trial.name)
     for side, off in (("R", 0.0), ("L", 0.5)):
-        e = trial.events.get(side, {})
-        st = np.asarray(e.get("strike_s", []), float)
-        to = np.asarray(e.get("toe_off_s", []), float)
+        st, to = g.strike_s[g.of_side(side)], g.toe_off_s[g.of_side(side)]
         st, to = st[(st >= t0) & (st <= t1)], to[(to >= t0) & (to <= t1)]
         times += list(st)
         offsets += [off] * st.size
@@ -189,7 +194,7 @@ def _event_arrays(trial: Trial, t0: float, t1: float):
         raise InputError(f"{trial.name}: {n_strikes} foot strikes inside the tracks' time span; the fit needs "
                          f"at least {MIN_STRIKES} (give events from forces or foot markers)")
     out = [_pad(times), _pad(offsets), _pad(toes), _pad(toe_offsets)]
-    for mids, durs in (supports(trial.events), flights(trial.events), strides(trial.events)):
+    for mids, durs in (supports(g), flights(g), strides(g)):
         inside = (mids >= t0) & (mids <= t1)
         out += [_pad(mids[inside]), _pad(durs[inside])]
     return out
@@ -219,6 +224,7 @@ def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float)
                      support_t_s=jnp.asarray(sm), support_s=jnp.asarray(sd), support_valid=jnp.asarray(sdv),
                      flight_t_s=jnp.asarray(fm), flight_s=jnp.asarray(fd), flight_valid=jnp.asarray(fv),
                      cycle_t_s=jnp.asarray(cm), cycle_s=jnp.asarray(cd), cycle_valid=jnp.asarray(cv),
+                     stance_valid=jnp.asarray(stance_intervals(trial.events, t)),
                      t0_s=jnp.asarray(t[0]), duration_s=jnp.asarray(t[-1] - t[0]),
                      belt_t_s=jnp.asarray(tb), belt_s_m=jnp.asarray(sb), belt_v_mps=jnp.asarray(vb),
                      points=tuple(names), name=trial.name)
