@@ -17,6 +17,9 @@ class FitStatus(enum.StrEnum):
 
 MAX_STEPS_ADVICE = ("the last pass stopped at max_steps before converging: raise max_steps or check the start "
                     "(events, speeds); intervals are unreliable")
+# optimistix's least_squares reports its own step limit as nonlinear_max_steps_reached; the
+# plain max_steps_reached is the inner (linear) solvers' code. Both mean "raise max_steps".
+STEP_LIMITS = (optx.RESULTS.nonlinear_max_steps_reached, optx.RESULTS.max_steps_reached)
 NON_FINITE_ADVICE = "the solver produced non-finite parameters: check the inputs (units, marker names, events)"
 
 
@@ -28,6 +31,6 @@ def status_of(passes, theta) -> tuple[FitStatus, str]:
     if last == optx.RESULTS.successful:
         steps = sum(p.steps for p in passes)
         return FitStatus.OK, f"converged in {steps} Levenberg-Marquardt steps over {len(passes)} passes"
-    if last == optx.RESULTS.max_steps_reached:
+    if last in STEP_LIMITS:
         return FitStatus.MAX_STEPS, MAX_STEPS_ADVICE
     return FitStatus.FAILED, f"the solver stopped: {optx.RESULTS[last]!s}"
