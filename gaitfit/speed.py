@@ -20,6 +20,9 @@ same in `analyse_pulses` (whole arrays) and `SpeedEstimator` (one row at a time)
    after window_s / 2 and fully after window_s plus one pulse interval; gain at
    frequency f is |sinc(f * window_s)|. `SpeedSettings.wobble_window_s` (50 ms) keeps
    the within-stride wobble (gain 0.97 at 3 Hz); `window_s` (1 s) smooths it away.
+   The speed is capped at `max_speed_mps`, the same bound the debounce uses: a short
+   window at a segment's start can hold one row that counts several pulses (one HID
+   report) a millisecond after the first row, which would read as 30 m/s.
 6. gaps (unplug): speed is NaN from the gap start until the next pulse; no pulses are
    inferred across a gap; the distance counts only pulses seen.
 """
@@ -114,6 +117,7 @@ class PulseAnalysis:
     delta_s_m: float
     timeout_s: float
     window_s: float
+    max_speed_mps: float
     pulses: int
     dropouts: int
     dropout_t_s: np.ndarray
@@ -138,7 +142,7 @@ class PulseAnalysis:
         known = (k >= 0) & (t < self.valid_until_s[self.seg[kk]]) & (self.t_s[kk] > seg_start)
         lo = np.maximum(self.t_s[kk] - w, seg_start)
         v = (self.dist_m[kk] - np.interp(lo, self.t_s, self.dist_m)) / np.where(known, self.t_s[kk] - lo, 1.0)
-        out[known] = v[known]
+        out[known] = np.minimum(v[known], self.max_speed_mps)
         out[known & (t - self.t_s[kk] > self.timeout_s)] = 0.0
         return out
 
@@ -177,7 +181,7 @@ def analyse_pulses(seq, t_s, *, delta_s_m: float, gaps=(), settings: SpeedSettin
     return PulseAnalysis(
         t_s=T[last_of_time], dist_m=S[last_of_time], seg=seg[last_of_time], seg_t0_s=seg_t0[last_of_time],
         valid_until_s=valid_until, delta_s_m=float(delta_s_m), timeout_s=s.timeout_s(delta_s_m),
-        window_s=s.window_s, pulses=int(T.size and 1 + C.sum()), dropouts=int(missed.sum()),
+        window_s=s.window_s, max_speed_mps=float(s.max_speed_mps), pulses=int(T.size and 1 + C.sum()), dropouts=int(missed.sum()),
         dropout_t_s=T[missed > 0], bounces=int(count_nd[bounce].sum()), duplicates=int((~keep).sum()),
         stops=int(stop.sum()))
 
@@ -285,7 +289,7 @@ class SpeedEstimator:
         lo = max(t_k - self.window_s, self._seg_t0)
         (t0, s0), (t1, s1) = self._hist[0], self._hist[1]
         s_lo = s0 if lo <= t0 else s0 + (lo - t0) * ((s1 - s0) / (t1 - t0))
-        return (s_k - s_lo) / (t_k - lo)
+        return min((s_k - s_lo) / (t_k - lo), self.s.max_speed_mps)
 
 
 def summarise(analysis: PulseAnalysis, *, gaps=(), per_second_window_s: float = 1.0) -> dict:

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from gaitfit.errors import InputError
@@ -23,6 +23,9 @@ rows = st.lists(st.tuples(st.floats(0.0005, 0.4), st.integers(1, 4)), min_size=2
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(rows=rows, mode=st.sampled_from(["lt", "exact"]), gap_at=st.integers(0, 200))
+# found by hypothesis: a 3-pulse report 1 ms after the first row read as 30 m/s (0.43 m in a frame)
+@example(rows=[(0.284, 4), (0.001, 3), (0.4, 1)], mode="lt", gap_at=200)
+@example(rows=[(0.284, 4), (0.001, 3), (0.4, 1)], mode="exact", gap_at=200)
 def test_any_pulse_stream_keeps_phase_monotone_and_bounded(rows, mode, gap_at):
     rt = Runtime(MODEL, delta_s_m=0.01, mode=mode)
     t, seq, events = 0.0, 0, []

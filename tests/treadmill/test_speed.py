@@ -197,3 +197,15 @@ def test_summary_has_the_documented_keys():
     s = summarise(analyse_pulses(np.arange(t.size), t, delta_s_m=DS))
     assert {"duration_s", "pulses", "distance_m", "speed_mps", "dropouts"} <= set(s)
     assert set(s["speed_mps"]) == {"mean", "min", "max"} and len(s["speed_per_s_mps"]) == 5
+
+
+def test_speed_never_reads_above_the_belt_bound_at_a_segment_start():
+    # one row, then a report counting 3 pulses 1 ms later (accepted: not faster than the
+    # debounce interval per row); the window clipped at the start would say 30 m/s
+    seq, t = np.array([4, 7, 8]), np.array([0.2840, 0.2850, 0.30])
+    s = SpeedSettings()
+    offline = analyse_pulses(seq, t, delta_s_m=0.01, settings=s).speed_at(np.array([0.2855]))
+    live = SpeedEstimator(delta_s_m=0.01, settings=s)
+    live.push_many(seq[:2], t[:2])
+    assert offline[0] == pytest.approx(s.max_speed_mps)
+    assert live.speed_at(0.2855) == pytest.approx(s.max_speed_mps)
