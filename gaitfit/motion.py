@@ -106,17 +106,24 @@ class JointProfiles(eqx.Module):
 class SpeedSlope(eqx.Module):
     """The profiles' change per m/s of belt speed about a reference speed: at speed v the joint
     angles and pelvis are those of `profile` plus (v - reference_speed_mps) times those of `slope`
-    (the fit's speed-dependent profile; the runtime and keyframes replay it the same way)."""
+    (the fit's speed-dependent profile; the runtime and keyframes replay it the same way).
+    Outside [speed_min_mps, speed_max_mps] (a fitted profile: the speeds it was fitted at) the
+    pose is held at the nearest end: a line fitted over 2.5-4.5 m/s says nothing about 0 m/s,
+    where a stopping avatar would otherwise extrapolate it."""
 
     slope: JointProfiles                          # coefficients per m/s (angles rad, pelvis m)
     reference_speed_mps: Float[AnyArray, ""] = eqx.field(converter=jnp.asarray)
+    speed_min_mps: Float[AnyArray, ""] = eqx.field(default=-np.inf, converter=jnp.asarray)
+    speed_max_mps: Float[AnyArray, ""] = eqx.field(default=np.inf, converter=jnp.asarray)
 
 
 def speed_offset_mps(slope: SpeedSlope | None, speed_mps: ArrayLike, *, xp=jnp):
-    """v - v_ref (0 without a slope): the factor of the slope's profile at speed v."""
+    """clip(v, speed_min, speed_max) - v_ref (0 without a slope): the factor of the slope's profile at speed v."""
     if slope is None:
         return xp.zeros_like(xp.asarray(speed_mps, dtype=xp.float64))
-    return xp.asarray(speed_mps, dtype=xp.float64) - xp.asarray(slope.reference_speed_mps, dtype=xp.float64)
+    v = xp.clip(xp.asarray(speed_mps, dtype=xp.float64), xp.asarray(slope.speed_min_mps, dtype=xp.float64),
+                xp.asarray(slope.speed_max_mps, dtype=xp.float64))
+    return v - xp.asarray(slope.reference_speed_mps, dtype=xp.float64)
 
 
 def speed_pose(profile: JointProfiles, slope: SpeedSlope | None, phase: ArrayLike, speed_mps: ArrayLike):

@@ -97,6 +97,8 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
                                         "root_coef_m": np.asarray(p.root_slope_m).tolist()}
     prov = {"gaitfit_version": __version__, "inputs": list(inputs), "settings": s.to_dict(),
             "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
-    slope = SpeedSlope(slope_of(p), float(result.problem.v_ref_mps)) if s.speed_dependent_profile else None
+    speeds = [t["measured"]["speed_mps"] for t in result.trials]
+    slope = SpeedSlope(slope_of(p), float(result.problem.v_ref_mps), min(speeds), max(speeds)) \
+        if s.speed_dependent_profile else None
     return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=json_safe(fit),
                          provenance=json_safe(prov), speed_slope=slope)

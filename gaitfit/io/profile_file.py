@@ -29,7 +29,7 @@ import numpy as np
 from gaitfit import __version__
 from gaitfit.angles import PROFILE_JOINTS
 from gaitfit.errors import InputError
-from gaitfit.io.profile_checks import validate_profile
+from gaitfit.io.profile_checks import speed_range_mps, validate_profile
 from gaitfit.io.text import read_text
 from gaitfit.io.atomic import write_atomic
 from gaitfit.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, GaitLaws
@@ -64,7 +64,9 @@ def _series_to_dict(prof: JointProfiles, suffix: str) -> dict:
 def _slope_to_dict(slope: SpeedSlope | None) -> dict:
     if slope is None:
         return {}
-    return {"speed_slope": {"reference_speed_mps": float(slope.reference_speed_mps),
+    lo, hi = float(slope.speed_min_mps), float(slope.speed_max_mps)
+    held = {"speed_range_mps": [lo, hi]} if np.isfinite(lo) and np.isfinite(hi) else {}
+    return {"speed_slope": {"reference_speed_mps": float(slope.reference_speed_mps), **held,
                             **_series_to_dict(slope.slope, SLOPE_SUFFIX)}}
 
 
@@ -138,7 +140,20 @@ def _speed_slope(d, path, base: JointProfiles) -> SpeedSlope | None:
         raise InputError(f"{path}: profile speed slope: expected series of the profile's shape "
                          f"{tuple(base.angle_coef_rad.shape)} and a reference speed > 0; found "
                          f"{tuple(slope.angle_coef_rad.shape)} and {v_ref!r}")
-    return SpeedSlope(slope, v_ref)
+    lo, hi = _slope_range(pr.get("speed_slope", {}), fit, path)
+    return SpeedSlope(slope, v_ref, lo, hi)
+
+
+def _slope_range(sl: dict, fit: dict, path) -> tuple[float, float]:
+    """profile.speed_slope.speed_range_mps, else (older files) the speeds the fit's trials ran
+    at, else unbounded."""
+    if "speed_range_mps" not in sl:
+        return speed_range_mps(fit) if fit.get("trials") else (-np.inf, np.inf)
+    r = sl["speed_range_mps"]
+    if not (isinstance(r, list) and len(r) == 2 and all(isinstance(v, (int, float)) for v in r) and 0 < r[0] <= r[1]):
+        raise InputError(f"{path}: profile.speed_slope.speed_range_mps: expected [low, high] m/s with "
+                         f"0 < low <= high, found {r!r}")
+    return float(r[0]), float(r[1])
 
 
 def _series(pr: dict, path, where: str, suffix: str, listed: bool = False) -> JointProfiles:

@@ -7,6 +7,7 @@ with numpy as its array namespace: one definition, no per-frame JAX dispatch.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 
@@ -42,7 +43,8 @@ def _slope_fields(slope) -> dict:
         return {}
     return dict(angle_slope_rad=np.asarray(slope.slope.angle_coef_rad, dtype=float),
                 root_slope_m=np.asarray(slope.slope.root_coef_m, dtype=float),
-                reference_speed_mps=float(slope.reference_speed_mps))
+                reference_speed_mps=float(slope.reference_speed_mps),
+                speed_range_mps=(float(slope.speed_min_mps), float(slope.speed_max_mps)))
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,7 @@ class RuntimeModel:
     angle_slope_rad: np.ndarray | None = None   # per m/s about reference_speed_mps (RunnerProfile.speed_slope)
     root_slope_m: np.ndarray | None = None
     reference_speed_mps: float = 0.0
+    speed_range_mps: tuple[float, float] = (-math.inf, math.inf)   # the slope is held outside it
     _coef_cache: list = field(default_factory=lambda: [None, None, None], repr=False, compare=False)
 
     @classmethod
@@ -105,7 +108,8 @@ class RuntimeModel:
             return self.angle_coef_rad, self.root_coef_m
         cache = self._coef_cache
         if cache[0] != speed_mps:
-            dv = float(speed_mps) - self.reference_speed_mps
+            lo, hi = self.speed_range_mps
+            dv = min(max(float(speed_mps), lo), hi) - self.reference_speed_mps
             cache[:] = speed_mps, self.angle_coef_rad + dv * self.angle_slope_rad, self.root_coef_m + dv * self.root_slope_m
         return cache[1], cache[2]
 

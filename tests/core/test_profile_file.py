@@ -4,6 +4,7 @@ import json
 import numpy as np
 import pytest
 
+from gaitfit.errors import InputError
 from gaitfit.io.profile_file import load_profile, profile_to_dict, save_profile
 from gaitfit.profile import paper_default_profile
 from gaitfit.simulate import sample_runner
@@ -113,4 +114,17 @@ def test_speed_slope_of_another_shape_is_rejected(tmp_path):
     d["profile"]["speed_slope"]["root_coef_m_per_mps"] = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
     (tmp_path / "bad.json").write_text(json.dumps(d))
     with pytest.raises(Exception, match="profile.*expected 6 angle series and 2 root series"):
+        load_profile(tmp_path / "bad.json")
+
+
+def test_speed_slope_range_round_trip_and_bad_range_named(tmp_path):
+    import dataclasses
+    p = _with_slope()
+    p = dataclasses.replace(p, speed_slope=dataclasses.replace(p.speed_slope, speed_min_mps=2.5, speed_max_mps=4.5))
+    q = load_profile(save_profile(tmp_path / "p.json", p))
+    assert (float(q.speed_slope.speed_min_mps), float(q.speed_slope.speed_max_mps)) == (2.5, 4.5)
+    d = profile_to_dict(p)
+    d["profile"]["speed_slope"]["speed_range_mps"] = [4.5, 2.5]
+    (tmp_path / "bad.json").write_text(json.dumps(d))
+    with pytest.raises(InputError, match=r"bad\.json.*speed_range_mps"):
         load_profile(tmp_path / "bad.json")

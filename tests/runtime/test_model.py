@@ -115,3 +115,24 @@ def test_runtime_speed_slope_equals_the_core(seed):
         by_hand = pose_angles(profile.profile, phi) + (v - 3.2) * pose_angles(slope.slope, phi)
         np.testing.assert_allclose(m.angles_rad(phi, v), np.asarray(by_hand), atol=RANDOM_TOL, rtol=0)
     np.testing.assert_array_equal(m.angles_rad(0.3, None), m.angles_rad(0.3, 3.2))
+
+
+def test_speed_slope_is_held_outside_its_fitted_speeds():
+    """A slope fitted over 2.5-4.5 m/s: at 0 m/s (a stopping avatar) and 6 m/s the pose is the
+    one at the nearest fitted speed, in the core and in the runtime alike."""
+    import dataclasses
+    from gaitfit.motion import JointProfiles, SpeedSlope, speed_pose
+    base = paper_default_profile()
+    c = base.profile.angle_coef_rad.shape[1]
+    rng = np.random.default_rng(7)
+    slope = SpeedSlope(JointProfiles(np.deg2rad(rng.normal(0, 5, (6, c))), rng.normal(0, 0.01, (2, c))), 3.5, 2.5, 4.5)
+    prof = dataclasses.replace(base, speed_slope=slope)
+    model = RuntimeModel.from_profile(prof)
+    phase = np.array([0.1, 0.6])
+    for outside, end in ((0.0, 2.5), (6.0, 4.5)):
+        a_out, _ = speed_pose(prof.profile, slope, phase, outside)
+        a_end, _ = speed_pose(prof.profile, slope, phase, end)
+        np.testing.assert_allclose(np.asarray(a_out), np.asarray(a_end), atol=1e-12)
+        np.testing.assert_allclose(model.angles_rad(0.1, outside), model.angles_rad(0.1, end), atol=1e-12)
+    a_in, _ = speed_pose(prof.profile, slope, phase, 3.0)
+    assert not np.allclose(np.asarray(a_in), np.asarray(a_end))
