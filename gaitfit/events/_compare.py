@@ -28,8 +28,8 @@ def _matched_diffs(test: GaitEvents, reference: GaitEvents) -> tuple[np.ndarray,
     d_off = np.full(reference.n_contacts, np.nan)
     for i in range(reference.n_contacts):
         on_t, off_t = test.of_side(reference.side[i])
-        if on_t.size == 0 or not np.isfinite(on_t).any():
-            continue
+        if on_t.size == 0 or not np.isfinite(on_t).any() or not np.isfinite(reference.strike_s[i]):
+            continue            # nothing to match (a reference contact without a strike: unmatched)
         j = int(np.nanargmin(np.abs(on_t - reference.strike_s[i])))
         if abs(on_t[j] - reference.strike_s[i]) <= MATCH_WINDOW_S:
             d_on[i] = on_t[j] - reference.strike_s[i]

@@ -158,3 +158,20 @@ def test_swing_gap_drops_the_strides_spanning_it(model_set):
     tab = stride_table(ev)
     spanning = [r for r in tab.rows if r["strike_s"] - 0.02 <= mid_swing <= r["next_strike_s"] + 0.02]
     assert spanning == [] and tab.dropped["marker gap"] == 2      # the L and the R stride around it
+
+
+def test_compare_counts_a_reference_contact_without_a_strike_as_unmatched():
+    """A reference (force) contact whose strike is NaN cannot be matched: it is unmatched, and
+    the others are scored as before (it used to raise numpy's All-NaN slice error)."""
+    side = np.array(list("RLRL"))
+    on = np.array([0.0, 0.5, 1.0, 1.5])
+    test = GaitEvents(side=side, strike_s=on + 0.002, toe_off_s=on + 0.301, gap=np.zeros(4, bool),
+                      belt_speed_mps=3.0, method="markers")
+    ref_on = on.copy()
+    ref_on[2] = np.nan
+    ref = GaitEvents(side=side, strike_s=ref_on, toe_off_s=on + 0.3, gap=np.zeros(4, bool),
+                     belt_speed_mps=3.0, method="force")
+    c = compare_events(test, ref)
+    assert c["unmatched"] == 1
+    assert c["strike"]["n"] == 3 and c["strike"]["mean_ms"] == pytest.approx(2.0)
+    assert c["toe_off"]["mean_ms"] == pytest.approx(1.0)
