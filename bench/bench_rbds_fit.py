@@ -1,10 +1,11 @@
 """Benchmark: the shared runner's three-speed joint fit, the earlier solver (baseline) and the
 conditioned one, in the same process and on the same data.
 
-Baseline = `conditioning = "none"`: Levenberg-Marquardt in the raw parameters with the Cauchy
-rtol/atol stop. gaitfit = the default `conditioning = "fisher"` (each pass in coordinates
-whitened by its start information; stop at `step_tol_se`). Both use configs/fit.toml
-otherwise. Prints per fit: LM steps per pass (load-independent), compile and solve seconds
+Baseline = the earlier settings: `conditioning = "none"` (Levenberg-Marquardt in the raw
+parameters with the Cauchy rtol/atol stop) and markers at BASELINE_FIT_RATE_HZ, the rate
+configs/fit.toml used before. gaitfit = configs/fit.toml as it is (`conditioning = "fisher"`:
+each pass in coordinates whitened by its start information, stop at `step_tol_se`; markers
+at the config's `fit_rate_hz`). Prints per fit: LM steps per pass (load-independent), compile and solve seconds
 (CompileTimer: solve = everything that is not tracing, lowering or XLA), the laws, and the
 accuracy table of bench/eval_rbds.py; then the largest change of each figure (cycle time and
 stride length in % of the measured value, support and flight in ms, marker RMSE in mm) and
@@ -12,6 +13,7 @@ of each law coefficient in its standard errors. The load average is printed with
 
     .venv/bin/python bench/bench_rbds_fit.py                       # full 30 s trials (../shared/data/rbds)
     .venv/bin/python bench/bench_rbds_fit.py --data data/rbds_sample   # the 10 s sample
+    .venv/bin/python bench/bench_rbds_fit.py --fit-rate 50             # gaitfit at the baseline's rate
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import eval_rbds  # noqa: E402
 
+BASELINE_FIT_RATE_HZ = 50.0   # configs/fit.toml's marker rate before the conditioned solver
 FIGURES = {"cycle_time_s": ("%", True), "stride_length_m": ("%", True), "support_time_s": ("ms", False),
            "flight_time_s": ("ms", False)}
 
@@ -68,6 +71,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=str(Path(__file__).resolve().parents[2] / "shared" / "data" / "rbds"))
     ap.add_argument("--skip-baseline", action="store_true")
+    ap.add_argument("--fit-rate", type=float, help="gaitfit's run only: marker frames subsampled to this rate "
+                    "(Hz) instead of the config's, to see what a rate costs in accuracy")
     ap.add_argument("--json")
     a = ap.parse_args()
     loaded = eval_rbds.load(Path(a.data))
@@ -75,8 +80,11 @@ def main():
     s = eval_rbds.settings()
     out = {"data": a.data, "cpus": os.cpu_count()}
     if not a.skip_baseline:
-        out["baseline"] = run(trials, methods, dataclasses.replace(s, conditioning="none"), "baseline (conditioning none)")
-    out["gaitfit"] = run(trials, methods, s, f"gaitfit (conditioning {s.conditioning}, step_tol_se {s.step_tol_se:g})")
+        base = dataclasses.replace(s, conditioning="none", fit_rate_hz=BASELINE_FIT_RATE_HZ)
+        out["baseline"] = run(trials, methods, base, f"baseline (conditioning none, fit rate {base.fit_rate_hz:g} Hz)")
+    g = s if a.fit_rate is None else dataclasses.replace(s, fit_rate_hz=a.fit_rate)
+    out["gaitfit"] = run(trials, methods, g, f"gaitfit (conditioning {g.conditioning}, step_tol_se {g.step_tol_se:g}, "
+                                             f"fit rate {g.fit_rate_hz:g} Hz)")
     if not a.skip_baseline:
         b, g = out["baseline"], out["gaitfit"]
         out["change"] = compare(b, g)
