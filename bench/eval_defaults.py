@@ -24,12 +24,8 @@ def cohort(n, seed):
     from gaitfit.population import RunnerData, trial_durations
     crs = draw_cohort(n, seed)
     durs = [[trial_durations(e, v) for v, e in simulate_trial_events(c)] for c in crs]
-    runners = []
-    for c, ds in zip(crs, durs):
-        m = [d.means() for d in ds]
-        g = lambda k: np.array([x[k] for x in m])
-        runners.append(RunnerData(c.name, c.height_m, float(c.runner.skeleton.leg_length_m), c.sex, g("speed_mps"),
-                                  g("cycle_time_s"), g("support_time_s"), g("flight_time_s")))
+    runners = [RunnerData.from_durations(c.name, c.height_m, float(c.runner.skeleton.leg_length_m), c.sex, ds)
+               for c, ds in zip(crs, durs)]
     return crs, durs, runners
 
 

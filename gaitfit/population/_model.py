@@ -48,6 +48,14 @@ class RunnerData:
     support_s: np.ndarray
     flight_s: np.ndarray
 
+    @classmethod
+    def from_durations(cls, name, height_m, leg_length_m, sex, trials) -> "RunnerData":
+        """From the runner's TrialDurations (one per trial): each trial's mean durations."""
+        m = [t.means() for t in trials]
+        col = lambda k: np.array([x[k] for x in m])
+        return cls(name, height_m, leg_length_m, sex, col("speed_mps"), col("cycle_time_s"), col("support_time_s"),
+                   col("flight_time_s"))
+
     def only_trials(self, idx) -> "RunnerData":
         pick = lambda a: np.asarray(a)[list(idx)]
         return RunnerData(self.name, self.height_m, self.leg_length_m, self.sex, pick(self.speed_mps),

@@ -19,13 +19,8 @@ def sim_cohort():
 
 def _runner_data(crs, durs):
     from gaitfit.population import RunnerData
-    out = []
-    for c, ds in zip(crs, durs):
-        m = [d.means() for d in ds]
-        g = lambda k: np.array([x[k] for x in m])
-        out.append(RunnerData(c.name, c.height_m, float(c.runner.skeleton.leg_length_m), c.sex, g("speed_mps"),
-                              g("cycle_time_s"), g("support_time_s"), g("flight_time_s")))
-    return out
+    return [RunnerData.from_durations(c.name, c.height_m, float(c.runner.skeleton.leg_length_m), c.sex, ds)
+            for c, ds in zip(crs, durs)]
 
 
 def _fit(durs, crs, prior_w=None):
