@@ -1,9 +1,16 @@
 """Foot sliding of a fitted profile replayed from pulses (not a test).
 
-A stance foot should move with the belt: in the world frame its sole midpoint stays put
-from strike to toe-off. This replays profiles from constant-speed pulse logs (delta_s 1 cm)
-at 2.5, 3.5 and 4.5 m/s without pinning and prints the range of the sole midpoint's world x
-per stance (gaitfit.runtime.metrics.FootSlide), mean and max, in "lt" and "exact" modes.
+A stance foot should not slide on the belt. This replays profiles from constant-speed pulse
+logs (delta_s 1 cm) at 2.5, 3.5 and 4.5 m/s without pinning and prints, per stance, in "lt" and
+"exact" modes, mean and max of two measures (gaitfit.runtime.metrics.FootSlide), both in the
+belt frame:
+  contact  the point on the belt, the lower of heel and toe, each while it is the lower one
+           (contact_point_slide_m): the measure the sliding target is judged by. A real foot rolls
+           over its heel and then its toe; rolling moves the contact point without sliding.
+  midpoint the range of the sole midpoint's x: it counts that roll as sliding (the runner's own
+           lab markers "slide" 3-5 cm per contact by it), kept for comparison with older figures.
+--lab prints both measures on the shared runner's own heel and toe markers inside its measured
+contacts: the reference a real, non-sliding foot gives.
 
 The runtime replays a profile's speed slope (RunnerProfile.speed_slope, gaitfit.motion.speed_pose),
 as the fit defines it. --fit-rbds fits the shared runner first (configs/fit.toml; the first S
@@ -11,16 +18,20 @@ seconds of each trial at a fit rate; optionally with the stance term) and prints
 marker RMSE with the sliding; --save keeps that profile.
 Run: .venv/bin/python bench/bench_sliding.py PROFILE.json [...]
      .venv/bin/python bench/bench_sliding.py --fit-rbds --seconds 8 --fit-rate 25 [--stance-sd 0.05] [--save P.json]
+     .venv/bin/python bench/bench_sliding.py --lab [--seconds 8]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 SPEEDS_MPS = (2.5, 3.5, 4.5)
+RBDS = Path(__file__).resolve().parents[2] / "shared" / "data" / "rbds"
 DELTA_S_M = 0.01
 DURATION_S = 8.0
 
@@ -32,15 +43,49 @@ def constant_log(speed_mps: float):
 
 
 def sliding(profile, mode: str) -> dict:
-    """Per speed: stances, mean and max sole-midpoint slide (m), first second excluded."""
+    """Per speed and measure: stances, mean and max slide (m), first second excluded."""
     from gaitfit.runtime.render import replay_frames
     out = {}
     for v in SPEEDS_MPS:
         stream, metrics = replay_frames([profile], constant_log(v), mode=mode, fps=120.0, pin_feet=False)
         for _ in stream:
             pass
-        st = [s["slide_raw_m"] for s in metrics[0].slide.stances if s["t_start_s"] > 1.0]
-        out[v] = {"stances": len(st), "mean_m": float(np.mean(st)), "max_m": float(np.max(st))}
+        stances = [s for s in metrics[0].slide.stances if s["t_start_s"] > 1.0]
+        out[v] = {m: _stats([s[key] for s in stances]) for m, key in MEASURES.items()}
+    return out
+
+
+MEASURES = {"contact": "slide_contact_m", "midpoint": "slide_raw_m"}
+
+
+def _stats(x) -> dict:
+    return {"stances": len(x), "mean_m": float(np.mean(x)), "max_m": float(np.max(x))}
+
+
+def _print_measures(indent, per_speed):
+    for m in MEASURES:
+        print(f"{indent}{m:8s} " + "; ".join(f"{v} m/s: mean {100 * r[m]['mean_m']:5.2f} cm, max {100 * r[m]['max_m']:5.2f} cm "
+                                           f"({r[m]['stances']})" for v, r in per_speed.items()))
+
+
+def lab_sliding(seconds) -> dict:
+    """Both measures on the shared runner's own heel and toe markers, per measured contact."""
+    from compare_law_forms import load
+    from gaitfit.fit._data import contacts, trial_data
+    from gaitfit.runtime.metrics import contact_point_slide_m
+    out = {}
+    for speed, trial in load(RBDS, seconds or None).items():
+        d = trial_data(trial, fit_rate_hz=trial.tracks.rate_hz, pulse_speed_window_s=0.2)
+        t, s, obs = np.asarray(d.t_s), np.asarray(d.s_m), np.where(np.asarray(d.valid)[..., None] > 0, np.asarray(d.obs_m), np.nan)
+        c, mid = [], []
+        for side, on, off in contacts(trial.events):
+            k = np.flatnonzero((t >= on) & (t <= off))
+            if k.size < 2:
+                continue
+            heel, toe = (obs[k, d.points.index(f"{side}.{p}")] for p in ("heel", "toe"))
+            c.append(contact_point_slide_m(heel, toe, s[k]))
+            mid.append(float(np.nanmax(x := 0.5 * (heel[:, 0] + toe[:, 0]) + s[k]) - np.nanmin(x)))
+        out[speed] = {"contact": _stats(c), "midpoint": _stats(mid)}
     return out
 
 
@@ -49,24 +94,21 @@ def print_sliding(label, profile):
     head = f"{label:34s}" + (f" marker RMSE {1000 * rmse:5.2f} mm" if rmse is not None else "")
     print(head)
     for mode in ("lt", "exact"):
-        s = sliding(profile, mode)
-        print(f"    {mode:5s} " + "; ".join(f"{v} m/s: mean {100 * r['mean_m']:5.2f} cm, max {100 * r['max_m']:5.2f} cm "
-                                            f"({r['stances']} stances)" for v, r in s.items()))
+        print(f"  {mode}:")
+        _print_measures("    ", sliding(profile, mode))
 
 
 def fit_rbds(seconds, fit_rate_hz, stance_sd_mps):
     """The shared runner's joint three-speed fit as a profile (and the fit's step counts)."""
     import dataclasses
-    import sys
     import warnings
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
     from compare_law_forms import SPEEDS, load
     from eval_rbds import settings
     from gaitfit.fit import fit
     from gaitfit.fit._profile import result_to_profile
     warnings.filterwarnings("ignore", category=RuntimeWarning)
     s = dataclasses.replace(settings(), fit_rate_hz=fit_rate_hz, stance_sd_mps=stance_sd_mps)
-    trials = load(Path(__file__).resolve().parents[2] / "shared" / "data" / "rbds", seconds or None)
+    trials = load(RBDS, seconds or None)
     res = fit([trials[k] for k in SPEEDS], s)
     print(f"fit: {res.status}, {[q.summary()['steps'] for q in res.passes]} LM steps per pass, "
           f"marker RMSE per trial {[round(1000 * t['marker_rmse_all_m'], 2) for t in res.trials]} mm")
@@ -81,9 +123,13 @@ def main():
     ap.add_argument("--fit-rate", type=float, default=50.0, help="with --fit-rbds: marker frames at this rate (Hz)")
     ap.add_argument("--stance-sd", type=float, default=0.0, help="with --fit-rbds: stance_sd_mps (0: no stance term)")
     ap.add_argument("--save", help="with --fit-rbds: write the fitted profile here")
+    ap.add_argument("--lab", action="store_true", help="both measures on the shared runner's own markers")
     args = ap.parse_args()
     from gaitfit.io.profile_file import load_profile, save_profile
-    print(f"sole-midpoint slide per stance, world frame, no pinning, {DURATION_S:g} s at each speed, 120 fps:")
+    if args.lab:
+        print(f"the shared runner's own heel and toe markers, per measured contact (first {args.seconds or 'all'} s):")
+        _print_measures("    ", lab_sliding(args.seconds))
+    print(f"slide per stance, belt frame, no pinning, {DURATION_S:g} s at each speed, 120 fps:")
     if args.fit_rbds:
         prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd)
         if args.save:

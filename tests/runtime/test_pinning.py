@@ -6,7 +6,7 @@ import pytest
 
 from gaitfit.laws import gait_timing
 from gaitfit.motion import foot_contact
-from gaitfit.runtime.metrics import FootSlide
+from gaitfit.runtime.metrics import FootSlide, contact_point_slide_m
 from gaitfit.runtime.render import replay_frames
 from gaitfit.skeleton import MODEL_POINTS
 
@@ -53,6 +53,7 @@ def test_sliding_measure_by_hand():
         def __init__(self, t, x, down):
             self.t_s, self.distance_m, self.pin_offset_m, self.contact = t, 0.0, 0.0, (down, False)
             self._x = x
+            self.points_m = np.zeros((len(MODEL_POINTS), 2))
 
         def sole_x_m(self, foot):
             return self._x
@@ -63,3 +64,40 @@ def test_sliding_measure_by_hand():
         meter.add(F(t, x, down))
     assert [s["slide_raw_m"] for s in meter.stances] == pytest.approx([0.03, 0.0])
     assert meter.summary()["raw_max_m"] == pytest.approx(0.03)
+
+
+def _rot(a):
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+
+def _rolling_foot(slip_m=0.0):
+    """A foot on a belt moving back 1 cm per frame, heel marker 3 cm above its heel, toe marker 20 cm
+    ahead on a flat forefoot: it lands at 20 deg, rolls down about the heel, stands flat, then the
+    rear foot rolls up about the forefoot to -30 deg; optionally its heel slides slip_m forward
+    on the belt while landing. Treadmill-frame heel and toe [frame, 2] and the belt travel."""
+    heel0, toe0 = np.array([0.0, 0.03]), np.array([0.2, 0.05])
+    heel, toe = [], []
+    for i, a in enumerate(np.deg2rad([20.0, 10.0, 0.0, 0.0, -10.0, -20.0, -30.0])):
+        if a >= 0:                                   # about the heel on the belt (at the origin)
+            on_belt = np.array([slip_m if i == 1 else 0.0, 0.0])
+            heel.append(on_belt + _rot(a) @ heel0)
+            toe.append(on_belt + _rot(a) @ toe0)
+        else:                                        # about the forefoot
+            heel.append(toe0 + _rot(a) @ (heel0 - toe0))
+            toe.append(toe0)
+    belt = 0.01 * np.arange(len(heel))
+    return np.array(heel) - belt[:, None] * [1.0, 0.0], np.array(toe) - belt[:, None] * [1.0, 0.0], belt
+
+
+def test_contact_point_slide_by_hand():
+    """A foot rolling over a fixed heel and then a fixed toe does not slide, though its markers
+    swing by their height times the angle and its sole midpoint moves 2.8 cm; a heel that slides
+    1.5 cm on the belt while landing does."""
+    heel, toe, belt = _rolling_foot()
+    assert contact_point_slide_m(heel, toe, belt) == pytest.approx(0.0, abs=1e-12)
+    assert np.ptp(heel[:3, 0] + belt[:3]) > 0.01                                 # the heel marker swings
+    assert np.ptp(0.5 * (heel[:, 0] + toe[:, 0]) + belt) > 0.025                 # the midpoint measure
+    heel, toe, belt = _rolling_foot(slip_m=0.015)
+    assert contact_point_slide_m(heel, toe, belt) == pytest.approx(0.015)
+    heel[1] = np.nan                                                            # a missing frame is skipped
+    assert contact_point_slide_m(heel, toe, belt) == pytest.approx(0.0, abs=1e-12)
