@@ -5,7 +5,7 @@ logs (delta_s 1 cm) at 2.5, 3.5 and 4.5 m/s without pinning and prints, per stan
 "exact" modes, mean and max of two measures (gaitfit.runtime.metrics.FootSlide), both in the
 belt frame:
   contact  the point on the belt, the lower of heel and toe, each while it is the lower one
-           (contact_point_slide_m): the measure the sliding target is judged by. A real foot rolls
+           (gaitfit.contact.contact_point_slide_m): the measure the sliding target is judged by. A real foot rolls
            over its heel and then its toe; rolling moves the contact point without sliding.
   midpoint the range of the sole midpoint's x: it counts that roll as sliding (the runner's own
            lab markers "slide" 3-5 cm per contact by it), kept for comparison with older figures.
@@ -72,7 +72,7 @@ def lab_sliding(seconds) -> dict:
     """Both measures on the shared runner's own heel and toe markers, per measured contact."""
     from compare_law_forms import load
     from gaitfit.fit._data import contacts, trial_data
-    from gaitfit.runtime.metrics import contact_point_slide_m
+    from gaitfit.contact import contact_point_slide_m
     out = {}
     for speed, trial in load(RBDS, seconds or None).items():
         d = trial_data(trial, fit_rate_hz=trial.tracks.rate_hz, pulse_speed_window_s=0.2)
@@ -98,7 +98,7 @@ def print_sliding(label, profile):
         _print_measures("    ", sliding(profile, mode))
 
 
-def fit_rbds(seconds, fit_rate_hz, stance_sd_mps):
+def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None):
     """The shared runner's joint three-speed fit as a profile (and the fit's step counts)."""
     import dataclasses
     import warnings
@@ -108,6 +108,8 @@ def fit_rbds(seconds, fit_rate_hz, stance_sd_mps):
     from gaitfit.fit._profile import result_to_profile
     warnings.filterwarnings("ignore", category=RuntimeWarning)
     s = dataclasses.replace(settings(), fit_rate_hz=fit_rate_hz, stance_sd_mps=stance_sd_mps)
+    if n_harmonics:
+        s = dataclasses.replace(s, n_harmonics=n_harmonics)
     trials = load(RBDS, seconds or None)
     res = fit([trials[k] for k in SPEEDS], s)
     print(f"fit: {res.status}, {[q.summary()['steps'] for q in res.passes]} LM steps per pass, "
@@ -122,6 +124,7 @@ def main():
     ap.add_argument("--seconds", type=float, default=0.0, help="with --fit-rbds: the first S s of each trial (0: all)")
     ap.add_argument("--fit-rate", type=float, default=50.0, help="with --fit-rbds: marker frames at this rate (Hz)")
     ap.add_argument("--stance-sd", type=float, default=0.0, help="with --fit-rbds: stance_sd_mps (0: no stance term)")
+    ap.add_argument("--harmonics", type=int, default=0, help="with --fit-rbds: n_harmonics (0: configs/fit.toml's)")
     ap.add_argument("--save", help="with --fit-rbds: write the fitted profile here")
     ap.add_argument("--lab", action="store_true", help="both measures on the shared runner's own markers")
     args = ap.parse_args()
@@ -131,10 +134,10 @@ def main():
         _print_measures("    ", lab_sliding(args.seconds))
     print(f"slide per stance, belt frame, no pinning, {DURATION_S:g} s at each speed, 120 fps:")
     if args.fit_rbds:
-        prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd)
+        prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd, args.harmonics)
         if args.save:
             save_profile(args.save, prof)
-        print_sliding(f"shared runner, stance SD {args.stance_sd:g}", prof)
+        print_sliding(f"shared runner, stance SD {args.stance_sd:g}" + (f", {args.harmonics} harmonics" if args.harmonics else ""), prof)
     for path in map(Path, args.profiles):
         print_sliding(path.name, load_profile(path))
         print(json.dumps({"profile": str(path)}))

@@ -8,6 +8,7 @@ of EVENT_PAD with zero weight (so trials of equal length reuse one compiled solv
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import equinox as eqx
@@ -67,6 +68,8 @@ class TrialData(eqx.Module):
     cycle_s: Array                       # measured stride (cycle) time
     cycle_valid: Array
     stance_valid: Array                  # [interval, foot R/L]: 1 where frames k and k+1 both lie in one contact
+    stance_point: Array                  # [interval, R.heel R.toe L.heel L.toe]: which contact point is on the belt
+    heel_sole_m: Array                   # [foot R/L, 2]: heel point -> its contact point (gaitfit.contact)
     t0_s: Array
     duration_s: Array
     belt_t_s: Array                      # the belt (s_m, v_mps) on a grid reaching CLOCK_REACH_S beyond the
@@ -131,6 +134,37 @@ def stance_intervals(events: dict | GaitStrides, t: np.ndarray) -> np.ndarray:
         if np.isfinite(off - on) and 0 < off - on < MAX_SUPPORT_S:
             out[:, "RL".index(side)] += (t[:-1] >= on) & (t[1:] <= off)
     return np.minimum(out, 1.0)
+
+
+def stance_points(events: dict | GaitStrides, t: np.ndarray, obs_m, names) -> tuple[np.ndarray, np.ndarray]:
+    """Which of a stance foot's contact points is on the belt over each frame interval inside a
+    contact (stance_intervals), from the observed heel and toe (gaitfit.contact): the one that is
+    the lower at the interval's end (where they swap, the point taking over: at push-off the
+    forefoot is down while the heel rises), as
+    [interval, R.heel R.toe L.heel L.toe]; and per foot the median offset from the heel point to
+    its contact point over the contacts, [foot, 2]. An interval with a frame of heel or toe missing
+    holds neither; without an observed heel and toe at all a foot's intervals weigh both points 0.5
+    and its offset is 0 (the heel point itself)."""
+    from gaitfit.contact import heel_down, heel_sole_offset
+    point = np.zeros((max(t.size - 1, 0), 4))
+    offsets = {"R": [np.full(2, np.nan)], "L": [np.full(2, np.nan)]}
+    for side, on, off in contacts(events):
+        f, k = "RL".index(side), np.flatnonzero((t >= on) & (t <= off))
+        if not (np.isfinite(off - on) and 0 < off - on < MAX_SUPPORT_S) or k.size < 2:
+            continue
+        on_heel = np.full(k.size - 1, 0.5)
+        if {f"{side}.heel", f"{side}.toe"} <= set(names):
+            heel, toe = (obs_m[k, names.index(f"{side}.{p}")] for p in ("heel", "toe"))
+            offsets[side].append(heel_sole_offset(heel, toe))
+            down = np.where(np.isfinite(heel).all(axis=1) & np.isfinite(toe).all(axis=1),
+                            heel_down(heel, toe), np.nan)
+            on_heel = np.where(np.isnan(down[:-1]), np.nan, down[1:])     # NaN: a frame missing, neither held
+        seen = np.isfinite(on_heel)
+        point[k[:-1], 2 * f], point[k[:-1], 2 * f + 1] = np.where(seen, on_heel, 0.0), np.where(seen, 1.0 - on_heel, 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)           # a foot without an offset: all NaN
+        sole = np.stack([np.nanmedian(np.asarray(offsets[side]), axis=0) for side in "RL"])
+    return point, np.nan_to_num(sole)
 
 
 def _pad(values, fill=0.0):
@@ -200,6 +234,11 @@ def _event_arrays(trial: Trial, t0: float, t1: float):
     return out
 
 
+def _stance_fields(events, t, obs_m, names) -> dict:
+    point, sole = stance_points(events, t, obs_m, names)
+    return {"stance_point": jnp.asarray(point), "heel_sole_m": jnp.asarray(sole)}
+
+
 def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float) -> TrialData:
     """Device arrays of one trial: frames subsampled to about fit_rate_hz, model points only."""
     tr = trial.tracks
@@ -225,6 +264,7 @@ def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float)
                      flight_t_s=jnp.asarray(fm), flight_s=jnp.asarray(fd), flight_valid=jnp.asarray(fv),
                      cycle_t_s=jnp.asarray(cm), cycle_s=jnp.asarray(cd), cycle_valid=jnp.asarray(cv),
                      stance_valid=jnp.asarray(stance_intervals(trial.events, t)),
+                     **_stance_fields(trial.events, t, np.where(valid[..., None], obs, np.nan), names),
                      t0_s=jnp.asarray(t[0]), duration_s=jnp.asarray(t[-1] - t[0]),
                      belt_t_s=jnp.asarray(tb), belt_s_m=jnp.asarray(sb), belt_v_mps=jnp.asarray(vb),
                      points=tuple(names), name=trial.name)

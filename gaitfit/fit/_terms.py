@@ -10,14 +10,18 @@ Reweighting, the uncertainty's bread rows and the result's statistics loop over 
     SupportTerm    eq 3 minus each measured contact (toe-off - strike), s
     FlightTerm     eq 4 minus each measured flight (toe-off to the other foot's strike), s
     CycleTerm      eq 1-2 minus each measured stride time, s (only with free trial cadences)
-    StanceTerm     world velocity of the predicted heel and toe while their foot is on the belt
-                   (between its strike and toe-off), m/s: a stance foot moves with the belt
-                   (only with FitSettings.stance_sd_mps > 0)
+    StanceTerm     world velocity of the predicted foot's contact point while the foot is on the
+                   belt (between its strike and toe-off), m/s: the part of a stance foot that
+                   touches the belt moves with it (only with FitSettings.stance_sd_mps > 0)
 
 The stance term is a constraint of physics, not a measurement: its SD is the stated
 stance_sd_mps, not re-estimated (its scatter would only say how well the profile can follow it),
-and its robust weights (about that SD) let the foot roll over the toe at push-off, where the
-heel moves forward; the heel's vertical is free (it rises at heel-off), the toe's is held.
+with robust weights about it. A foot rolls: it lands on its heel and pushes off over its
+forefoot, so its heel and toe cannot both stand still. The term holds one contact point at a
+time (gaitfit.contact): the heel's (the heel point carried down to the sole) while the observed
+markers have it the lower, then the toe point; both axes, for the point on the belt neither
+slides nor lifts. Which one is on the belt is the markers' (TrialData.stance_point), as fixed as
+a validity mask, so the residual stays smooth in the parameters.
 
 An event term's SD is its scatter about its mean (a law that misses one speed by a constant
 must not make that trial's events count less, nor look like outliers); a duration is the
@@ -35,15 +39,13 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
+from gaitfit.contact import carry_heel
 from gaitfit.laws import BodySize, GaitLaws, gait_timing
 from gaitfit.skeleton import MODEL_POINTS
 
 MIN_MARKER_SD_M = 5e-4
 MIN_EVENT_SD_S = 1e-3
-STANCE_POINTS = ("R.heel", "R.toe", "L.heel", "L.toe")    # TrialData.stance_valid's foot R, R, L, L
-# which world velocity components of each STANCE_POINTS entry the term holds to the belt's:
-# both horizontal; the toe's vertical (it stays on the belt), not the heel's (it rises at heel-off)
-STANCE_AXES = ((1.0, 0.0), (1.0, 1.0), (1.0, 0.0), (1.0, 1.0))
+STANCE_POINTS = ("R.heel", "R.toe", "L.heel", "L.toe")    # TrialData.stance_point's columns
 _STANCE_IDX = np.asarray([MODEL_POINTS.index(n) for n in STANCE_POINTS])
 
 
@@ -241,10 +243,11 @@ class CycleTerm(AbstractEventTerm):
 
 
 class StanceTerm(AbstractTerm):
-    """Heel and toe of a foot on the belt move with it: their world velocity (treadmill-frame
-    velocity plus the belt's, x forward) over each frame interval inside a measured contact,
-    [interval, STANCE_POINTS, 2] m/s; the axes of STANCE_AXES only. One stated SD
-    (FitSettings.stance_sd_mps) for every row, robust weights about it."""
+    """The contact point of a foot on the belt moves with it: the world velocity (treadmill-frame
+    velocity plus the belt's, x forward) of each STANCE_POINTS entry's contact point over each
+    frame interval, [interval, STANCE_POINTS, 2] m/s, held where TrialData.stance_point has that
+    point on the belt (both axes). One stated SD (FitSettings.stance_sd_mps) for every row,
+    robust weights about it."""
 
     name: ClassVar[str] = "stance"
     data_term: ClassVar[bool] = False
@@ -258,7 +261,7 @@ class StanceTerm(AbstractTerm):
 
     @staticmethod
     def valid(d):
-        return jnp.repeat(d.stance_valid, 2, axis=1)[..., None] * jnp.asarray(STANCE_AXES, dtype=float)
+        return jnp.repeat(d.stance_point[..., None], 2, axis=-1)
 
     @classmethod
     def start(cls, d, settings):
@@ -272,9 +275,17 @@ class StanceTerm(AbstractTerm):
             bread_factor(z, kind, c)
 
 
-def stance_velocity(d, model_points_m):
-    """[interval, STANCE_POINTS, 2] world velocity (m/s) of the heels and toes between frames."""
+def stance_contact_points(d, model_points_m):
+    """[time, STANCE_POINTS, 2]: each heel carried to its contact point (gaitfit.contact.carry_heel,
+    TrialData.heel_sole_m), each toe as it is."""
     p = model_points_m[:, _STANCE_IDX, :]
+    heels = [carry_heel(p[:, 2 * f], p[:, 2 * f + 1], d.heel_sole_m[f], xp=jnp) for f in range(2)]
+    return jnp.stack([heels[0], p[:, 1], heels[1], p[:, 3]], axis=1)
+
+
+def stance_velocity(d, model_points_m):
+    """[interval, STANCE_POINTS, 2] world velocity (m/s) of the feet's contact points between frames."""
+    p = stance_contact_points(d, model_points_m)
     dt = jnp.diff(d.t_s)[:, None, None]
     belt = (jnp.diff(d.s_m)[:, None] / dt[:, 0]) * jnp.asarray([1.0, 0.0])
     return jnp.diff(p, axis=0) / dt + belt[:, None, :]

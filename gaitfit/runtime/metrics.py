@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from gaitfit.contact import contact_point_slide_m
 from gaitfit.runtime.pipeline import _HEEL, _TOE, Frame, Runtime
 
 
@@ -21,53 +22,10 @@ def _stats_ms(values, within_s: float | None = None) -> dict:
     return out
 
 
-def contact_points_m(heel_m, toe_m):
-    """(heel, toe) [frame, 2] contact points of a stance foot from its heel and toe points.
-
-    A heel marker sits behind and above the rounded heel that lands on the belt (the shared
-    runner's: 4 cm up); as the foot rolls down about that heel the marker swings by its height
-    times the angle (1.5 cm) while the heel does not move. The heel's contact point is the point
-    of the belt straight below the heel in the frame where the foot is lowest (heel + toe height
-    least: the sole flat), carried with the foot (a fixed offset along and across the heel-toe
-    line). At push-off the rear foot rotates about the ball of the foot while the forefoot stays
-    flat: a toe marker on the forefoot stays put, so the toe's contact point is the toe point,
-    its height taken above its height in that flat frame. No flat frame: the points themselves."""
-    heel, toe = np.asarray(heel_m, float), np.asarray(toe_m, float)
-    height = heel[:, 1] + toe[:, 1]
-    if not np.isfinite(height).any():
-        return heel, toe
-    with np.errstate(invalid="ignore", divide="ignore"):
-        u = (toe - heel) / np.linalg.norm(toe - heel, axis=1, keepdims=True)
-    j = int(np.nanargmin(height))
-    if not np.isfinite(u[j]).all():
-        return heel, toe
-    up = np.stack([-u[:, 1], u[:, 0]], axis=1)
-    down = np.array([0.0, -heel[j, 1]])
-    return heel + (down @ u[j]) * u + (down @ up[j]) * up, toe - np.array([0.0, toe[j, 1]])
-
-
-def contact_point_slide_m(heel_m, toe_m, belt_m) -> float:
-    """How far a stance foot's contact point slides on the belt (m): heel_m and toe_m [frame, 2]
-    (treadmill frame, x forward, y up) over one stance, belt_m [frame] belt travel (belt-frame x =
-    x + travel). For each of the heel's and the toe's contact points (contact_points_m), the range
-    of its belt-frame x over the frames where it is the lower of the two (the point on the belt);
-    the larger of the two. A foot that rolls from heel to toe moves its contact point, it does not
-    slide. Frames with a missing (NaN) point are skipped; 0 with fewer than two frames of a point."""
-    heel, toe, belt = np.asarray(heel_m, float), np.asarray(toe_m, float), np.asarray(belt_m, float)
-    ok = np.isfinite(heel).all(axis=1) & np.isfinite(toe).all(axis=1) & np.isfinite(belt)
-    heel, toe = contact_points_m(np.where(ok[:, None], heel, np.nan), np.where(ok[:, None], toe, np.nan))
-    heel_low = heel[:, 1] <= toe[:, 1]
-    out = 0.0
-    for point, pick in ((heel, heel_low & ok), (toe, ~heel_low & ok)):
-        if pick.sum() > 1:
-            out = max(out, float(np.ptp(point[pick, 0] + belt[pick])))
-    return out
-
-
 class FootSlide:
     """Per stance (the model's contact, from its duty factor), in the belt frame: the range of the
     sole midpoint's x, raw pose and pinned pose, and the contact point's slide
-    (contact_point_slide_m) of the raw pose."""
+    (gaitfit.contact.contact_point_slide_m) of the raw pose."""
 
     def __init__(self):
         self._open: dict = {}

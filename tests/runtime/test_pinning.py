@@ -6,7 +6,8 @@ import pytest
 
 from gaitfit.laws import gait_timing
 from gaitfit.motion import foot_contact
-from gaitfit.runtime.metrics import FootSlide, contact_point_slide_m
+from gaitfit.contact import contact_point_slide_m
+from gaitfit.runtime.metrics import FootSlide
 from gaitfit.runtime.render import replay_frames
 from gaitfit.skeleton import MODEL_POINTS
 
