@@ -1,5 +1,6 @@
 """The stance term on a simulated runner whose stance feet stay on the belt: the fitted profile,
-replayed from pulses without pinning, slides its stance foot less with the term than without."""
+replayed from pulses without pinning, slides its stance foot's contact point (gaitfit.contact) less
+with the term than without."""
 import dataclasses
 
 import numpy as np
@@ -16,7 +17,7 @@ def _slide_m(profile) -> float:
     stream, metrics = replay_frames([profile], log, mode="exact", fps=120.0, pin_feet=False)
     for _ in stream:
         pass
-    return float(np.mean([s["slide_raw_m"] for s in metrics[0].slide.stances if s["t_start_s"] > 1.0]))
+    return float(np.mean([s["slide_contact_m"] for s in metrics[0].slide.stances if s["t_start_s"] > 1.0]))
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +39,7 @@ def planted_fits():
 def test_the_stance_term_cuts_the_replayed_slide(planted_fits):
     (r0, slide0), (r1, slide1) = planted_fits["without"], planted_fits["with"]
     assert r1.ok and "stance" in r1.raw[0]
-    assert slide1 < 0.75 * slide0, (slide0, slide1)   # 2.7 -> 1.6 cm when written
+    assert slide1 < 0.75 * slide0, (slide0, slide1)   # contact point: 6.1 -> 4.0 mm when written
     rmse0, rmse1 = (r.trials[0]["marker_rmse_all_m"] for r in (r0, r1))
     assert rmse1 < rmse0 + 0.003, (rmse0, rmse1)       # the markers are planted too: little to give up
 
