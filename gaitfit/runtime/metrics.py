@@ -164,9 +164,10 @@ def format_summary(s: dict) -> str:
               f"  pose computation       {ms(s['pose_compute'])}"]
     fs = s["foot_sliding_per_stance"]
     if fs.get("stances"):
-        lines.append(f"  foot sliding per stance ({fs['stances']} stances): raw mean {fs['raw_mean_m'] * 100:.1f} cm, "
-                     f"max {fs['raw_max_m'] * 100:.1f} cm; pinned mean {fs['pinned_mean_m'] * 100:.2f} cm "
-                     f"(pin shifts the body by up to {s['max_pin_offset_m'] * 100:.1f} cm)")
+        lines.append(f"  foot sliding per stance ({fs['stances']} stances): contact point mean "
+                     f"{fs['contact_mean_m'] * 100:.1f} cm, max {fs['contact_max_m'] * 100:.1f} cm; sole midpoint raw "
+                     f"mean {fs['raw_mean_m'] * 100:.1f} cm, max {fs['raw_max_m'] * 100:.1f} cm, pinned mean "
+                     f"{fs['pinned_mean_m'] * 100:.2f} cm (pin shifts the body by up to {s['max_pin_offset_m'] * 100:.1f} cm)")
     if s["lt_error_vs_exact_deg"]:
         e = s["lt_error_vs_exact_deg"]
         lines.append(f"  L-theta angle error vs exact  rms {e['rms']:.3f} deg, max {e['max']:.3f} deg")
