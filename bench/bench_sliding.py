@@ -74,7 +74,7 @@ def lab_sliding(seconds) -> dict:
     from gaitfit.fit._data import contacts, trial_data
     from gaitfit.contact import contact_point_slide_m
     out = {}
-    for speed, trial in load(RBDS, seconds or None).items():
+    for trial in load(RBDS, seconds or None).values():
         d = trial_data(trial, fit_rate_hz=trial.tracks.rate_hz, pulse_speed_window_s=0.2)
         t, s, obs = np.asarray(d.t_s), np.asarray(d.s_m), np.where(np.asarray(d.valid)[..., None] > 0, np.asarray(d.obs_m), np.nan)
         c, mid = [], []
@@ -85,7 +85,7 @@ def lab_sliding(seconds) -> dict:
             heel, toe = (obs[k, d.points.index(f"{side}.{p}")] for p in ("heel", "toe"))
             c.append(contact_point_slide_m(heel, toe, s[k]))
             mid.append(float(np.nanmax(x := 0.5 * (heel[:, 0] + toe[:, 0]) + s[k]) - np.nanmin(x)))
-        out[speed] = {"contact": _stats(c), "midpoint": _stats(mid)}
+        out[float(trial.belt_speed_mps)] = {"contact": _stats(c), "midpoint": _stats(mid)}
     return out
 
 
@@ -130,7 +130,8 @@ def main():
     args = ap.parse_args()
     from gaitfit.io.profile_file import load_profile, save_profile
     if args.lab:
-        print(f"the shared runner's own heel and toe markers, per measured contact (first {args.seconds or 'all'} s):")
+        span = f"first {args.seconds:g} s" if args.seconds else "whole trials"
+        print(f"the shared runner's own heel and toe markers, per measured contact ({span}):")
         _print_measures("    ", lab_sliding(args.seconds))
     print(f"slide per stance, belt frame, no pinning, {DURATION_S:g} s at each speed, 120 fps:")
     if args.fit_rbds:

@@ -42,7 +42,7 @@ class FitSettings:
     slope_prior_sd_deg: float = 10.0     # per m/s, for the speed-dependent profile
     pulse_speed_window_s: float = 0.2    # centred window of the belt speed from pulses
     trial_cadence_sd: float = 0.0        # >0: each trial's cadence may leave eq 1-2 by this relative SD
-    stance_sd_mps: float = 0.0           # >0: a stance foot's heel and toe move with the belt, SD of their
+    stance_sd_mps: float = 0.0           # >0: a stance foot's contact point moves with the belt, SD of its
                                          # world velocity (m/s) between strike and toe-off (0 = no stance term)
 
     def __post_init__(self):
