@@ -4,11 +4,12 @@ A stance foot should not slide on the belt. This replays profiles from constant-
 logs (delta_s 1 cm) at 2.5, 3.5 and 4.5 m/s without pinning and prints, per stance, in "lt" and
 "exact" modes, mean and max of two measures (gaitfit.runtime.metrics.FootSlide), both in the
 belt frame:
-  contact  the point on the belt, the lower of heel and toe, each while it is the lower one
-           (gaitfit.contact.contact_point_slide_m): the measure the sliding target is judged by. A real foot rolls
-           over its heel and then its toe; rolling moves the contact point without sliding.
+  contact  the point on the belt (gaitfit.contact.contact_point_slide_m: the heel carried down to
+           the sole, then the toe, each while it is the lower one): the measure the sliding target
+           is judged by. A real foot rolls over its heel and then its forefoot; rolling moves the
+           contact point from one to the other without sliding.
   midpoint the range of the sole midpoint's x: it counts that roll as sliding (the runner's own
-           lab markers "slide" 3-5 cm per contact by it), kept for comparison with older figures.
+           lab markers "slide" 6.9-7.3 cm per contact by it), kept for comparison with older figures.
 --lab prints both measures on the shared runner's own heel and toe markers inside its measured
 contacts: the reference a real, non-sliding foot gives.
 

@@ -1,8 +1,8 @@
 """Where a stance foot touches the belt, from its heel and toe points (sagittal, x forward, y up).
 
 A heel marker sits behind and above the rounded heel that lands on the belt (the shared runner's:
-4 cm up); as the foot rolls down about that heel the marker swings by its height times the
-angle (1.5 cm) while the heel does not move. The heel's contact point is the point of the belt
+3-4 cm up); as the foot rolls down about that heel the marker swings by its height times the
+angle (1-2 cm forward on the belt) while the heel does not move. The heel's contact point is the point of the belt
 straight below the heel point in the frame where the foot is lowest (heel + toe height least:
 the sole flat), carried with the foot: a fixed offset along and across the heel-toe line
 (`heel_sole_offset`, `carry_heel`). At push-off the rear foot rotates about the ball of the
