@@ -99,7 +99,7 @@ def print_sliding(label, profile):
         _print_measures("    ", sliding(profile, mode))
 
 
-def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None):
+def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None):
     """The shared runner's joint three-speed fit as a profile (and the fit's step counts)."""
     import dataclasses
     import warnings
@@ -112,7 +112,7 @@ def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None):
     if n_harmonics:
         s = dataclasses.replace(s, n_harmonics=n_harmonics)
     trials = load(RBDS, seconds or None)
-    res = fit([trials[k] for k in SPEEDS], s)
+    res = fit([trials[k] for k in (fit_on or SPEEDS)], s)
     print(f"fit: {res.status}, {[q.summary()['steps'] for q in res.passes]} LM steps per pass, "
           f"marker RMSE per trial {[round(1000 * t['marker_rmse_all_m'], 2) for t in res.trials]} mm")
     return result_to_profile(res, name="shared runner")
@@ -127,6 +127,8 @@ def main():
     ap.add_argument("--stance-sd", type=float, default=0.0, help="with --fit-rbds: stance_sd_mps (0: no stance term)")
     ap.add_argument("--harmonics", type=int, default=0, help="with --fit-rbds: n_harmonics (0: configs/fit.toml's)")
     ap.add_argument("--save", help="with --fit-rbds: write the fitted profile here")
+    ap.add_argument("--fit-on", help="with --fit-rbds: the trials to fit, e.g. 252,452 (the replay at 3.5 m/s is then "
+                                     "out of sample); default all three")
     ap.add_argument("--lab", action="store_true", help="both measures on the shared runner's own markers")
     args = ap.parse_args()
     from gaitfit.io.profile_file import load_profile, save_profile
@@ -136,10 +138,12 @@ def main():
         _print_measures("    ", lab_sliding(args.seconds))
     print(f"slide per stance, belt frame, no pinning, {DURATION_S:g} s at each speed, 120 fps:")
     if args.fit_rbds:
-        prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd, args.harmonics)
+        fit_on = args.fit_on.split(",") if args.fit_on else None
+        prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd, args.harmonics, fit_on)
         if args.save:
             save_profile(args.save, prof)
-        print_sliding(f"shared runner, stance SD {args.stance_sd:g}" + (f", {args.harmonics} harmonics" if args.harmonics else ""), prof)
+        label = f"shared runner, stance SD {args.stance_sd:g}" + (f", {args.harmonics} harmonics" if args.harmonics else "")
+        print_sliding(label + (f", fit on {args.fit_on}" if args.fit_on else ""), prof)
     for path in map(Path, args.profiles):
         print_sliding(path.name, load_profile(path))
         print(json.dumps({"profile": str(path)}))
