@@ -18,7 +18,8 @@ as the fit defines it. --fit-rbds fits the shared runner first (configs/fit.toml
 seconds of each trial at a fit rate; optionally with the stance term) and prints the fit's
 marker RMSE with the sliding; --save keeps that profile.
 Run: .venv/bin/python bench/bench_sliding.py PROFILE.json [...]
-     .venv/bin/python bench/bench_sliding.py --fit-rbds --seconds 8 --fit-rate 25 [--stance-sd 0.05] [--save P.json]
+     .venv/bin/python bench/bench_sliding.py --fit-rbds --seconds 8 --fit-rate 25 [--stance-sd 0.03 --harmonics 6]
+         [--fit-on 252,452] [--save P.json]
      .venv/bin/python bench/bench_sliding.py --lab [--seconds 8]
 """
 from __future__ import annotations
