@@ -8,8 +8,12 @@ compiling it again. The folder is
     $XDG_CACHE_HOME/gaitfit/jax     else
     ~/.cache/gaitfit/jax            else
 
-and every command that compiles has `--no-compile-cache`. Tracing still happens in each
-process; only XLA's compilation is skipped. Importing this module does not import JAX.
+and every command that compiles has `--no-compile-cache`. Two caches share the folder:
+JAX's persistent cache (XLA's compiled programs; a new process still traces and lowers
+each function to find its key) and, in `executables/`, gaitfit's executable cache for the
+fit's solver, Jacobian and residuals (gaitfit._aot: keyed by the call's signature, so a new
+process loads the compiled executable without tracing or lowering). Importing this module
+does not import JAX.
 """
 from __future__ import annotations
 
@@ -31,13 +35,17 @@ def cache_dir(environ=None) -> Path | None:
 
 
 def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool = True) -> Path | None:
-    """Point JAX's persistent cache at `path` (default: `cache_dir()`); returns the folder in use.
+    """Point JAX's persistent cache and the executable cache at `path` (default: `cache_dir()`);
+    returns the folder in use (None: both off).
 
     Every compiled program is stored, however quick its compile (the solver's is seconds,
     the small helpers' milliseconds add up over a fit).
     """
     import jax
+
+    from gaitfit import _aot
     folder = (Path(path) if path is not None else cache_dir()) if enabled else None
+    _aot.set_folder(folder)
     if folder is None:
         jax.config.update("jax_enable_compilation_cache", False)
         return None

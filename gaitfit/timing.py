@@ -7,7 +7,9 @@
 JAX reports each step as a time span (jax.monitoring). Traces nest (a jitted function
 traced inside another), so each kind's time is the union of its spans, and `compile_s` is
 the union of all three kinds: wall time, never counted twice. With the persistent cache,
-the XLA step of a cache hit is the time to read the program back.
+the XLA step of a cache hit is the time to read the program back. The executable cache
+(gaitfit._aot) adds its own spans: "load" (reading an executable back and loading it) and
+"store" (serialising and writing a new one); both count as compile.
 """
 from __future__ import annotations
 
@@ -17,7 +19,10 @@ TRACE_EVENT = "/jax/core/compile/jaxpr_trace_duration"
 LOWER_EVENT = "/jax/core/compile/jaxpr_to_mlir_module_duration"
 XLA_EVENT = "/jax/core/compile/backend_compile_duration"
 HIT_EVENT = "/jax/compilation_cache/cache_hits"
-KINDS = {TRACE_EVENT: "trace", LOWER_EVENT: "lower", XLA_EVENT: "xla"}
+EXE_LOAD_EVENT = "/gaitfit/executable_cache/load_duration"
+EXE_STORE_EVENT = "/gaitfit/executable_cache/store_duration"
+EXE_HIT_EVENT = "/gaitfit/executable_cache/hits"
+KINDS = {TRACE_EVENT: "trace", LOWER_EVENT: "lower", XLA_EVENT: "xla", EXE_LOAD_EVENT: "load", EXE_STORE_EVENT: "store"}
 
 _active: list["CompileTimer"] = []
 _registered = False
@@ -31,9 +36,12 @@ def _on_span(event, start, end, **_):
 
 
 def _on_event(event, **_):
-    if event == HIT_EVENT:
+    if event in (HIT_EVENT, EXE_HIT_EVENT):
         for t in _active:
-            t.cache_hits += 1
+            if event == HIT_EVENT:
+                t.cache_hits += 1
+            else:
+                t.executable_hits += 1
 
 
 def _register():
@@ -61,7 +69,7 @@ class CompileTimer:
     """Context manager: total wall time of a block and the part spent compiling."""
 
     def __init__(self):
-        self.spans, self.cache_hits, self.total_s = [], 0, 0.0
+        self.spans, self.cache_hits, self.executable_hits, self.total_s = [], 0, 0, 0.0
 
     def __enter__(self):
         _register()
@@ -89,4 +97,5 @@ class CompileTimer:
     def as_dict(self) -> dict:
         return {"total_s": self.total_s, "compile_s": self.compile_s, "solve_s": self.solve_s,
                 "trace_s": self.kind_s("trace"), "lower_s": self.kind_s("lower"), "xla_s": self.kind_s("xla"),
-                "compile_cache_hits": self.cache_hits}
+                "executable_load_s": self.kind_s("load"), "executable_store_s": self.kind_s("store"),
+                "compile_cache_hits": self.cache_hits, "executable_cache_hits": self.executable_hits}

@@ -39,6 +39,7 @@ import numpy as np
 import optimistix as optx
 
 from gaitfit import _jax  # noqa: F401
+from gaitfit._aot import cached_jit
 from gaitfit.fit._residuals import data_residuals, params_of, residuals
 from gaitfit.fit._terms import reweight_terms
 from gaitfit.fit._settings import FitSettings
@@ -55,7 +56,7 @@ def _lm(rtol: float, atol: float):
     return optx.LevenbergMarquardt(rtol=rtol, atol=atol, linear_solver=lx.Normal(lx.Cholesky()))
 
 
-@eqx.filter_jit
+@cached_jit
 def solve_lm(theta0, pb, *, max_steps: int, rtol: float, atol: float):
     """One Levenberg-Marquardt solve in the raw parameters; returns (theta, result code, steps)."""
     sol = optx.least_squares(residuals, _lm(rtol, atol), theta0, args=pb, max_steps=max_steps, throw=False)
@@ -67,7 +68,7 @@ def _residuals_z(z, args):
     return residuals(theta_ref + coords @ z, pb)
 
 
-@eqx.filter_jit
+@cached_jit
 def solve_lm_whitened(theta_ref, coords, pb, step_tol_se, *, max_steps: int):
     """One LM solve in z (theta = theta_ref + coords @ z, from z = 0); returns (theta, result, steps).
     step_tol_se is an array, so passes with different tolerances share one compiled solver."""
@@ -105,7 +106,7 @@ def solve_pass(theta, pb, settings: FitSettings, *, last: bool = True):
             return theta, result, steps
 
 
-@eqx.filter_jit
+@cached_jit
 def raw_residuals(theta, pb):
     return data_residuals(params_of(theta, pb), pb)
 

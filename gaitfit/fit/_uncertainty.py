@@ -13,7 +13,6 @@ law block, the other parameters profiled out; D the prior SDs) with eigenvalue <
 """
 from __future__ import annotations
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -21,6 +20,7 @@ import numpy as np
 from jax.flatten_util import ravel_pytree
 
 from gaitfit.laws import GaitLaws, gait_timing
+from gaitfit._aot import cached_jit
 from gaitfit.fit._residuals import n_data_residuals, residuals
 
 Z95 = 1.959963984540054
@@ -28,7 +28,7 @@ UNDETERMINED_SHARE = 0.1
 TIMING_KEYS = ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s", "cadence_spm")
 
 
-@eqx.filter_jit
+@cached_jit
 def jacobian_and_residuals(theta, pb):
     return jax.jacfwd(residuals)(theta, pb), residuals(theta, pb)
 
