@@ -3,6 +3,9 @@ from __future__ import annotations
 
 import time
 
+import jax
+import numpy as np
+
 from gaitfit.fit._data import trial_data
 from gaitfit.fit._problem import build_problem
 from gaitfit.fit._result import FitResult, make_result
@@ -16,7 +19,7 @@ def fit(trials, settings: FitSettings = FitSettings()) -> FitResult:
     data = [trial_data(t, fit_rate_hz=settings.fit_rate_hz, pulse_speed_window_s=settings.pulse_speed_window_s)
             for t in trials]
     pb, start, free, names = build_problem(data, settings, [t.pulses is not None for t in trials])
-    theta0 = pb.base[pb.free_idx]
+    theta0 = jax.device_put(np.asarray(pb.base)[np.asarray(pb.free_idx)])   # NumPy: no program to trace
     t0 = time.perf_counter()
     pb, theta, passes, bread = run_passes(pb, theta0, settings)
     status, message = status_of(passes, theta)

@@ -55,6 +55,12 @@ def flatten(p: FitParams):
     return ravel_pytree(p)[0]
 
 
+def flatten_np(p) -> np.ndarray:
+    """`flatten` in NumPy: the same order and values, without a device program per leaf shape
+    (each one is traced and lowered again in every new process)."""
+    return np.concatenate([np.ravel(np.asarray(x)) for x in jax.tree.leaves(p)])
+
+
 def unflatten(flat, like: FitParams) -> FitParams:
     return ravel_pytree(like)[1](flat)
 
@@ -89,10 +95,16 @@ def law_vector(p: FitParams) -> np.ndarray:
     return np.asarray(ravel_pytree(laws_of(p))[0], dtype=float)
 
 
+def constrain_jacobian(laws: GaitLaws):
+    """d(coefficients) / d(unconstrained coordinates) of laws in their unconstrained coordinates
+    (traceable: the fit's result computes it inside one compiled call)."""
+    flat, unravel = ravel_pytree(laws)
+    return jax.jacfwd(lambda u: ravel_pytree(unravel(u).constrain())[0])(flat)
+
+
 def law_jacobian(p: FitParams) -> np.ndarray:
     """d(coefficients) / d(unconstrained coordinates) of the laws, [coef, coef]."""
-    flat, unravel = ravel_pytree(p.laws)
-    return np.asarray(jax.jacfwd(lambda u: ravel_pytree(unravel(u).constrain())[0])(flat))
+    return np.asarray(constrain_jacobian(p.laws))
 
 
 def skeleton_of(p: FitParams, height_scale_m=None) -> Skeleton:

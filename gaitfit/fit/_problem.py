@@ -2,15 +2,14 @@
 from __future__ import annotations
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from gaitfit.angles import PROFILE_JOINTS, table1_range_deg
-from jax.flatten_util import ravel_pytree
 
 from gaitfit.laws import BodySize, GaitLaws
 from gaitfit.fit._init import initial_laws, initial_lengths, initial_phase, initial_profile
-from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten, param_names
+from gaitfit._aot import cached_jit
+from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten_np, param_names
 from gaitfit.fit._residuals import HINGE_JOINTS, Problem
 from gaitfit.fit._terms import GaussianPrior, Table1Hinge, start_terms
 
@@ -57,34 +56,42 @@ def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
     phi0, phases = zip(*[initial_phase(d, laws, body) for d in data])
     angle, root, offsets = initial_profile(data, phases, settings.n_harmonics)
     n, c = len(data), 2 * settings.n_harmonics + 1
-    z = jnp.zeros
-    return FitParams(laws.unconstrain(), jnp.asarray(lengths), jnp.asarray(angle), jnp.asarray(root),
-                     z((6, c)), z((2, c)), jnp.asarray(phi0), jnp.asarray(offsets), z(n), z((n, n_drift)), z(n), z((n, n_drift)))
+    z, a = np.zeros, lambda x: np.asarray(x, dtype=np.float64)
+    # built in NumPy and put on the device at once (jnp.asarray / jnp.zeros are a program per shape)
+    return jax.device_put(FitParams(laws.unconstrain(), a(lengths), a(angle), a(root), z((6, c)), z((2, c)), a(phi0),
+                                    a(offsets), z(n), z((n, n_drift)), z(n), z((n, n_drift))))
+
+
+@cached_jit
+def _law_prior(laws: GaitLaws, sd_override: dict):
+    """laws.prior(sd_override) as one compiled call (eagerly, its forward-mode slopes are a dozen
+    small programs); only the law forms of `laws` matter, not its values."""
+    return laws.prior(sd_override)
 
 
 def prior_arrays(start: FitParams, settings):
     """(mean, 1/SD) as full flat vectors: laws toward their forms' priors (the paper's for eq 1-4),
     drift/clock/slopes toward 0."""
     deg = np.pi / 180
-    law_mean, law_sd = start.laws.prior(settings.law_prior_sd)
-    mean = FitParams(law_mean, *[jnp.zeros_like(x) for x in
+    law_mean, law_sd = _law_prior(start.laws, dict(settings.law_prior_sd or {}))
+    mean = FitParams(law_mean, *[np.zeros(np.shape(x)) for x in
                      (start.lengths_m, start.angle_coef_rad, start.root_coef_m, start.angle_slope_rad,
                       start.root_slope_m, start.phi0, start.offset_m, start.clock_s, start.drift, start.cadence_eps,
                       start.position_drift_m)])
-    w = lambda x, v: jnp.full_like(x, v)
-    scale = FitParams(jax.tree.map(lambda s: 1.0 / s, law_sd), w(start.lengths_m, 0.0),
+    w = lambda x, v: np.full(np.shape(x), v, dtype=np.float64)
+    scale = FitParams(jax.tree.map(lambda s: 1.0 / np.asarray(s), law_sd), w(start.lengths_m, 0.0),
                       w(start.angle_coef_rad, 0.0), w(start.root_coef_m, 0.0),
                       w(start.angle_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
                       w(start.root_slope_m, 1.0 / 0.05), w(start.phi0, 0.0), w(start.offset_m, 0.0),
                       w(start.clock_s, 1.0 / settings.clock_prior_sd_s), w(start.drift, 1.0 / settings.drift_prior_sd),
                       w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)),
                       w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m))
-    return flatten(mean), flatten(scale)
+    return jax.device_put((flatten_np(mean), flatten_np(scale)))
 
 
 def law_prior_sd(laws: GaitLaws, settings) -> np.ndarray:
     """Prior SDs of the laws' unconstrained coordinates, flat (a's SD becomes log a's, ...)."""
-    return np.asarray(ravel_pytree(laws.prior(settings.law_prior_sd)[1])[0])
+    return flatten_np(_law_prior(laws, dict(settings.law_prior_sd or {}))[1])
 
 
 def hinge_arrays(free: FitParams, settings):
@@ -94,7 +101,7 @@ def hinge_arrays(free: FitParams, settings):
         lo.append(np.deg2rad(a)), hi.append(np.deg2rad(b))
         row = PROFILE_JOINTS.index(j)
         sc.append(1.0 / np.deg2rad(settings.table1_prior_sd_deg) if bool(np.asarray(free.angle_coef_rad)[row].any()) else 0.0)
-    return jnp.asarray(lo), jnp.asarray(hi), jnp.asarray(sc)
+    return jax.device_put((np.asarray(lo), np.asarray(hi), np.asarray(sc)))
 
 
 def build_problem(data, settings, has_pulses):
@@ -108,9 +115,10 @@ def build_problem(data, settings, has_pulses):
     free = free_mask(observed, shape, settings, has_pulses)
     mean, scale = prior_arrays(start, settings)
     hinge = Table1Hinge(*hinge_arrays(free, settings), n_phases=settings.table1_prior_phases)
-    free_idx = np.flatnonzero(np.asarray(flatten(free)))
+    free_idx = np.flatnonzero(flatten_np(free))
     v_ref = float(np.mean([float(np.mean(d.v_mps)) for d in data]))
-    pb = Problem(flatten(start), jnp.asarray(free_idx), tuple(data), tuple(start_terms(d, settings) for d in data), body,
-                 (GaussianPrior(mean, scale), hinge), jnp.asarray(v_ref), jax.tree.map(jnp.zeros_like, start.laws),
-                 shape)
+    base, free_idx, v_ref, laws_like = jax.device_put((flatten_np(start), free_idx, np.float64(v_ref),
+                                                       jax.tree.map(lambda x: np.zeros(np.shape(x)), start.laws)))
+    pb = Problem(base, free_idx, tuple(data), tuple(start_terms(d, settings) for d in data), body,
+                 (GaussianPrior(mean, scale), hinge), v_ref, laws_like, shape)
     return pb, start, free, param_names(start, [d.name for d in data])

@@ -4,13 +4,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
+import jax.numpy as jnp
 import numpy as np
 
+from gaitfit._aot import cached_jit
 from gaitfit.laws import BodySize, GaitLaws, gait_timing
 from gaitfit.motion import JointProfiles
 from gaitfit.skeleton import Skeleton
 from gaitfit.fit._init import stride_points
-from gaitfit.fit._params import FitParams, law_jacobian, law_vector, laws_of, profile_of, skeleton_of
+from gaitfit.fit._params import FitParams, constrain_jacobian, law_vector, laws_of, profile_of, skeleton_of
 from gaitfit.fit._problem import law_prior_sd
 from gaitfit.fit._residuals import Problem, body_of_params, n_data_residuals, params_of
 from gaitfit.fit._settings import FitSettings
@@ -118,24 +120,34 @@ def _measured(d) -> dict:
             "flight_time_s": float(np.mean(fl)) if fl.size else float("nan"), "n_strides": int(rows.shape[0])}
 
 
-def _trial_summary(d, raw_k, laws, body) -> dict:
+def _trial_summary(d, raw_k, timing, k: int) -> dict:
+    """One trial's summary; `timing` holds the laws' prediction at every trial's measured speed."""
     m = np.asarray(raw_k["markers"])
     valid = np.asarray(d.valid)
     dist = np.linalg.norm(m, axis=2)
     meas = _measured(d)
-    t = gait_timing(laws, meas["speed_mps"], body, validate=False)
-    pred = {"speed_mps": meas["speed_mps"], "stride_length_m": float(t.stride_length_m),
-            "cycle_time_s": float(t.cycle_time_s), "support_time_s": float(t.support_time_s),
-            "flight_time_s": float(t.flight_time_s), "cadence_spm": float(t.cadence_spm)}
+    pred = {"speed_mps": meas["speed_mps"], **{f: float(getattr(timing, f)[k]) for f in
+            ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s", "cadence_spm")}}
     rmse = {p: _rms(dist[:, i], valid[:, i]) for i, p in enumerate(d.points)}
     return {"name": d.name, "predicted": pred, "measured": meas, "marker_rmse_m": rmse,
             "marker_rmse_all_m": _rms(dist, valid), "n_frames": int(valid.shape[0])}
 
 
-def _law_uncertainty(p: FitParams, pb: Problem, J, cov, s2, free, settings):
-    """(law_cov in the coefficients, identifiability) from the free entries' covariance."""
+@cached_jit
+def _solution(theta, pb: Problem, speeds_mps):
+    """The fitted parameters, their laws and body, d(coefficients)/d(unconstrained) of the laws and
+    the laws' timing at `speeds_mps`: one compiled call (eagerly, about a hundred small programs
+    that a new process would each trace and lower again)."""
+    p = params_of(theta, pb)
+    laws, body = laws_of(p), body_of_params(p)
+    return p, constrain_jacobian(p.laws), laws, body, gait_timing(laws, speeds_mps, body, validate=False)
+
+
+def _law_uncertainty(p: FitParams, G, pb: Problem, J, cov, s2, free, settings):
+    """(law_cov in the coefficients, identifiability) from the free entries' covariance;
+    G = d(a, b, ...) / d(log a, b, ...)."""
     law_idx = [free.index(f"laws.{n}") for n in p.laws.internal_names()]
-    G = law_jacobian(p)                       # d(a, b, ...) / d(log a, b, ...)
+    G = np.asarray(G)
     law_cov = G @ cov[np.ix_(law_idx, law_idx)] @ G.T
     names = list(laws_of(p).coefficients())
     ident = law_identifiability(J[:n_data_residuals(pb)], law_idx, law_prior_sd(p.laws, settings), s2, names)
@@ -152,14 +164,14 @@ def _marker_rmse(pb: Problem, raw) -> dict:
 
 
 def make_result(pb, theta, names, settings, status, message, passes, solve_s, bread=None) -> FitResult:
-    p = params_of(theta, pb)
+    speeds = jnp.asarray([_measured(d)["speed_mps"] for d in pb.trials])
+    p, G, _, _, timing = _solution(theta, pb, speeds)
     J, r = (np.asarray(x) for x in jacobian_and_residuals(theta, pb))
     cov, s2, _ = covariance(J, r, n_data_residuals(pb), bread_rows(bread, pb))
     free = [names[i] for i in np.asarray(pb.free_idx)]
-    law_cov, ident = _law_uncertainty(p, pb, J, cov, s2, free, settings)
+    law_cov, ident = _law_uncertainty(p, G, pb, J, cov, s2, free, settings)
     raw = raw_residuals(theta, pb)
-    laws, body = laws_of(p), body_of_params(p)
-    summaries = tuple(_trial_summary(d, rk, laws, body) for d, rk in zip(pb.trials, raw))
+    summaries = tuple(_trial_summary(d, rk, timing, k) for k, (d, rk) in enumerate(zip(pb.trials, raw)))
     if status == FitStatus.OK and ident["not_determined"]:
         message += ("; the data do not determine " + ", ".join(ident["not_determined"]) +
                     " individually (their values lean on the priors; fit trials at several speeds)")
