@@ -81,7 +81,7 @@ def param_names(p: FitParams, trial_names) -> list[str]:
     out += [f"{t}.drift{k + 1}" for t in trial_names for k in range(p.drift.shape[1])]
     out += [f"{t}.cadence_eps" for t in trial_names]
     out += [f"{t}.position_drift{k + 1}_m" for t in trial_names for k in range(p.drift.shape[1])]
-    assert len(out) == flatten(p).size
+    assert len(out) == flatten_np(p).size
     return out
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
-import jax.numpy as jnp
+import jax
 import numpy as np
 
 from gaitfit._aot import cached_jit
@@ -126,7 +126,7 @@ def _trial_summary(d, raw_k, timing, k: int) -> dict:
     valid = np.asarray(d.valid)
     dist = np.linalg.norm(m, axis=2)
     meas = _measured(d)
-    pred = {"speed_mps": meas["speed_mps"], **{f: float(getattr(timing, f)[k]) for f in
+    pred = {"speed_mps": meas["speed_mps"], **{f: float(np.asarray(getattr(timing, f))[k]) for f in
             ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s", "cadence_spm")}}
     rmse = {p: _rms(dist[:, i], valid[:, i]) for i, p in enumerate(d.points)}
     return {"name": d.name, "predicted": pred, "measured": meas, "marker_rmse_m": rmse,
@@ -143,13 +143,13 @@ def _solution(theta, pb: Problem, speeds_mps):
     return p, constrain_jacobian(p.laws), laws, body, gait_timing(laws, speeds_mps, body, validate=False)
 
 
-def _law_uncertainty(p: FitParams, G, pb: Problem, J, cov, s2, free, settings):
+def _law_uncertainty(p: FitParams, laws, G, pb: Problem, J, cov, s2, free, settings):
     """(law_cov in the coefficients, identifiability) from the free entries' covariance;
-    G = d(a, b, ...) / d(log a, b, ...)."""
+    laws = laws_of(p), G = d(a, b, ...) / d(log a, b, ...)."""
     law_idx = [free.index(f"laws.{n}") for n in p.laws.internal_names()]
     G = np.asarray(G)
     law_cov = G @ cov[np.ix_(law_idx, law_idx)] @ G.T
-    names = list(laws_of(p).coefficients())
+    names = list(laws.coefficients())
     ident = law_identifiability(J[:n_data_residuals(pb)], law_idx, law_prior_sd(p.laws, settings), s2, names)
     return law_cov, ident
 
@@ -164,12 +164,12 @@ def _marker_rmse(pb: Problem, raw) -> dict:
 
 
 def make_result(pb, theta, names, settings, status, message, passes, solve_s, bread=None) -> FitResult:
-    speeds = jnp.asarray([_measured(d)["speed_mps"] for d in pb.trials])
-    p, G, _, _, timing = _solution(theta, pb, speeds)
+    speeds = jax.device_put(np.asarray([_measured(d)["speed_mps"] for d in pb.trials]))
+    p, G, laws, _, timing = _solution(theta, pb, speeds)
     J, r = (np.asarray(x) for x in jacobian_and_residuals(theta, pb))
     cov, s2, _ = covariance(J, r, n_data_residuals(pb), bread_rows(bread, pb))
     free = [names[i] for i in np.asarray(pb.free_idx)]
-    law_cov, ident = _law_uncertainty(p, G, pb, J, cov, s2, free, settings)
+    law_cov, ident = _law_uncertainty(p, laws, G, pb, J, cov, s2, free, settings)
     raw = raw_residuals(theta, pb)
     summaries = tuple(_trial_summary(d, rk, timing, k) for k, (d, rk) in enumerate(zip(pb.trials, raw)))
     if status == FitStatus.OK and ident["not_determined"]:

@@ -95,11 +95,11 @@ def solve_pass(theta, pb, settings: FitSettings, *, last: bool = True):
     if settings.conditioning == "none":
         return solve_lm(theta, pb, max_steps=settings.max_steps, rtol=settings.rtol, atol=settings.atol)
     from gaitfit.fit._uncertainty import jacobian_and_residuals   # the same compiled Jacobian as the intervals
-    tol = jnp.asarray(settings.step_tol_se * (1.0 if last else EARLY_PASS_TOL_FACTOR))
+    tol = jax.device_put(np.float64(settings.step_tol_se * (1.0 if last else EARLY_PASS_TOL_FACTOR)))
     steps = 0
     while True:
         J, _ = jacobian_and_residuals(theta, pb)
-        coords = jnp.asarray(whitening(np.asarray(J)))
+        coords = jax.device_put(whitening(np.asarray(J)))
         theta, result, n = solve_lm_whitened(theta, coords, pb, tol, max_steps=REWHITEN_STEPS)
         steps += int(n)
         if not bool(result == optx.RESULTS.nonlinear_max_steps_reached) or steps >= settings.max_steps:
