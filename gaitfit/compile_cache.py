@@ -12,8 +12,9 @@ and every command that compiles has `--no-compile-cache`. Two caches share the f
 JAX's persistent cache (XLA's compiled programs; a new process still traces and lowers
 each function to find its key) and, in `executables/`, gaitfit's executable cache for the
 fit's solver, Jacobian and residuals (gaitfit._aot: keyed by the call's signature, so a new
-process loads the compiled executable without tracing or lowering). Importing this module
-does not import JAX.
+process loads the compiled executable without tracing or lowering).
+`GAITFIT_EXECUTABLE_CACHE=off` turns off the executable cache alone (JAX's stays on; the
+benchmark compares the two). Importing this module does not import JAX.
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ import os
 from pathlib import Path
 
 ENV_VAR = "GAITFIT_COMPILE_CACHE"
+EXECUTABLE_ENV_VAR = "GAITFIT_EXECUTABLE_CACHE"
 OFF_VALUES = ("", "0", "off", "false", "no", "none")
 
 
@@ -45,7 +47,8 @@ def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool
 
     from gaitfit import _aot
     folder = (Path(path) if path is not None else cache_dir()) if enabled else None
-    _aot.set_folder(folder)
+    executables = os.environ.get(EXECUTABLE_ENV_VAR, "on").strip().lower() not in OFF_VALUES
+    _aot.set_folder(folder if executables else None)
     if folder is None:
         jax.config.update("jax_enable_compilation_cache", False)
         return None

@@ -16,7 +16,8 @@ ID_COLUMNS = ("runner", "status", "message", "input_hash", "skipped", "n_trials"
 LAW_COLUMNS = ("normalization",) + tuple(c for k in LAW_COEFFICIENTS for c in (k, f"{k}_lo", f"{k}_hi"))
 QUALITY_COLUMNS = ("leg_length_m", "body_height_m", "marker_rmse_m", "residual_sd", "strike_rms_s", "cycle_rms_s",
                    "not_determined", "steps")
-TIMING_COLUMNS = ("load_s", "compile_s", "solve_s", "fit_s", "compile_cache_hits", "worker", "started_unix_s")
+TIMING_COLUMNS = ("load_s", "compile_s", "solve_s", "fit_s", "compile_cache_hits", "executable_cache_hits", "worker",
+                  "started_unix_s")
 COLUMNS = ID_COLUMNS + LAW_COLUMNS + QUALITY_COLUMNS + TIMING_COLUMNS + ("profile", "detail")
 NUMERIC = {c for c in COLUMNS if c not in ("runner", "status", "message", "input_hash", "skipped", "speeds_mps", "sex",
                                            "normalization", "not_determined", "worker", "profile", "detail")}
@@ -46,6 +47,7 @@ def result_row(row, result, profile, digest: str, *, load_s: float, timings: dic
             "steps": sum(p["steps"] for p in fit["passes"])}
     rec |= {"load_s": load_s, "compile_s": timings["compile_s"], "solve_s": timings["solve_s"],
             "fit_s": timings["total_s"], "compile_cache_hits": timings["compile_cache_hits"],
+            "executable_cache_hits": timings["executable_cache_hits"],
             "worker": worker, "started_unix_s": started_unix_s, "profile": f"runners/{row.name}/profile.json",
             "detail": ""}
     return _finite(rec)
