@@ -17,7 +17,9 @@ loads it and calls it. The key covers everything that changes the program:
 
 A static value without a stable text (an object whose repr is a memory address) makes the
 call uncacheable: it runs through `eqx.filter_jit` as before. So do traced arguments (a
-call inside another transformation). An entry that cannot be read, belongs to another
+call inside another transformation) and functions that are not defined at a module's top
+level (a closure's captured values are not in the key). A program with a host callback is
+kept in memory only (the callback's address is baked into it). An entry that cannot be read, belongs to another
 key, or fails to load is compiled afresh and replaced; nothing here raises for the cache.
 """
 from __future__ import annotations
@@ -36,6 +38,7 @@ STORE_EVENT = "/gaitfit/executable_cache/store_duration"   # serialising and wri
 HIT_EVENT = "/gaitfit/executable_cache/hits"
 MISS_EVENT = "/gaitfit/executable_cache/misses"
 _ADDRESS = re.compile(r"0x[0-9a-fA-F]{6,}")
+_CALLBACK = re.compile(r"custom_call @\S*callback")
 _PACKAGE = Path(__file__).resolve().parent
 
 _folder: Path | None = None          # set by gaitfit.compile_cache.enable_compile_cache
@@ -86,21 +89,41 @@ def environment_key() -> str:
 
 
 def stable_text(value) -> str:
-    """A text of a static value that is the same in every process, or Uncacheable."""
+    """A text of a static value that is the same in every process, or Uncacheable. Containers,
+    dataclasses (equinox Modules) and arrays by their contents; functions and classes by name."""
+    import dataclasses
+    import enum
+    import inspect
+
+    import numpy as np
+    name = f"{type(value).__module__}.{type(value).__qualname__}"
     if value is None or isinstance(value, (bool, int, float, complex, str, bytes)):
         return f"{type(value).__name__}:{value!r}"
     if isinstance(value, (tuple, list)):
-        return f"{type(value).__name__}(" + ",".join(stable_text(v) for v in value) + ")"
+        return f"{name}(" + ",".join(stable_text(v) for v in value) + ")"
     if isinstance(value, dict):
-        return "dict(" + ",".join(f"{stable_text(k)}:{stable_text(v)}" for k, v in value.items()) + ")"
-    if isinstance(value, type) or callable(value) and hasattr(value, "__qualname__"):
+        return f"{name}(" + ",".join(f"{stable_text(k)}:{stable_text(v)}" for k, v in value.items()) + ")"
+    if isinstance(value, (set, frozenset)):
+        return f"{name}(" + ",".join(sorted(stable_text(v) for v in value)) + ")"
+    if isinstance(value, enum.Enum):
+        return f"{name}.{value.name}"
+    if isinstance(value, type) or inspect.isfunction(value) or inspect.isbuiltin(value):
         if "<locals>" in value.__qualname__ or "<lambda>" in value.__qualname__:
             raise Uncacheable(f"local function {value.__qualname__}")
         return f"{getattr(value, '__module__', '?')}.{value.__qualname__}"
+    if isinstance(value, (np.ndarray, np.generic)) or type(value).__module__.startswith("jax"):
+        try:
+            a = np.asarray(value)
+        except Exception:                  # a tracer
+            raise Uncacheable(f"a traced {name}") from None
+        return f"array:{a.dtype}{list(a.shape)}:{hashlib.sha256(a.tobytes()).hexdigest()}"
+    if dataclasses.is_dataclass(value):
+        return f"{name}(" + ",".join(f"{f.name}={stable_text(getattr(value, f.name))}"
+                                     for f in dataclasses.fields(value)) + ")"
     text = repr(value)
     if _ADDRESS.search(text):
         raise Uncacheable(f"no stable text for a {type(value).__qualname__}")
-    return f"{type(value).__module__}.{type(value).__qualname__}:{text}"
+    return f"{name}:{text}"
 
 
 def treedef_text(treedef) -> str:
@@ -195,12 +218,14 @@ class CachedJit:
         self._fun, self._jit, self._memory = fun, eqx.filter_jit(fun), {}
         self.__name__, self.__qualname__, self.__doc__ = fun.__name__, fun.__qualname__, fun.__doc__
         self.__module__, self.__wrapped__ = fun.__module__, fun
+        # the key names the function: a closure's captured values would not be in it
+        self._module_level = "<locals>" not in fun.__qualname__ and not fun.__closure__
 
     def __getattr__(self, name):          # .lower and the rest of filter_jit's interface
         return getattr(self._jit, name)
 
     def __call__(self, *args, **kwargs):
-        if _folder is None:
+        if _folder is None or not self._module_level:
             return self._jit(*args, **kwargs)
         import equinox as eqx
         import jax
@@ -243,7 +268,10 @@ class CachedJit:
         lowered = jax.jit(flat).lower(*leaves)
         with _fresh_xla_compile():
             entry = _Entry(lowered.compile(), holder["skeleton"], loaded=False)
-        self._store(key, entry)
+        if _CALLBACK.search(lowered.as_text()):   # a host callback's address is baked in: not for another process
+            stats["store_failures"] += 1
+        else:
+            self._store(key, entry)
         return entry
 
     def _store(self, key, entry: _Entry) -> None:

@@ -44,6 +44,15 @@ def solve(system: System, b, *, scale: int) -> Answer:
 
 plain = eqx.filter_jit(_solve)
 
+SEEN: list = []
+
+
+@cached_jit
+def noisy(x):
+    """A host callback inside (its address is baked into the executable)."""
+    jax.debug.callback(SEEN.append, x)
+    return x * 2.0
+
 
 def inputs(n: int, shift: float, name: str, dtype=np.float64):
     """Device arrays made without any device program (so a call's tracing is the function's own)."""

@@ -88,6 +88,42 @@ def test_a_static_value_without_stable_text_runs_uncached(cache_on):
     assert _aot.stable_text(1) != _aot.stable_text(1.0) != _aot.stable_text("1")
 
 
+def test_a_host_callback_is_not_stored(cache_on):
+    """A host callback's address is baked into the executable: another process must not load it."""
+    before, seen = _aot.stats["store_failures"], len(aot_probe.SEEN)
+    out = aot_probe.noisy(jax.device_put(np.arange(3.0)))
+    jax.effects_barrier()
+    assert np.array_equal(np.asarray(out), [0.0, 2.0, 4.0]) and len(aot_probe.SEEN) == seen + 1
+    assert _aot.stats["store_failures"] == before + 1 and not list((cache_on / "executables").glob("noisy-*"))
+
+
+def test_closures_are_not_cached(cache_on):
+    scale = 3.0
+
+    @_aot.cached_jit
+    def scaled(x):
+        return x * scale
+
+    before = dict(_aot.stats)
+    assert np.array_equal(np.asarray(scaled(jax.device_put(np.ones(2)))), [3.0, 3.0])
+    assert _aot.stats == before and not (cache_on / "executables").exists()
+
+
+def test_static_values_by_content():
+    import dataclasses
+
+    @dataclasses.dataclass(frozen=True)
+    class Settings:
+        rate_hz: float
+        table: np.ndarray
+
+    a, b = Settings(25.0, np.arange(3.0)), Settings(25.0, np.arange(3.0) + 1)
+    assert _aot.stable_text(a) != _aot.stable_text(b)                  # an array in a static field: its values
+    assert _aot.stable_text(a) == _aot.stable_text(Settings(25.0, np.arange(3.0)))
+    with pytest.raises(_aot.Uncacheable):
+        _aot.stable_text(Opaque())
+
+
 def test_a_bad_entry_is_compiled_afresh_and_replaced(tmp_path):
     import pickle
     first = probe(tmp_path / "c")
