@@ -11,7 +11,7 @@ rest of the fit call); "process" is the wall time of the whole command (imports,
   trials from ../shared/data/rbds; `--rbds-data data/rbds_sample` for the 10 s sample): XLA cache
   cold and warm, then the executable cache cold and warm in the same folder.
 
-    .venv/bin/python bench/bench_compile_cache.py [--warm-runs 2] [--rbds] [--rbds-data DIR]
+    .venv/bin/python bench/bench_compile_cache.py [--warm-runs 2] [--rbds [--rbds-warm-runs 1] [--rbds-data DIR]]
 """
 from __future__ import annotations
 
@@ -105,6 +105,7 @@ def main():
     ap.add_argument("--warm-runs", type=int, default=2)
     ap.add_argument("--rbds", action="store_true", help="also the shared runner's three-speed fit")
     ap.add_argument("--rbds-data", default=str(ROOT.parent / "shared" / "data" / "rbds"))
+    ap.add_argument("--rbds-warm-runs", type=int, default=1)
     ap.add_argument("--skip-simulated", action="store_true")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
@@ -112,7 +113,7 @@ def main():
         if not a.skip_simulated:
             simulated(tmp, a.warm_runs)
         if a.rbds:
-            rbds(tmp, Path(a.rbds_data), a.warm_runs)
+            rbds(tmp, Path(a.rbds_data), a.rbds_warm_runs)
 
 
 if __name__ == "__main__":
