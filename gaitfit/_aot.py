@@ -29,6 +29,7 @@ import hashlib
 import os
 import pickle
 import re
+import threading
 import time
 from pathlib import Path
 
@@ -44,7 +45,7 @@ _PACKAGE = Path(__file__).resolve().parent
 _folder: Path | None = None          # set by gaitfit.compile_cache.enable_compile_cache
 _fixed_key: str | None = None
 _kernels_ready = False
-stats = {"hits": 0, "misses": 0, "uncacheable": 0, "load_failures": 0, "store_failures": 0}
+stats = {"hits": 0, "misses": 0, "uncacheable": 0, "load_failures": 0, "store_failures": 0, "prefetched": 0}
 
 
 class Uncacheable(Exception):
@@ -52,9 +53,12 @@ class Uncacheable(Exception):
 
 
 def set_folder(folder) -> None:
-    """Turn the executable cache on in `folder` (None: off)."""
+    """Turn the executable cache on in `folder` (None: off); starts reading back, in a background
+    thread, the executables the last process of this environment used (see `start_prefetch`)."""
     global _folder
     _folder = None if folder is None else Path(folder)
+    if _folder is not None:
+        start_prefetch(_folder)
 
 
 def folder() -> Path | None:
@@ -70,22 +74,20 @@ def source_hash() -> str:
 
 
 def environment_key() -> str:
-    """The process-wide part of every key (computed once)."""
+    """The process-wide part of every key (the sources, versions and devices hashed once)."""
     global _fixed_key
+    from gaitfit import _jax  # noqa: F401  (float64 on before the settings are read)
+    import jax
     if _fixed_key is None:
         from importlib.metadata import version
-
-        import jax
         dev = jax.devices()[0]
-        parts = [f"format={FORMAT}", f"gaitfit_src={source_hash()}",
-                 *(f"{m}={version(m)}" for m in ("jax", "jaxlib", "equinox", "optimistix", "lineax")),
-                 f"backend={jax.default_backend()}", f"platform_version={dev.client.platform_version}",
-                 f"device_kind={dev.device_kind}", f"n_devices={jax.device_count()}",
-                 *(f"{k}={getattr(jax.config, k)}" for k in ("jax_enable_x64", "jax_numpy_dtype_promotion",
-                                                          "jax_numpy_rank_promotion", "jax_default_matmul_precision")),
-                 f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')}"]
-        _fixed_key = "\n".join(parts)
-    return _fixed_key
+        _fixed_key = "\n".join([f"format={FORMAT}", f"gaitfit_src={source_hash()}",
+                                *(f"{m}={version(m)}" for m in ("jax", "jaxlib", "equinox", "optimistix", "lineax")),
+                                f"backend={jax.default_backend()}", f"platform_version={dev.client.platform_version}",
+                                f"device_kind={dev.device_kind}", f"n_devices={jax.device_count()}"])
+    flags = [f"{k}={getattr(jax.config, k)}" for k in ("jax_enable_x64", "jax_numpy_dtype_promotion",
+                                                      "jax_numpy_rank_promotion", "jax_default_matmul_precision")]
+    return "\n".join([_fixed_key, *flags, f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')}"])
 
 
 def stable_text(value) -> str:
@@ -189,6 +191,80 @@ def _prepare_kernels() -> None:
         _kernels_ready = True
 
 
+def read_entry(path: Path):
+    """(key, compiled executable, output skeleton) of an entry file; raises for a bad one."""
+    from jax.experimental.serialize_executable import deserialize_and_load
+    data = pickle.loads(path.read_bytes())
+    if data["format"] != FORMAT:
+        raise ValueError("entry of another format")
+    return data["key"], deserialize_and_load(data["payload"], data["in_tree"], data["out_tree"]), data["skeleton"]
+
+
+_prefetch: dict[str, tuple] = {}       # entry file name -> (threading.Event, [result or exception])
+_prefetch_folder: Path | None = None
+_used: list[str] = []                  # entry file names this process used, in order
+MAX_PREFETCH = 16
+
+
+def _recent_path(folder: Path) -> Path:
+    return folder / "executables" / f"recent-{hashlib.sha256(environment_key().encode()).hexdigest()[:16]}.txt"
+
+
+def _note_used(path: Path) -> None:
+    """Record the entries this process uses: the next process of this environment prefetches them."""
+    if path.name in _used or len(_used) >= MAX_PREFETCH:
+        return
+    _used.append(path.name)
+    try:
+        from gaitfit.io.atomic import write_atomic
+        write_atomic(_recent_path(path.parent.parent), "\n".join(_used) + "\n")
+    except OSError:
+        pass
+
+
+def start_prefetch(folder: Path) -> None:
+    """Read back, in a background thread, the entries the last process of this environment used
+    (its list `executables/recent-*.txt`), once per process and folder. XLA's loading mostly releases
+    Python's lock, so it runs beside the data loading and problem set-up; a call waits for its
+    entry only if the thread has not finished it (that wait is the call's load time)."""
+    global _prefetch_folder
+    if _prefetch_folder == folder:
+        return
+    _prefetch_folder = folder
+    try:
+        names = _recent_path(folder).read_text(encoding="utf-8").split()[:MAX_PREFETCH]
+    except OSError:
+        return
+    _prepare_kernels()
+    jobs = [(n, folder / "executables" / n) for n in names if n not in _prefetch]
+    for n, _ in jobs:
+        _prefetch[n] = (threading.Event(), [])
+
+    def work():
+        for n, path in jobs:
+            event, box = _prefetch[n]
+            try:
+                box.append(read_entry(path))
+            except Exception as exc:       # the call reads it again and handles the failure
+                box.append(exc)
+            event.set()
+
+    threading.Thread(target=work, name="gaitfit-executable-prefetch", daemon=True).start()
+
+
+def _prefetched(path: Path):
+    """The background thread's (key, compiled, skeleton) for `path` (waiting for it), or None."""
+    job = _prefetch.pop(path.name, None)
+    if job is None:
+        return None
+    job[0].wait()
+    result = job[1][0]
+    if isinstance(result, Exception):
+        return None
+    stats["prefetched"] += 1
+    return result
+
+
 class _Slot:
     """Where an array of the output goes, in the output's skeleton."""
 
@@ -286,23 +362,22 @@ class CachedJit:
             path = entry_path(self._fun, key)
             path.parent.mkdir(parents=True, exist_ok=True)
             write_atomic(path, blob)
+            _note_used(path)
         except Exception:                  # not serialisable, or the folder is not writable: memory only
             stats["store_failures"] += 1
         _span(STORE_EVENT, t0)
 
     def _load(self, key) -> _Entry | None:
-        from jax.experimental.serialize_executable import deserialize_and_load
         path = entry_path(self._fun, key)
         if not path.is_file():
             return None
         t0 = time.time()
         try:
-            data = pickle.loads(path.read_bytes())
-            if data["format"] != FORMAT or data["key"] != key:
-                raise ValueError("entry of another key")
             _prepare_kernels()
-            compiled = deserialize_and_load(data["payload"], data["in_tree"], data["out_tree"])
-            entry = _Entry(compiled, data["skeleton"], loaded=True)
+            data_key, compiled, skeleton = _prefetched(path) or read_entry(path)
+            if data_key != key:
+                raise ValueError("entry of another key")
+            entry = _Entry(compiled, skeleton, loaded=True)
         except Exception:                  # corrupt, truncated or incompatible: compile and replace it
             stats["load_failures"] += 1
             entry = None
@@ -311,6 +386,7 @@ class CachedJit:
             import jax
             jax.monitoring.record_event(HIT_EVENT)
             stats["hits"] += 1
+            _note_used(path)
         return entry
 
 

@@ -48,6 +48,7 @@ def test_second_process_loads_without_tracing(tmp_path):
     assert first["stats"]["misses"] == 1 and first["stats"]["hits"] == 0 and first["lower_s"] > 0
     assert len(list((tmp_path / "c" / "executables").glob("solve-*.bin"))) == 1
     assert second["stats"]["hits"] == 1 and second["stats"]["misses"] == 0 and second["executable_hits"] == 1
+    assert second["stats"]["prefetched"] == 1                           # read back beside the set-up (recent-*.txt)
     assert second["trace_s"] == 0.0 and second["lower_s"] == 0.0         # nothing traced or lowered
     assert second["x"] == first["x"]                                      # the same executable: bit for bit
     np.testing.assert_allclose(floats(second["x"]), floats(second["ref"]), rtol=1e-12, atol=0)
