@@ -102,11 +102,6 @@ def constrain_jacobian(laws: GaitLaws):
     return jax.jacfwd(lambda u: ravel_pytree(unravel(u).constrain())[0])(flat)
 
 
-def law_jacobian(p: FitParams) -> np.ndarray:
-    """d(coefficients) / d(unconstrained coordinates) of the laws, [coef, coef]."""
-    return np.asarray(constrain_jacobian(p.laws))
-
-
 def skeleton_of(p: FitParams, height_scale_m=None) -> Skeleton:
     L = {n: p.lengths_m[i] for i, n in enumerate(LENGTH_PARAMS)}
     lengths = jnp.stack([L[s] for s in _SEGMENT_OF])
