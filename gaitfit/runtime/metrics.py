@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-from gaitfit.runtime.pipeline import Frame, Runtime
+from gaitfit.contact import contact_point_slide_m
+from gaitfit.runtime.pipeline import _HEEL, _TOE, Frame, Runtime
 
 
 def _stats_ms(values, within_s: float | None = None) -> dict:
@@ -22,7 +23,9 @@ def _stats_ms(values, within_s: float | None = None) -> dict:
 
 
 class FootSlide:
-    """Per stance: range of the sole midpoint's world x (m), raw pose and pinned pose."""
+    """Per stance (the model's contact, from its duty factor), in the belt frame: the range of the
+    sole midpoint's x, raw pose and pinned pose, and the contact point's slide
+    (gaitfit.contact.contact_point_slide_m) of the raw pose."""
 
     def __init__(self):
         self._open: dict = {}
@@ -33,21 +36,29 @@ class FootSlide:
             x_pinned = f.sole_x_m(foot) + f.distance_m
             x_raw = x_pinned - f.pin_offset_m
             if down:
-                s = self._open.setdefault(foot, {"foot": foot, "t_start_s": f.t_s, "raw": [], "pinned": []})
+                s = self._open.setdefault(foot, {"foot": foot, "t_start_s": f.t_s, "raw": [], "pinned": [],
+                                                 "heel": [], "toe": [], "belt": []})
                 s["raw"].append(x_raw)
                 s["pinned"].append(x_pinned)
+                unpin = np.array([f.pin_offset_m, 0.0])
+                s["heel"].append(f.points_m[_HEEL[foot]] - unpin)
+                s["toe"].append(f.points_m[_TOE[foot]] - unpin)
+                s["belt"].append(f.distance_m)
             elif foot in self._open:
                 s = self._open.pop(foot)
                 self.stances.append({"foot": foot, "t_start_s": s["t_start_s"], "t_end_s": f.t_s,
-                                     "slide_raw_m": float(np.ptp(s["raw"])), "slide_pinned_m": float(np.ptp(s["pinned"]))})
+                                     "slide_raw_m": float(np.ptp(s["raw"])), "slide_pinned_m": float(np.ptp(s["pinned"])),
+                                     "slide_contact_m": contact_point_slide_m(s["heel"], s["toe"], s["belt"])})
 
     def summary(self) -> dict:
         raw = [s["slide_raw_m"] for s in self.stances]
         pinned = [s["slide_pinned_m"] for s in self.stances]
+        contact = [s["slide_contact_m"] for s in self.stances]
         if not raw:
             return {"stances": 0}
         return {"stances": len(raw), "raw_mean_m": float(np.mean(raw)), "raw_max_m": float(np.max(raw)),
-                "pinned_mean_m": float(np.mean(pinned)), "pinned_max_m": float(np.max(pinned))}
+                "pinned_mean_m": float(np.mean(pinned)), "pinned_max_m": float(np.max(pinned)),
+                "contact_mean_m": float(np.mean(contact)), "contact_max_m": float(np.max(contact))}
 
 
 class RunMetrics:
@@ -153,9 +164,10 @@ def format_summary(s: dict) -> str:
               f"  pose computation       {ms(s['pose_compute'])}"]
     fs = s["foot_sliding_per_stance"]
     if fs.get("stances"):
-        lines.append(f"  foot sliding per stance ({fs['stances']} stances): raw mean {fs['raw_mean_m'] * 100:.1f} cm, "
-                     f"max {fs['raw_max_m'] * 100:.1f} cm; pinned mean {fs['pinned_mean_m'] * 100:.2f} cm "
-                     f"(pin shifts the body by up to {s['max_pin_offset_m'] * 100:.1f} cm)")
+        lines.append(f"  foot sliding per stance ({fs['stances']} stances): contact point mean "
+                     f"{fs['contact_mean_m'] * 100:.1f} cm, max {fs['contact_max_m'] * 100:.1f} cm; sole midpoint raw "
+                     f"mean {fs['raw_mean_m'] * 100:.1f} cm, max {fs['raw_max_m'] * 100:.1f} cm, pinned mean "
+                     f"{fs['pinned_mean_m'] * 100:.2f} cm (pin shifts the body by up to {s['max_pin_offset_m'] * 100:.1f} cm)")
     if s["lt_error_vs_exact_deg"]:
         e = s["lt_error_vs_exact_deg"]
         lines.append(f"  L-theta angle error vs exact  rms {e['rms']:.3f} deg, max {e['max']:.3f} deg")
