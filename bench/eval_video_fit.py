@@ -14,6 +14,7 @@ root (CPU heavy; nice it):
 
     .venv/bin/python bench/eval_video_fit.py [--seconds 30] [--fps 60 150] [--out out/video_fit]
                                              [--law-form select|power|saturating] [--fit-rate HZ]
+                                             [--timing-form select|linear_in_cycle|inverse_speed]
                                              [--stage all|videos|lab|video] [--reuse]
                                              [--lab-from out/video_fit/lab_fit.json]
 
@@ -23,6 +24,9 @@ and fits the videos against that file (--lab-from), so the two can run one after
 Eq 1's form (--law-form select, the default) is chosen for each fit from that fit's own
 measured stride times (gaitfit.fit.stride_form_by_lack_of_fit: the paper's power law
 unless the trial means reject it), so the video fit's choice sees the video events only.
+Eq 3-4's form (--timing-form select, the default) the same way from the fit's own mean
+support and flight times (gaitfit.fit._lack_of_fit.timing_form_by_lack_of_fit: linear in
+the cycle time, the paper's, unless the means reject it; then t = k / v + t0).
 """
 from __future__ import annotations
 
@@ -113,7 +117,7 @@ def fit_selected(trials, opts: dict):
     from dataclasses import replace
 
     from gaitfit.fit import fit
-    from gaitfit.fit._lack_of_fit import stride_form_by_lack_of_fit
+    from gaitfit.fit._lack_of_fit import stride_form_by_lack_of_fit, timing_form_by_lack_of_fit
     s = settings()
     if opts.get("fit_rate_hz"):
         s = replace(s, fit_rate_hz=opts["fit_rate_hz"])
@@ -121,8 +125,17 @@ def fit_selected(trials, opts: dict):
     if form == "select":
         form, test = stride_form_by_lack_of_fit(trials)
         print(f"  eq 1 form: {form} ({test.summary()})", flush=True)
-    res = fit(trials, replace(s, law_form=form))
-    return res, {"form": form, "test": test.summary() if test else "given", "fit_rate_hz": s.fit_rate_hz}
+    timing, ttest = opts.get("timing_form", "select"), None
+    if timing == "select":
+        timing, ttest = timing_form_by_lack_of_fit(trials)
+        print(f"  eq 3-4 form: {timing} ({ttest.summary()})", flush=True)
+    t0 = time.perf_counter()
+    res = fit(trials, replace(s, law_form=form, timing_form=timing))
+    print(f"  fit {res.status} in {time.perf_counter() - t0:.0f} s; passes: "
+          + "; ".join(f"{q.steps} steps{'' if q.converged else ' (not converged)'}, {q.seconds:.0f} s"
+                     for q in res.passes), flush=True)
+    return res, {"form": form, "test": test.summary() if test else "given", "timing_form": timing,
+                 "timing_test": ttest.summary() if ttest else "given", "fit_rate_hz": s.fit_rate_hz}
 
 
 def fit_lab(data: Path, seconds: float, static, opts: dict):
@@ -162,7 +175,7 @@ class LabSnapshot:
                    "predicted": {k: float(v) for k, v in res.predict(t["measured"]["speed_mps"]).items() if k in KEYS}}
                   for t in res.trials]
         return cls({"trials": trials, "ci95": res.ci95(), "values": dict(zip(res.ci95(), map(float, res.law_values()))),
-                    "status": str(res.status), "form": form})
+                    "status": str(res.status), "form": form, "passes": [q.summary() for q in res.passes]})
 
     @classmethod
     def load(cls, path) -> "LabSnapshot":
@@ -242,6 +255,8 @@ def main():
                          "video: render, track and the video fits, the lab fit read from --lab-from")
     ap.add_argument("--lab-from", help="the lab-marker fit of an earlier --stage lab (its lab_fit.json)")
     ap.add_argument("--law-form", default="select", help="eq 1's form: select (lack-of-fit test), power, saturating")
+    ap.add_argument("--timing-form", default="select",
+                    help="eq 3-4's form: select (lack-of-fit test), linear_in_cycle, inverse_speed")
     ap.add_argument("--fit-rate", type=float, help="marker frames per second in the fits (default: configs/fit.toml)")
     args = ap.parse_args()
     from gaitfit.io.markers import load_markers
@@ -249,7 +264,7 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     data = data_dir(args.seconds)
     static = load_markers(data / "RBDS0041static.txt")
-    opts = {"law_form": args.law_form, "fit_rate_hz": args.fit_rate}
+    opts = {"law_form": args.law_form, "timing_form": args.timing_form, "fit_rate_hz": args.fit_rate}
     print(f"machine: {platform.machine()}, python {platform.python_version()}; data {data.name}, {args.seconds:g} s per trial; "
           f"stage {args.stage}", flush=True)
     t0 = time.perf_counter()

@@ -5,6 +5,8 @@
     eq 3  t_s = c1 * T_c + c0     support time of one step
     eq 4  t_f = d1 * T_c + d0     flight time of one step
 
+(eq 3-4 may instead take the speed as argument, t = k / V_R + t0: InverseSpeed below.)
+
 V_R is the speed in the chosen normalisation. Each normalisation has a length unit
 (metres) and a time unit (seconds):
 
@@ -17,9 +19,10 @@ so L_c [m] = length_unit * a * V_R**b, T_c [s] = L_c [m] / v, and c0, d0 are in 
 time unit (seconds except for "froude").
 
 Eq 1 and eq 3-4 are *forms*: an abstract stride law (AbstractStrideLaw: V_R -> L_c) and an
-abstract timing law (AbstractTimingLaw: T_c -> a duration), with final forms PowerLaw
-(eq 1), SaturatingPowerLaw (eq 1 whose exponent falls with speed) and LinearInCycle
-(eq 3-4). A form's fields are its coefficients (scalars). It owns its constraint transform
+abstract timing law (AbstractTimingLaw: (T_c, V_R) -> a duration), with final forms PowerLaw
+(eq 1), SaturatingPowerLaw (eq 1 whose exponent falls with speed), LinearInCycle (eq 3-4,
+which ignore V_R) and InverseSpeed (eq 3-4 as k / V_R + t0, which ignore T_c). A form's
+fields are its coefficients (scalars). It owns its constraint transform
 (`unconstrain`/`constrain`: the fit moves log a, not a) and its prior (`prior_mean`,
 `prior_sd`, in the coefficients' own units). A form is evaluated with arithmetic operators
 only, so the same method runs on JAX arrays (the fit) and on NumPy floats (the runtime).
@@ -115,14 +118,17 @@ class AbstractStrideLaw(AbstractLawForm):
 
 
 class AbstractTimingLaw(AbstractLawForm):
-    """Eq 3-4's place: a duration of one step from the cycle time. prior_mean: role -> {field: mean}."""
+    """Eq 3-4's place: a duration of one step from the law's cycle time and the speed.
+    prior_mean: role -> {field: mean}."""
 
     @abc.abstractmethod
-    def __call__(self, cycle_s, time_unit_s):
-        """Duration in seconds at cycle time cycle_s (s); time_unit_s: the normalisation's."""
+    def __call__(self, cycle_s, time_unit_s, v_r):
+        """Duration in seconds at cycle time cycle_s (s) and relative speed v_r (the
+        normalisation's V_R); time_unit_s: the normalisation's time unit."""
 
-    def rescaled(self, time_ratio):
-        """The form in another normalisation, time_ratio = old time unit / new time unit."""
+    def rescaled(self, time_ratio, length_ratio):
+        """The form in another normalisation: time_ratio = old time unit / new time unit,
+        length_ratio = old length unit / new length unit."""
         raise NotImplementedError(f"{type(self).__name__} has no closed form in another normalisation")
 
 
@@ -194,18 +200,56 @@ class LinearInCycle(AbstractTimingLaw):
     prior_sd: ClassVar[dict] = dict(per_cycle=0.3, offset=0.1)
     internal_names: ClassVar[tuple] = ("per_cycle", "offset")
 
-    def __call__(self, cycle_s, time_unit_s):
+    def __call__(self, cycle_s, time_unit_s, v_r):
         return self.per_cycle * cycle_s + self.offset * time_unit_s
 
-    def rescaled(self, time_ratio):
+    def rescaled(self, time_ratio, length_ratio):
         return LinearInCycle(self.per_cycle, self.offset * time_ratio)
 
     @classmethod
-    def initial(cls, role, cycle_s, duration_s, time_unit_s, *, speed_spread: bool):
+    def initial(cls, role, cycle_s, v_r, duration_s, time_unit_s, *, speed_spread: bool):
         """Line through (T_c, duration) in time units; the prior's slope where the speed does not vary."""
         x, y = cycle_s / time_unit_s, duration_s / time_unit_s
         slope = np.polyfit(x, y, 1)[0] if speed_spread and y.size > 2 else cls.prior_mean[role]["per_cycle"]
         return cls(slope, np.median(y - slope * x))
+
+
+class InverseSpeed(AbstractTimingLaw):
+    """Eq 3-4 with the speed as argument: duration = time unit x (k / V_R + t0).
+
+    The contact-length view of support time: the stance foot travels its contact length
+    on the belt, so t_s = contact length / speed (+ t0); k is that length in the
+    normalisation's length unit (leg lengths for "leg": k ~ 1) and t0 a time (time unit).
+    For flight, k is the change of flight with 1/V_R (negative where flight grows with
+    speed). The form is monotonic in V_R (the sign of k) at every V_R > 0, so it is
+    positive over a speed range exactly when it is at the range's two ends
+    (`ends_positive`); gait_timing(validate=True) and the profile checks test the speeds
+    they see. The coefficients are unconstrained (the fit moves them as they are)."""
+
+    k: Scalar = eqx.field(converter=_f64)
+    t0: Scalar = eqx.field(converter=_f64)
+    name: ClassVar[str] = "inverse_speed"
+    # weak: support ~0.9 leg lengths of contact (0.27 s at 3 m/s for a 0.9 m leg), flight 0.1 s at any speed
+    prior_mean: ClassVar[dict] = {"support": dict(k=0.9, t0=0.0), "flight": dict(k=0.0, t0=0.1)}
+    prior_sd: ClassVar[dict] = dict(k=1.0, t0=0.1)
+    internal_names: ClassVar[tuple] = ("k", "t0")
+
+    def __call__(self, cycle_s, time_unit_s, v_r):
+        return (self.k / v_r + self.t0) * time_unit_s
+
+    def rescaled(self, time_ratio, length_ratio):
+        return InverseSpeed(self.k * length_ratio, self.t0 * time_ratio)
+
+    def ends_positive(self, v_r_lo, v_r_hi) -> bool:
+        """Whether the duration is > 0 at every V_R in [v_r_lo, v_r_hi] (0 < v_r_lo <= v_r_hi)."""
+        return bool(min(self.k / v_r_lo + self.t0, self.k / v_r_hi + self.t0) > 0)
+
+    @classmethod
+    def initial(cls, role, cycle_s, v_r, duration_s, time_unit_s, *, speed_spread: bool):
+        """Line through (1 / V_R, duration) in time units; the prior's k where the speed does not vary."""
+        x, y = 1.0 / np.asarray(v_r), duration_s / time_unit_s
+        k = np.polyfit(x, y, 1)[0] if speed_spread and y.size > 2 else cls.prior_mean[role]["k"]
+        return cls(k, np.median(y - k * x))
 
 
 def coefficient_name(role: str, field: str) -> str:
@@ -305,7 +349,7 @@ def evaluate_laws(laws, speed_mps, length_unit_m, time_unit_s):
     v_r = speed_mps * time_unit_s / length_unit_m
     stride_m = length_unit_m * laws.stride(v_r)
     cycle_s = stride_m / speed_mps
-    return stride_m, cycle_s, laws.support(cycle_s, time_unit_s), laws.flight(cycle_s, time_unit_s)
+    return stride_m, cycle_s, laws.support(cycle_s, time_unit_s, v_r), laws.flight(cycle_s, time_unit_s, v_r)
 
 
 class GaitTiming(eqx.Module):

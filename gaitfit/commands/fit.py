@@ -41,6 +41,10 @@ def add_arguments(p):
     p.add_argument("--law-form", metavar="NAME|auto",
                    help="eq 1's form: power (the paper's, default), saturating, ...; auto: fit each and keep the "
                         "lowest AIC (the comparison goes into the profile)")
+    p.add_argument("--timing-form", metavar="NAME|auto",
+                   help="eq 3-4's form: linear_in_cycle (the paper's, default), inverse_speed (t = k / V_R + t0); "
+                        "auto: the paper's unless a lack-of-fit test on the trials' mean support and flight times "
+                        "rejects it (the test goes into the profile)")
     p.add_argument("--name", default="runner", help="runner name in the profile")
     p.add_argument("--out", required=True, help="profile file to write (JSON)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -80,8 +84,9 @@ def load_settings(args):
     from gaitfit.fit import FitSettings, settings_from_dict
     base = load_fit_config(args.config)
     form = None if getattr(args, "law_form", None) in (None, AUTO_FORM) else args.law_form
+    timing = None if getattr(args, "timing_form", None) in (None, AUTO_FORM) else args.timing_form
     over = {k: v for k, v in (("normalization", args.normalization), ("n_harmonics", args.harmonics),
-                              ("law_form", form)) if v is not None}
+                              ("law_form", form), ("timing_form", timing)) if v is not None}
     return settings_from_dict({**base, **over}) if (base or over) else FitSettings()
 
 
@@ -104,7 +109,13 @@ def run(args) -> int:
     loaded = [load_trial(s, markerset_name=args.markerset, static=static, trust_belt_speed=args.trust_belt_speed,
                          allowed_problems=allowed) for s in args.trial]
     trials = [t for t, _ in loaded]
-    comparison = None
+    comparison, timing_test = None, None
+    if getattr(args, "timing_form", None) == AUTO_FORM:
+        from dataclasses import replace
+
+        from gaitfit.fit._lack_of_fit import timing_form_by_lack_of_fit
+        form, timing_test = timing_form_by_lack_of_fit(trials)
+        settings = replace(settings, timing_form=form)
     with CompileTimer() as timer:
         if getattr(args, "law_form", None) == AUTO_FORM:
             from gaitfit.fit import fit_law_forms
@@ -114,6 +125,8 @@ def run(args) -> int:
     files = [p for t in trials for p in t.sources.values()] + ([args.static] if args.static else [])
     profile = result_to_profile(result, name=args.name, inputs=provenance_inputs(files),
                                 event_methods=[m for _, m in loaded], law_form_comparison=comparison)
+    if timing_test is not None:
+        profile.fit["timing_form_choice"] = timing_test.to_dict()
     if allowed:
         profile.provenance["implausible_events_allowed"] = allowed
     out = save_profile(args.out, profile)
@@ -126,6 +139,8 @@ def run(args) -> int:
                           **({"clock_offsets": clocks} if clocks else {})}, indent=2))
     else:
         print(f"fit {result.status}: {result.message}\nprofile -> {out}")
+        if timing_test is not None:
+            print(f"  eq 3-4 form by lack of fit: {timing_test.summary()}")
         if comparison:
             print(f"  eq 1 form by AIC: {comparison['chosen']} (" + ", ".join(
                 f"{k} {v['delta_aic']:+.1f}" for k, v in comparison["forms"].items()) + ")")

@@ -21,8 +21,8 @@ def convert_laws(laws: GaitLaws, normalization: str, body) -> GaitLaws:
     """The same laws (same predictions at every speed) in another normalisation."""
     l1, t1 = (float(x) for x in normalization_units(laws.normalization, body))
     l2, t2 = (float(x) for x in normalization_units(normalization, body))
-    return GaitLaws(laws.stride.rescaled(l1 / l2, t1 * l2 / (l1 * t2)), laws.support.rescaled(t1 / t2),
-                    laws.flight.rescaled(t1 / t2), normalization=normalization)
+    return GaitLaws(laws.stride.rescaled(l1 / l2, t1 * l2 / (l1 * t2)), laws.support.rescaled(t1 / t2, l1 / l2),
+                    laws.flight.rescaled(t1 / t2, l1 / l2), normalization=normalization)
 
 
 def information_criteria(rss: float, n: int, p: int) -> dict:

@@ -116,8 +116,9 @@ def initial_laws(trials, body: BodySize, normalization: str, forms: dict) -> Gai
     spread = bool(np.ptp(v) >= MIN_SPEED_SPREAD_MPS)
     stride = initial_stride(forms["stride"], v * time_s / length_m, v * tc / length_m, spread)
     tc_f = length_m * np.asarray(stride(fl_v * time_s / length_m)) / fl_v
-    support = initial_timing(forms["support"], "support", tc, ts, time_s, spread)
-    flight = initial_timing(forms["flight"], "flight", tc_f, flights, time_s, spread and flights.size > 2)
+    support = initial_timing(forms["support"], "support", tc, v * time_s / length_m, ts, time_s, spread)
+    flight = initial_timing(forms["flight"], "flight", tc_f, fl_v * time_s / length_m, flights, time_s,
+                            spread and flights.size > 2)
     return GaitLaws(stride, support, flight, normalization=normalization)
 
 
@@ -127,14 +128,15 @@ def initial_stride(cls, v_r, length, spread: bool):
     return least_squares_form(cls, cls.prior_mean, lambda f: (jnp.log(f(v_r)) - jnp.log(length)) / INIT_LENGTH_SD)
 
 
-def initial_timing(cls, role: str, cycle_s, duration_s, time_unit_s: float, spread: bool):
-    ok = np.isfinite(cycle_s) & np.isfinite(duration_s)
-    cycle_s, duration_s = cycle_s[ok], duration_s[ok]
+def initial_timing(cls, role: str, cycle_s, v_r, duration_s, time_unit_s: float, spread: bool):
+    ok = np.isfinite(cycle_s) & np.isfinite(v_r) & np.isfinite(duration_s)
+    cycle_s, v_r, duration_s = cycle_s[ok], v_r[ok], duration_s[ok]
     if duration_s.size == 0:
         raise InputError("no support or flight time could be measured from the events (toe-offs missing?)")
     if hasattr(cls, "initial"):
-        return cls.initial(role, cycle_s, duration_s, time_unit_s, speed_spread=spread)
-    return least_squares_form(cls, cls.prior_mean[role], lambda f: (f(cycle_s, time_unit_s) - duration_s) / INIT_DURATION_SD_S)
+        return cls.initial(role, cycle_s, v_r, duration_s, time_unit_s, speed_spread=spread)
+    return least_squares_form(cls, cls.prior_mean[role],
+                              lambda f: (f(cycle_s, time_unit_s, v_r) - duration_s) / INIT_DURATION_SD_S)
 
 
 def least_squares_form(cls, mean: dict, residual_of):

@@ -1,4 +1,4 @@
-"""Choosing eq 1's form from the measured stride times alone: a lack-of-fit test of the power law.
+"""Choosing eq 1's and eq 3-4's forms from the measured event times alone: lack-of-fit tests.
 
 Eq 1-2 predict each trial's mean cycle time T = L(v) / v. The paper's power law L = a V^b
 has two coefficients, so with k >= 3 distinct speeds its fit to the k trial means leaves
@@ -13,6 +13,15 @@ otherwise the power law is kept (one parameter fewer). The stride times are the 
 (gaitfit.fit._data.strides inside the tracks' span), so a video fit chooses from video
 events only. Stride-to-stride correlation makes sd / sqrt(n) optimistic; the test is for
 misfits far beyond it (several standard errors), not a tuned threshold.
+
+Eq 3-4 the same way (timing_lack_of_fit): the paper's support and flight times linear in
+the cycle time are fitted, by weighted least squares with each trial mean's standard
+error, to the trials' mean support and flight times against their mean cycle times (a
+three-coefficient eq 1 passes through those at three speeds, so this is what the joint
+fit must reconcile); chi2 of both lines together on 2 (k - 2) degrees of freedom. The
+paper's form is kept unless the means reject it at 5 %; then the speed form
+t = k / v + t0 (gaitfit.laws.InverseSpeed, a line in 1 / v in any normalisation) is used
+where it fits the same means better, else the paper's form stays.
 """
 from __future__ import annotations
 
@@ -86,3 +95,94 @@ def stride_form_by_lack_of_fit(trials) -> tuple[str, LackOfFit]:
     """(eq 1's form name, the test): "saturating" where the trial means reject the power law, else "power"."""
     test = power_law_lack_of_fit(trials)
     return ("saturating" if test.rejects_power else "power"), test
+
+
+TIMING_FORMS = ("linear_in_cycle", "inverse_speed")     # the paper's eq 3-4 first: kept unless rejected
+
+
+@dataclass(frozen=True)
+class TimingLackOfFit:
+    """Each eq 3-4 form's weighted line through the trial mean support and flight times:
+    chi2 (support and flight together) on dof, p, and residuals (ms) per form."""
+
+    chi2: dict                 # form name -> chi2
+    dof: int
+    p: dict                    # form name -> p
+    speeds_mps: tuple
+    residual_ms: dict          # form name -> {"support": (...), "flight": (...)}, law - measured mean
+
+    @property
+    def rejects_paper(self) -> bool:
+        return self.dof > 0 and self.p[TIMING_FORMS[0]] < REJECT_P
+
+    @property
+    def form(self) -> str:
+        """The paper's form unless the means reject it and the speed form fits them better."""
+        paper, alt = TIMING_FORMS
+        return alt if self.rejects_paper and self.chi2[alt] < self.chi2[paper] else paper
+
+    def summary(self) -> str:
+        if self.dof == 0:
+            return "fewer than 3 speeds: no test, eq 3-4 linear in the cycle time"
+        parts = []
+        for name in TIMING_FORMS:
+            r = self.residual_ms[name]
+            res = "; ".join(f"{k} " + "/".join(f"{x:+.1f}" for x in r[k]) + " ms" for k in ("support", "flight"))
+            parts.append(f"{name} chi2 = {self.chi2[name]:.1f}, p = {self.p[name]:.2g} ({res})")
+        return f"eq 3-4 lack of fit on {self.dof} dof: " + ", ".join(parts) + f"; chosen {self.form}"
+
+    def to_dict(self) -> dict:
+        return {"chi2": self.chi2, "dof": self.dof, "p": self.p, "speeds_mps": list(self.speeds_mps),
+                "residual_ms": {k: {r: list(v) for r, v in d.items()} for k, d in self.residual_ms.items()},
+                "chosen": self.form}
+
+
+def _kind_mean(trial, kind):
+    """(mean s, SE of the mean s) of one duration kind inside the tracks' span, None under 2 values."""
+    from gaitfit.fit import _data
+    mids, dur = getattr(_data, kind)(trial.events)
+    t = trial.tracks.times_s
+    dur = dur[(mids >= t[0]) & (mids <= t[-1])]
+    return None if dur.size < 2 else (float(np.mean(dur)), float(np.std(dur, ddof=1) / np.sqrt(dur.size)))
+
+
+def _timing_rows(trials) -> np.ndarray:
+    """[trial, (speed, cycle, support, SE, flight, SE)] of the trials with all three kinds."""
+    rows = []
+    for tr in trials:
+        m = [_kind_mean(tr, k) for k in ("strides", "supports", "flights")]
+        if all(x is not None for x in m):
+            rows.append((_trial_speed(tr), m[0][0], *m[1], *m[2]))
+    return np.array(rows).reshape(-1, 6)
+
+
+def _weighted_line(x, y, se):
+    """(chi2, residuals) of the weighted least-squares line y ~ x."""
+    w = 1.0 / np.maximum(se, 1e-6) ** 2
+    A = np.c_[np.ones_like(x), x]
+    r = A @ np.linalg.solve(A.T @ (w[:, None] * A), A.T @ (w * y)) - y
+    return float(np.sum(w * r ** 2)), r
+
+
+def timing_lack_of_fit(trials) -> TimingLackOfFit:
+    """The lack-of-fit test of eq 3-4's forms on the trials' mean support and flight times (see the module)."""
+    from scipy.stats import chi2 as chi2_dist
+    rows = _timing_rows(trials)
+    v, T = rows[:, 0], rows[:, 1]
+    dof = 2 * (np.unique(np.round(v / SPEED_TOLERANCE_MPS)).size - 2)
+    if dof <= 0:
+        zero = {k: 0.0 for k in TIMING_FORMS}
+        return TimingLackOfFit(zero, 0, {k: 1.0 for k in TIMING_FORMS}, tuple(v),
+                               {k: {"support": (), "flight": ()} for k in TIMING_FORMS})
+    chi2, p, res = {}, {}, {}
+    for name, x in zip(TIMING_FORMS, (T, 1.0 / v)):
+        (cs, rs), (cf, rf) = _weighted_line(x, rows[:, 2], rows[:, 3]), _weighted_line(x, rows[:, 4], rows[:, 5])
+        chi2[name], res[name] = cs + cf, {"support": tuple(1000 * rs), "flight": tuple(1000 * rf)}
+        p[name] = float(chi2_dist.sf(chi2[name], dof))
+    return TimingLackOfFit(chi2, dof, p, tuple(float(x) for x in v), res)
+
+
+def timing_form_by_lack_of_fit(trials) -> tuple[str, TimingLackOfFit]:
+    """(eq 3-4's form name, the test): see the module."""
+    test = timing_lack_of_fit(trials)
+    return test.form, test

@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from gaitfit.errors import InputError
 
 DEFAULT_LAW_FORM = "power"   # eq 1 as the paper writes it (gaitfit.laws.LAW_FORMS lists the others)
+DEFAULT_TIMING_FORM = "linear_in_cycle"   # eq 3-4 as the paper writes them (linear in the cycle time)
 
 
 @dataclass(frozen=True)
@@ -13,7 +14,8 @@ class FitSettings:
     """Settings of one fit. Times in s, lengths in m, angles in degrees at this edge."""
 
     normalization: str = "leg"
-    law_form: str = DEFAULT_LAW_FORM     # eq 1's form, by name (gaitfit.laws.LAW_FORMS); eq 3-4 are linear in T_c
+    law_form: str = DEFAULT_LAW_FORM     # eq 1's form, by name (gaitfit.laws.LAW_FORMS)
+    timing_form: str = DEFAULT_TIMING_FORM  # eq 3-4's form (support and flight), by name
     n_harmonics: int = 4                 # Fourier harmonics of the joint and pelvis profiles
     fit_rate_hz: float = 50.0            # marker frames are subsampled to this rate
     marker_sd_m: float = 0.01            # starting SD of a marker coordinate (re-estimated per point)
@@ -51,6 +53,8 @@ class FitSettings:
             raise InputError(f"fit settings: normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
         if self.law_form not in stride_forms():
             raise InputError(f"fit settings: law_form = {self.law_form!r}; expected one of {sorted(stride_forms())}")
+        if self.timing_form not in timing_forms():
+            raise InputError(f"fit settings: timing_form = {self.timing_form!r}; expected one of {sorted(timing_forms())}")
         if self.robust_loss not in ("cauchy", "huber", "none"):
             raise InputError(f"fit settings: robust_loss = {self.robust_loss!r}; expected cauchy, huber or none")
         if self.n_harmonics < 1 or self.outer_iterations < 1 or self.max_steps < 1:
@@ -68,15 +72,24 @@ class FitSettings:
         return asdict(self)
 
     def law_forms(self) -> dict:
-        """role -> law form class: eq 1 by law_form, eq 3-4 linear in the cycle time."""
-        from gaitfit.laws import LinearInCycle
-        return {"stride": stride_forms()[self.law_form], "support": LinearInCycle, "flight": LinearInCycle}
+        """role -> law form class: eq 1 by law_form, eq 3-4 (both) by timing_form."""
+        timing = timing_forms()[self.timing_form]
+        return {"stride": stride_forms()[self.law_form], "support": timing, "flight": timing}
+
+
+def _forms_of(base: str) -> dict:
+    import gaitfit.laws as laws
+    return {k: c for k, c in laws.LAW_FORMS.items() if issubclass(c, getattr(laws, base))}
 
 
 def stride_forms() -> dict:
     """Every registered eq-1 form by name."""
-    from gaitfit.laws import LAW_FORMS, AbstractStrideLaw
-    return {k: c for k, c in LAW_FORMS.items() if issubclass(c, AbstractStrideLaw)}
+    return _forms_of("AbstractStrideLaw")
+
+
+def timing_forms() -> dict:
+    """Every registered eq 3-4 form by name."""
+    return _forms_of("AbstractTimingLaw")
 
 
 def settings_from_dict(d: dict, *, where: str = "fit settings") -> FitSettings:
