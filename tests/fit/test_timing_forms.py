@@ -40,7 +40,7 @@ def inverse_fit():
 
 
 def test_the_speed_form_is_recovered_from_simulated_data(inverse_fit):
-    runner, res, sims = inverse_fit
+    runner, res, _ = inverse_fit
     assert res.ok, res.message
     assert isinstance(res.laws.support, InverseSpeed) and isinstance(res.laws.flight, InverseSpeed)
     ci = res.ci95()
@@ -48,7 +48,7 @@ def test_the_speed_form_is_recovered_from_simulated_data(inverse_fit):
         lo, hi = ci[name]
         assert lo <= float(truth) <= hi, (name, float(truth), ci[name])
     assert float(res.laws.support.k) == pytest.approx(float(SUPPORT_TRUTH.k), rel=0.05)
-    for v, (_, sim) in zip(SPEEDS, sims):      # flight and support against the simulated events' own means
+    for v in SPEEDS:      # against the truth; the simulated flight is T_c / 2 - t_s, not the flight law
         got, want = gait_timing(res.laws, v, res.body), gait_timing(runner.laws, v, runner.body)
         assert float(got.support_time_s) == pytest.approx(float(want.support_time_s), abs=0.003)
         assert float(got.flight_time_s) == pytest.approx(float(want.cycle_time_s) / 2 - float(want.support_time_s),
@@ -126,3 +126,23 @@ def test_timing_form_option_reaches_the_settings_and_bad_names_are_refused():
     assert load_settings(argparse.Namespace(**ns, timing_form=None)).law_forms()["flight"].__name__ == "LinearInCycle"
     with pytest.raises(InputError, match=r"timing_form = 'cubic'; expected one of \['inverse_speed', 'linear_in_cycle'\]"):
         load_settings(argparse.Namespace(**ns, timing_form="cubic"))
+
+
+def test_fit_cli_timing_form_auto_and_by_name(tmp_path, capsys):
+    """gaitfit simulate -> gaitfit fit --timing-form auto (one speed: no test, the paper's form, recorded
+    in the profile) and --timing-form inverse_speed (the profile stores the speed form)."""
+    from gaitfit.cli import main
+    from gaitfit.io.profile_file import load_profile
+    assert main(["simulate", "--speed", "3.0", "--duration", "4", "--seed", "6", "--out", str(tmp_path / "sim")]) == 0
+    sim = tmp_path / "sim"
+    trial = f"{sim / 'markers2d.csv'},belt_speed=3.0,events={sim / 'events.csv'}"
+    capsys.readouterr()
+    assert main(["fit", "--trial", trial, "--timing-form", "auto", "--out", str(tmp_path / "auto.json")]) == 0
+    assert "eq 3-4 form by lack of fit: fewer than 3 speeds" in capsys.readouterr().out
+    p = load_profile(tmp_path / "auto.json")
+    assert p.fit["timing_form_choice"]["chosen"] == "linear_in_cycle" and p.fit["timing_form_choice"]["dof"] == 0
+    assert p.fit["law_forms"]["support"] == "linear_in_cycle"
+    assert main(["fit", "--trial", trial, "--timing-form", "inverse_speed", "--out", str(tmp_path / "inv.json")]) == 0
+    q = load_profile(tmp_path / "inv.json")
+    assert isinstance(q.laws.support, InverseSpeed) and q.provenance["settings"]["timing_form"] == "inverse_speed"
+    assert {"support_k", "support_t0", "flight_k", "flight_t0"} <= set(q.fit["ci95"])
