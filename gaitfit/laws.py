@@ -219,7 +219,8 @@ class InverseSpeed(AbstractTimingLaw):
 
     The contact-length view of support time: the stance foot travels its contact length
     on the belt, so t_s = contact length / speed (+ t0); k is that length in the
-    normalisation's length unit (leg lengths for "leg": k ~ 1) and t0 a time (time unit).
+    normalisation's length unit (leg lengths for "leg": 0.56 on the shared runner, with t0 =
+    0.099 s) and t0 a time (time unit).
     For flight, k is the change of flight with 1/V_R (negative where flight grows with
     speed). The form is monotonic in V_R (the sign of k) at every V_R > 0, so it is
     positive over a speed range exactly when it is at the range's two ends
