@@ -62,6 +62,8 @@ def test_the_fitted_speed_form_goes_into_a_profile_and_back(inverse_fit, tmp_pat
     _, res, _ = inverse_fit
     prof = result_to_profile(res, name="inverse")
     assert prof.fit["law_forms"] == {"stride": "power", "support": "inverse_speed", "flight": "inverse_speed"}
+    assert {"support_k", "support_t0", "flight_k", "flight_t0"} <= set(prof.fit["ci95"])
+    assert prof.provenance["settings"]["timing_form"] == "inverse_speed"
     assert "error" not in prof.fit["normalization_comparison"]["by_normalization"]["froude"]
     assert prof.fit["normalization_comparison"]["by_normalization"]["froude"]["max_timing_change"] < 1e-12
     save_profile(tmp_path / "p.json", prof)
@@ -128,9 +130,9 @@ def test_timing_form_option_reaches_the_settings_and_bad_names_are_refused():
         load_settings(argparse.Namespace(**ns, timing_form="cubic"))
 
 
-def test_fit_cli_timing_form_auto_and_by_name(tmp_path, capsys):
+def test_fit_cli_timing_form_auto(tmp_path, capsys):
     """gaitfit simulate -> gaitfit fit --timing-form auto (one speed: no test, the paper's form, recorded
-    in the profile) and --timing-form inverse_speed (the profile stores the speed form)."""
+    in the profile). A fitted speed form in a profile: test_the_fitted_speed_form_goes_into_a_profile_and_back."""
     from gaitfit.cli import main
     from gaitfit.io.profile_file import load_profile
     assert main(["simulate", "--speed", "3.0", "--duration", "4", "--seed", "6", "--out", str(tmp_path / "sim")]) == 0
@@ -142,7 +144,4 @@ def test_fit_cli_timing_form_auto_and_by_name(tmp_path, capsys):
     p = load_profile(tmp_path / "auto.json")
     assert p.fit["timing_form_choice"]["chosen"] == "linear_in_cycle" and p.fit["timing_form_choice"]["dof"] == 0
     assert p.fit["law_forms"]["support"] == "linear_in_cycle"
-    assert main(["fit", "--trial", trial, "--timing-form", "inverse_speed", "--out", str(tmp_path / "inv.json")]) == 0
-    q = load_profile(tmp_path / "inv.json")
-    assert isinstance(q.laws.support, InverseSpeed) and q.provenance["settings"]["timing_form"] == "inverse_speed"
-    assert {"support_k", "support_t0", "flight_k", "flight_t0"} <= set(q.fit["ci95"])
+    assert p.provenance["settings"]["timing_form"] == "linear_in_cycle"
