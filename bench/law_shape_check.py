@@ -13,7 +13,10 @@ duration kind, as the fit's event terms), so the law forms' reach can be read of
 3. the best any eq 1 could do with eq 3-4 linear in T_c: a free cycle time per speed,
    minimising the largest error in units of the targets (1 %, 10 ms, 10 ms);
 4. eq 3-4 with the speed as argument instead (t = k / v + t0), the contact-length view of
-   support time.
+   support time;
+5. leave one speed out: each timing form's line through the other two speeds' means
+   predicting the held-out speed's support and flight (the paper's form at the held-out
+   measured cycle time, so eq 1 is taken as exact there).
 
     .venv/bin/python bench/law_shape_check.py [--seconds 30]
 """
@@ -128,6 +131,25 @@ def main():
     worst, e = best_any_eq1(m)
     print(f"3. any eq 1, eq 3-4 linear in T_c, minimax: largest error {worst:.2f} of a target: cycle {fmt(e[:3], 2)} %, "
           f"support {fmt(10 * e[3:6], 1)} ms, flight {fmt(10 * e[6:], 1)} ms")
+
+    for name, x in (("linear in T_c", m["cycle"][:, 0]), ("k / v + t0", 1 / v)):
+        s, f = holdout(m, x)
+        print(f"5. leave one speed out, eq 3-4 {name:13s}: support {fmt(s, 1)} ms, flight {fmt(f, 1)} ms "
+              "(held-out 2.5 / 3.5 / 4.5 m/s)")
+
+
+def holdout(m: dict, x) -> tuple[np.ndarray, np.ndarray]:
+    """(support, flight) error (ms) at each speed of the line in x through the other two speeds' means."""
+    out = []
+    for kind in ("support", "flight"):
+        y = m[kind][:, 0]
+        err = []
+        for i in range(y.size):
+            keep = np.arange(y.size) != i
+            k, t0 = np.polyfit(x[keep], y[keep], 1)
+            err.append(1000 * (k * x[i] + t0 - y[i]))
+        out.append(np.array(err))
+    return out[0], out[1]
 
 
 if __name__ == "__main__":
