@@ -216,7 +216,12 @@ def compare(video, lab) -> list[dict]:
 
 
 def law_table(video, lab) -> dict:
+    """Each coefficient of the video fit against the lab fit's 95 % interval (coefficients of a form the
+    lab fit did not choose are named in a warning and left out)."""
     ci, lab_v = lab.ci95(), dict(zip(lab.ci95(), lab.law_values()))
+    other = [k for k in video.ci95() if k not in ci]
+    if other:
+        print(f"  warning: the lab fit has no coefficient {', '.join(other)} (its law forms differ)", flush=True)
     return {k: {"video": float(v), "lab": float(lab_v[k]), "lab_ci95": ci[k], "video_ci95": video.ci95()[k],
                 "inside": bool(ci[k][0] <= v <= ci[k][1])}
             for k, v in zip(video.ci95(), video.law_values()) if k in ci}
