@@ -5,7 +5,8 @@
     eq 3  t_s = c1 * T_c + c0     support time of one step
     eq 4  t_f = d1 * T_c + d0     flight time of one step
 
-(eq 3-4 may instead take the speed as argument, t = k / V_R + t0: InverseSpeed below.)
+(eq 3-4 may instead take the speed as argument, t = k / V_R + t0: InverseSpeed below; eq 4
+may be the stride's closure t_f = T_c / 2 - t_s, with no coefficients: StepClosure.)
 
 V_R is the speed in the chosen normalisation. Each normalisation has a length unit
 (metres) and a time unit (seconds):
@@ -21,7 +22,8 @@ time unit (seconds except for "froude").
 Eq 1 and eq 3-4 are *forms*: an abstract stride law (AbstractStrideLaw: V_R -> L_c) and an
 abstract timing law (AbstractTimingLaw: (T_c, V_R) -> a duration), with final forms PowerLaw
 (eq 1), SaturatingPowerLaw (eq 1 whose exponent falls with speed), LinearInCycle (eq 3-4,
-which ignore V_R) and InverseSpeed (eq 3-4 as k / V_R + t0, which ignore T_c). A form's
+which ignore V_R), InverseSpeed (eq 3-4 as k / V_R + t0, which ignore T_c) and StepClosure
+(eq 4 as T_c / 2 - t_s; evaluate_laws computes support first and passes it to flight). A form's
 fields are its coefficients (scalars). It owns its constraint transform
 (`unconstrain`/`constrain`: the fit moves log a, not a) and its prior (`prior_mean`,
 `prior_sd`, in the coefficients' own units). A form is evaluated with arithmetic operators
@@ -100,6 +102,8 @@ class AbstractLawForm(eqx.Module):
         coefficients' prior SDs carried through the (elementwise) transform at the mean."""
         sd = {**cls.prior_sd, **(sd_override or {})}
         m = cls.from_coefficients(mean)
+        if not cls.field_names():           # a form without coefficients (StepClosure)
+            return m, m
         slope = jax.jacfwd(lambda q: q.unconstrain())(m)
         return m.unconstrain(), cls(**{k: abs(getattr(getattr(slope, k), k)) * sd[k] for k in cls.field_names()})
 
@@ -121,10 +125,13 @@ class AbstractTimingLaw(AbstractLawForm):
     """Eq 3-4's place: a duration of one step from the law's cycle time and the speed.
     prior_mean: role -> {field: mean}."""
 
+    flight_only: ClassVar[bool] = False    # a form that needs the support time (support_s) to exist
+
     @abc.abstractmethod
-    def __call__(self, cycle_s, time_unit_s, v_r):
+    def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
         """Duration in seconds at cycle time cycle_s (s) and relative speed v_r (the
-        normalisation's V_R); time_unit_s: the normalisation's time unit."""
+        normalisation's V_R); time_unit_s: the normalisation's time unit; support_s: the
+        support time (s) where this is the flight role (evaluate_laws passes it)."""
 
     def rescaled(self, time_ratio, length_ratio):
         """The form in another normalisation: time_ratio = old time unit / new time unit,
@@ -200,7 +207,7 @@ class LinearInCycle(AbstractTimingLaw):
     prior_sd: ClassVar[dict] = dict(per_cycle=0.3, offset=0.1)
     internal_names: ClassVar[tuple] = ("per_cycle", "offset")
 
-    def __call__(self, cycle_s, time_unit_s, v_r):
+    def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
         return self.per_cycle * cycle_s + self.offset * time_unit_s
 
     def rescaled(self, time_ratio, length_ratio):
@@ -235,7 +242,7 @@ class InverseSpeed(AbstractTimingLaw):
     prior_sd: ClassVar[dict] = dict(k=1.0, t0=0.1)
     internal_names: ClassVar[tuple] = ("k", "t0")
 
-    def __call__(self, cycle_s, time_unit_s, v_r):
+    def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
         return (self.k / v_r + self.t0) * time_unit_s
 
     def rescaled(self, time_ratio, length_ratio):
@@ -251,6 +258,31 @@ class InverseSpeed(AbstractTimingLaw):
         x, y = 1.0 / np.asarray(v_r), duration_s / time_unit_s
         k = np.polyfit(x, y, 1)[0] if speed_spread and y.size > 2 else cls.prior_mean[role]["k"]
         return cls(k, np.median(y - k * x))
+
+
+class StepClosure(AbstractTimingLaw):
+    """Eq 4 as the stride's own closure: t_f = T_c / 2 - t_s. A stride is two steps, each a
+    support and a flight, so 2 (t_s + t_f) = T_c is an identity of the event sequence, not a
+    fitted relation: the form has no coefficients, and flight follows eq 1-2's cycle time and
+    eq 3's support time. Flight role only (it needs the support time)."""
+
+    name: ClassVar[str] = "step_closure"
+    prior_mean: ClassVar[dict] = {"flight": {}}
+    prior_sd: ClassVar[dict] = {}
+    internal_names: ClassVar[tuple] = ()
+    flight_only: ClassVar[bool] = True
+
+    def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
+        if support_s is None:
+            raise ValueError("step_closure is eq 4's form only: flight = T_c / 2 - support needs the support time")
+        return cycle_s / 2 - support_s
+
+    def rescaled(self, time_ratio, length_ratio):
+        return StepClosure()
+
+    @classmethod
+    def initial(cls, role, cycle_s, v_r, duration_s, time_unit_s, *, speed_spread: bool):
+        return cls()
 
 
 def coefficient_name(role: str, field: str) -> str:
@@ -286,6 +318,8 @@ class GaitLaws(eqx.Module):
     def __check_init__(self):
         if self.normalization not in NORMALIZATIONS:
             raise ValueError(f"normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
+        if getattr(type(self.support), "flight_only", False):
+            raise ValueError(f"support form {self.support.name!r} is a flight-only form (it needs the support time)")
 
     @classmethod
     def from_coefficients(cls, values: dict, *, forms: dict | None = None, normalization: str = DEFAULT_NORMALIZATION):
@@ -350,7 +384,8 @@ def evaluate_laws(laws, speed_mps, length_unit_m, time_unit_s):
     v_r = speed_mps * time_unit_s / length_unit_m
     stride_m = length_unit_m * laws.stride(v_r)
     cycle_s = stride_m / speed_mps
-    return stride_m, cycle_s, laws.support(cycle_s, time_unit_s, v_r), laws.flight(cycle_s, time_unit_s, v_r)
+    support_s = laws.support(cycle_s, time_unit_s, v_r)
+    return stride_m, cycle_s, support_s, laws.flight(cycle_s, time_unit_s, v_r, support_s=support_s)
 
 
 class GaitTiming(eqx.Module):

@@ -22,6 +22,15 @@ fit must reconcile); chi2 of both lines together on 2 (k - 2) degrees of freedom
 paper's form is kept unless the means reject it at 5 %; then the speed form
 t = k / v + t0 (gaitfit.laws.InverseSpeed, a line in 1 / v in any normalisation) is used
 where it fits the same means better, else the paper's form stays.
+
+Eq 4 may then be the stride's closure t_f = T_c / 2 - t_s (gaitfit.laws.StepClosure, no
+coefficients): where the speed form is chosen, each trial's closure residual
+c_i = 2 (t_s + t_f) - T_c of its mean times, with the standard error
+se_i = sqrt(4 se_s^2 + 4 se_f^2 + se_T^2) (the three means' own SEs, taken as independent),
+gives chi2 = sum (c_i / se_i)^2 on k degrees of freedom (no coefficient is fitted). Unless
+the means reject the closure at 5 % (events missing on one side make supports and flights
+from different strides), flight is the closure (timing form "inverse_speed+step_closure"),
+else the free flight line stays.
 """
 from __future__ import annotations
 
@@ -98,6 +107,7 @@ def stride_form_by_lack_of_fit(trials) -> tuple[str, LackOfFit]:
 
 
 TIMING_FORMS = ("linear_in_cycle", "inverse_speed")     # the paper's eq 3-4 first: kept unless rejected
+CLOSURE_FORM = "step_closure"                           # eq 4 as T_c / 2 - t_s (gaitfit.laws.StepClosure)
 
 
 @dataclass(frozen=True)
@@ -110,6 +120,14 @@ class TimingLackOfFit:
     p: dict                    # form name -> p
     speeds_mps: tuple
     residual_ms: dict          # form name -> {"support": (...), "flight": (...)}, law - measured mean
+    closure_chi2: float = 0.0  # sum over trials of (2 (t_s + t_f) - T_c)^2 / se^2 (module doc)
+    closure_dof: int = 0       # trials in the closure test (0: no test)
+    closure_p: float = 1.0
+    closure_ms: tuple = ()     # 2 (t_s + t_f) - T_c of each trial's means, ms
+
+    @property
+    def closure_holds(self) -> bool:
+        return self.closure_dof > 0 and self.closure_p >= REJECT_P
 
     @property
     def rejects_paper(self) -> bool:
@@ -119,7 +137,9 @@ class TimingLackOfFit:
     def form(self) -> str:
         """The paper's form unless the means reject it and the speed form fits them better."""
         paper, alt = TIMING_FORMS
-        return alt if self.rejects_paper and self.chi2[alt] < self.chi2[paper] else paper
+        if not (self.rejects_paper and self.chi2[alt] < self.chi2[paper]):
+            return paper
+        return f"{alt}+{CLOSURE_FORM}" if self.closure_holds else alt
 
     def summary(self) -> str:
         if self.dof == 0:
@@ -129,11 +149,16 @@ class TimingLackOfFit:
             r = self.residual_ms[name]
             res = "; ".join(f"{k} " + "/".join(f"{x:+.1f}" for x in r[k]) + " ms" for k in ("support", "flight"))
             parts.append(f"{name} chi2 = {self.chi2[name]:.1f}, p = {self.p[name]:.2g} ({res})")
+        closure = "/".join(f"{x:+.2f}" for x in self.closure_ms)
+        parts.append(f"closure 2 (t_s + t_f) - T_c = {closure} ms, chi2 = {self.closure_chi2:.2f} on "
+                     f"{self.closure_dof} dof, p = {self.closure_p:.2g}")
         return f"eq 3-4 lack of fit on {self.dof} dof: " + ", ".join(parts) + f"; chosen {self.form}"
 
     def to_dict(self) -> dict:
         return {"chi2": self.chi2, "dof": self.dof, "p": self.p, "speeds_mps": list(self.speeds_mps),
                 "residual_ms": {k: {r: list(v) for r, v in d.items()} for k, d in self.residual_ms.items()},
+                "closure": {"chi2": self.closure_chi2, "dof": self.closure_dof, "p": self.closure_p,
+                            "residual_ms": list(self.closure_ms)},
                 "chosen": self.form}
 
 
@@ -147,13 +172,22 @@ def _kind_mean(trial, kind):
 
 
 def _timing_rows(trials) -> np.ndarray:
-    """[trial, (speed, cycle, support, SE, flight, SE)] of the trials with all three kinds."""
+    """[trial, (speed, cycle, support, SE, flight, SE, cycle SE)] of the trials with all three kinds."""
     rows = []
     for tr in trials:
         m = [_kind_mean(tr, k) for k in ("strides", "supports", "flights")]
         if all(x is not None for x in m):
-            rows.append((_trial_speed(tr), m[0][0], *m[1], *m[2]))
-    return np.array(rows).reshape(-1, 6)
+            rows.append((_trial_speed(tr), m[0][0], *m[1], *m[2], m[0][1]))
+    return np.array(rows).reshape(-1, 7)
+
+
+def _closure(rows):
+    """(chi2, dof, p, residuals ms) of 2 (t_s + t_f) = T_c on the trial means (module doc)."""
+    from scipy.stats import chi2 as chi2_dist
+    c = 2 * (rows[:, 2] + rows[:, 4]) - rows[:, 1]
+    se = np.maximum(np.sqrt(4 * rows[:, 3] ** 2 + 4 * rows[:, 5] ** 2 + rows[:, 6] ** 2), 1e-6)
+    chi2 = float(np.sum((c / se) ** 2))
+    return chi2, int(c.size), float(chi2_dist.sf(chi2, c.size)), tuple(float(x) for x in 1000 * c)
 
 
 def _weighted_line(x, y, se):
@@ -179,7 +213,7 @@ def timing_lack_of_fit(trials) -> TimingLackOfFit:
         (cs, rs), (cf, rf) = _weighted_line(x, rows[:, 2], rows[:, 3]), _weighted_line(x, rows[:, 4], rows[:, 5])
         chi2[name], res[name] = cs + cf, {"support": tuple(1000 * rs), "flight": tuple(1000 * rf)}
         p[name] = float(chi2_dist.sf(chi2[name], dof))
-    return TimingLackOfFit(chi2, dof, p, tuple(float(x) for x in v), res)
+    return TimingLackOfFit(chi2, dof, p, tuple(float(x) for x in v), res, *_closure(rows))
 
 
 def timing_form_by_lack_of_fit(trials) -> tuple[str, TimingLackOfFit]:

@@ -15,7 +15,8 @@ class FitSettings:
 
     normalization: str = "leg"
     law_form: str = DEFAULT_LAW_FORM     # eq 1's form, by name (gaitfit.laws.LAW_FORMS)
-    timing_form: str = DEFAULT_TIMING_FORM  # eq 3-4's form (support and flight), by name
+    timing_form: str = DEFAULT_TIMING_FORM  # eq 3-4's form by name: "NAME" (support and flight) or
+                                         # "SUPPORT+FLIGHT" (e.g. inverse_speed+step_closure)
     n_harmonics: int = 4                 # Fourier harmonics of the joint and pelvis profiles
     fit_rate_hz: float = 50.0            # marker frames are subsampled to this rate
     marker_sd_m: float = 0.01            # starting SD of a marker coordinate (re-estimated per point)
@@ -53,8 +54,7 @@ class FitSettings:
             raise InputError(f"fit settings: normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
         if self.law_form not in stride_forms():
             raise InputError(f"fit settings: law_form = {self.law_form!r}; expected one of {sorted(stride_forms())}")
-        if self.timing_form not in timing_forms():
-            raise InputError(f"fit settings: timing_form = {self.timing_form!r}; expected one of {sorted(timing_forms())}")
+        timing_form_classes(self.timing_form)
         if self.robust_loss not in ("cauchy", "huber", "none"):
             raise InputError(f"fit settings: robust_loss = {self.robust_loss!r}; expected cauchy, huber or none")
         if self.n_harmonics < 1 or self.outer_iterations < 1 or self.max_steps < 1:
@@ -72,9 +72,9 @@ class FitSettings:
         return asdict(self)
 
     def law_forms(self) -> dict:
-        """role -> law form class: eq 1 by law_form, eq 3-4 (both) by timing_form."""
-        timing = timing_forms()[self.timing_form]
-        return {"stride": stride_forms()[self.law_form], "support": timing, "flight": timing}
+        """role -> law form class: eq 1 by law_form, eq 3-4 by timing_form."""
+        support, flight = timing_form_classes(self.timing_form)
+        return {"stride": stride_forms()[self.law_form], "support": support, "flight": flight}
 
 
 def _forms_of(base: str) -> dict:
@@ -90,6 +90,22 @@ def stride_forms() -> dict:
 def timing_forms() -> dict:
     """Every registered eq 3-4 form by name."""
     return _forms_of("AbstractTimingLaw")
+
+
+def timing_form_classes(name: str) -> tuple:
+    """(support class, flight class) of a timing_form value: "NAME" for both roles, or
+    "SUPPORT+FLIGHT"; a flight-only form (step_closure) only after the "+"."""
+    forms = timing_forms()
+    both = [k for k, c in forms.items() if not c.flight_only]
+    parts = name.split("+")
+    if len(parts) == 1:
+        parts = parts * 2
+    ok = len(parts) == 2 and parts[0] in both and parts[1] in forms
+    if not ok:
+        pairs = [f"{a}+{b}" for a in sorted(both) for b in sorted(forms) if forms[b].flight_only]
+        raise InputError(f"fit settings: timing_form = {name!r}; expected one of {sorted(both)} (both roles) "
+                         f"or SUPPORT+FLIGHT such as {pairs}")
+    return forms[parts[0]], forms[parts[1]]
 
 
 def settings_from_dict(d: dict, *, where: str = "fit settings") -> FitSettings:

@@ -29,8 +29,8 @@ class _PlainForm:
         self.__dict__.update({k: float(v) for k, v in form.coefficients().items()})
         self._call = type(form).__call__
 
-    def __call__(self, *args):
-        return self._call(self, *args)
+    def __call__(self, *args, **kwargs):
+        return self._call(self, *args, **kwargs)
 
 
 def plain_laws(laws: GaitLaws) -> SimpleNamespace:

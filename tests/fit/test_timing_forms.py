@@ -100,10 +100,10 @@ def test_a_contact_length_support_rejects_the_paper_form():
     # support = 0.72 m / v: at these cycle times no line in T_c comes within tens of ms at 3.5 m/s
     trials = [_trial(v, T, 0.72 / v, seed=i) for i, (v, T) in enumerate(zip(SPEEDS, SHARED_CYCLES_S))]
     form, test = timing_form_by_lack_of_fit(trials)
-    assert form == "inverse_speed" and test.rejects_paper and test.p["linear_in_cycle"] < 1e-6
+    assert form == "inverse_speed+step_closure" and test.rejects_paper and test.p["linear_in_cycle"] < 1e-6
     assert max(abs(x) for x in test.residual_ms["inverse_speed"]["support"]) < 2.0
     assert max(abs(x) for x in test.residual_ms["linear_in_cycle"]["support"]) > 10.0
-    assert "chosen inverse_speed" in test.summary()
+    assert "chosen inverse_speed+step_closure" in test.summary()
 
 
 def test_a_rejected_paper_form_stays_unless_the_speed_form_fits_better():
