@@ -14,7 +14,7 @@ root (CPU heavy; nice it):
 
     .venv/bin/python bench/eval_video_fit.py [--seconds 30] [--fps 60 150] [--out out/video_fit]
                                              [--law-form select|power|saturating] [--fit-rate HZ]
-                                             [--timing-form select|linear_in_cycle|inverse_speed]
+                                             [--timing-form select|linear_in_cycle|inverse_speed[+step_closure]]
                                              [--stage all|videos|lab|video] [--reuse]
                                              [--lab-from out/video_fit/lab_fit.json]
 
@@ -26,7 +26,8 @@ measured stride times (gaitfit.fit.stride_form_by_lack_of_fit: the paper's power
 unless the trial means reject it), so the video fit's choice sees the video events only.
 Eq 3-4's form (--timing-form select, the default) the same way from the fit's own mean
 support and flight times (gaitfit.fit._lack_of_fit.timing_form_by_lack_of_fit: linear in
-the cycle time, the paper's, unless the means reject it; then t = k / v + t0).
+the cycle time, the paper's, unless the means reject it; then t = k / v + t0, with flight
+as the closure T_c / 2 - t_s unless the means reject 2 (t_s + t_f) = T_c).
 """
 from __future__ import annotations
 
@@ -261,7 +262,8 @@ def main():
     ap.add_argument("--lab-from", help="the lab-marker fit of an earlier --stage lab (its lab_fit.json)")
     ap.add_argument("--law-form", default="select", help="eq 1's form: select (lack-of-fit test), power, saturating")
     ap.add_argument("--timing-form", default="select",
-                    help="eq 3-4's form: select (lack-of-fit test), linear_in_cycle, inverse_speed")
+                    help="eq 3-4's form: select (lack-of-fit test), linear_in_cycle, inverse_speed, "
+                         "inverse_speed+step_closure")
     ap.add_argument("--fit-rate", type=float, help="marker frames per second in the fits (default: configs/fit.toml)")
     args = ap.parse_args()
     from gaitfit.io.markers import load_markers

@@ -42,9 +42,11 @@ def add_arguments(p):
                    help="eq 1's form: power (the paper's, default), saturating, ...; auto: fit each and keep the "
                         "lowest AIC (the comparison goes into the profile)")
     p.add_argument("--timing-form", metavar="NAME|auto",
-                   help="eq 3-4's form: linear_in_cycle (the paper's, default), inverse_speed (t = k / V_R + t0); "
+                   help="eq 3-4's form: linear_in_cycle (the paper's, default), inverse_speed (t = k / V_R + t0), "
+                        "or SUPPORT+FLIGHT such as inverse_speed+step_closure (flight = T_c / 2 - support); "
                         "auto: the paper's unless a lack-of-fit test on the trials' mean support and flight times "
-                        "rejects it (the test goes into the profile)")
+                        "rejects it, then the speed form with the closure for flight unless the means reject the "
+                        "closure (the tests go into the profile)")
     p.add_argument("--name", default="runner", help="runner name in the profile")
     p.add_argument("--out", required=True, help="profile file to write (JSON)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
