@@ -44,6 +44,11 @@ def test_the_closure_fit_goes_into_a_profile_and_back(closure_fit, tmp_path):
     prof = result_to_profile(res, name="closure")
     assert prof.fit["law_forms"] == {"stride": "power", "support": "inverse_speed", "flight": "step_closure"}
     assert prof.provenance["settings"]["timing_form"] == "inverse_speed+step_closure"
+    from gaitfit.plots.report import summary_text
+    text = summary_text(prof)
+    assert "support_k" in text and "flight_k" not in text
+    lo, hi = prof.fit["trials"][0]["predicted"]["flight_time_s_ci95"]         # an interval from support's and eq 1's
+    assert lo < prof.fit["trials"][0]["predicted"]["flight_time_s"] < hi
     save_profile(tmp_path / "p.json", prof)
     back = load_profile(tmp_path / "p.json")
     assert isinstance(back.laws.flight, StepClosure)
