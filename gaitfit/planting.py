@@ -9,9 +9,12 @@ excursions (hip, knee, ankle about their means; `scale_swing`) at each speed unt
 stance sweep equals the belt's travel (`swing_scale`), starting from a profile designed
 to plant the foot (`planted_profile`). `plant_offsets` removes what is left: during each
 stance the pelvis is shifted so the lower of heel and toe stays on the belt at y = 0 and
-moves with it (rolling from heel to toe, no sliding). Through each flight the shift lifts the
-departing toe off the belt as a real toe leaves it and brings the landing foot onto the belt
-moving against it as a real heel does (`_flight_shift`). See docs/simulation.md.
+moves with it (rolling from heel to toe, no sliding); through each flight the pelvis flies a
+parabola (`_flight_shift`). `place_feet` then moves each foot, as a rigid leg, where a smooth
+joint profile cannot: the toe leaves the belt as the real one does (rising at 0.21 m/s at
+toe-off), and the landing foot slows into the strike and meets the belt still moving forward
+against it at 0.38 of the belt speed, a velocity jump, never at belt speed before it touches
+(the shared force trial's figures). See docs/simulation.md.
 """
 from __future__ import annotations
 
@@ -132,8 +135,8 @@ def swing_scale(skeleton, profile, stride_length_m: float, duty: float) -> float
 
 def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.ndarray, belt_m: np.ndarray,
                   events: dict):
-    """Pelvis shift (dx, dy) [time] that keeps each stance foot's contact point on the belt, lifts it
-    off at toe-off and lands the next foot as a real runner's (`_flight_shift`).
+    """Pelvis shift (dx, dy) [time] that keeps each stance foot's contact point on the belt and, in
+    each flight, lifts the pelvis on a parabola (`_flight_shift`); `place_feet` then moves the feet.
 
     t_s, phase, belt_m, angle_coef, root_coef: a fine time grid with the phase, the belt distance
     and the profile coefficients at each time; events: {foot: {"strike_s": [...], "toe_off_s": [...]}}
@@ -142,7 +145,7 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
     pts = np.asarray(_pose_2d_each(skeleton, jnp.asarray(angle_coef), jnp.asarray(root_coef), jnp.asarray(phase)))
     dx, dy = np.zeros(t_s.size), np.zeros(t_s.size)
     stance = np.zeros(t_s.size, bool)
-    leaves, lands = {}, {}      # first sample after / of a stance -> the departing toe / landing point [time, (x, y)]
+    leaves = {}                 # first sample after a stance -> the departing toe [time, (x, y)]
     for foot, ev in events.items():
         heel, toe = pts[:, _IDX[f"{foot}.heel"]], pts[:, _IDX[f"{foot}.toe"]]
         step_dx, height = _pivot_steps(heel, toe)
@@ -155,18 +158,13 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
             dy[k0:k1] = -height[k0:k1]
             stance[k0:k1] = True
             leaves[k1] = toe
-            lands[k0] = heel if heel[k0, 1] < toe[k0, 1] else toe
     if stance.any() and not stance.all():
         dx[~stance] = np.interp(t_s[~stance], t_s[stance], dx[stance])
         dy[~stance] = np.interp(t_s[~stance], t_s[stance], dy[stance])
         for a, b in _runs(~stance):
-            if a in leaves and b in lands:
+            if a in leaves and b < t_s.size:
                 k = slice(a - 1, b + 1)
-                shift = np.stack([dx[k], dy[k]], axis=-1)
-                add = _flight_shift(t_s[k], belt_m[k], pts[k, _IDX["pelvis"], 1], leaves[a][k] + shift,
-                                    lands[b][k] + shift)
-                dx[a:b] += add[:, 0]
-                dy[a:b] += add[:, 1]
+                dy[a:b] += _flight_shift(t_s[k], pts[k, _IDX["pelvis"], 1], leaves[a][k, 1] + dy[k])
     return dx, dy
 
 
@@ -178,31 +176,162 @@ LIFT_OFF_VY_MPS = 0.3
 LANDING_VX_BELT = 0.38
 
 
-def _flight_shift(t_s, belt_m, pelvis_y, toe, contact) -> np.ndarray:
-    """What one flight adds to the straight-line pelvis shift [sample, (x, y)], from the last stance
-    sample to the next stance's first (both ends excluded from the result).
+def _flight_shift(t_s, pelvis_y, toe_y) -> np.ndarray:
+    """What one flight adds to the straight-line pelvis height [sample], from the last stance sample to
+    the next stance's first (both ends excluded from the result).
 
-    pelvis_y: the profile's own pelvis height; toe: the departing toe and contact: the landing foot's
-    contact point [sample, (x, y)] with the straight-line shift. Height: the pelvis's own bounce is
-    removed and it flies a parabola, c (t - t0)(t1 - t) above the chord (falling at 2c), with the c
-    that lifts the departing toe at LIFT_OFF_VY_MPS as it leaves the belt, held between 0 (never
-    pulled up in flight) and g (falling at most at 2 g). Fore-aft: a cubic (t - t0)^2 (t1 - t), which
-    leaves the take-off alone, brings the landing point onto the belt moving forward against it at
-    LANDING_VX_BELT times the belt speed."""
+    pelvis_y: the profile's own pelvis height; toe_y: the departing toe's height with the straight-line
+    shift. The pelvis's own bounce is removed and it flies a parabola, c (t - t0)(t1 - t) above the chord
+    (falling at 2c), with the c that lifts the departing toe at LIFT_OFF_VY_MPS as it leaves the belt,
+    held between 0 (never pulled up in flight) and g (falling at most at 2 g). Fore-aft the pelvis keeps
+    the straight line (no force moves it in flight); the feet are placed by `place_feet`."""
     t0, t1 = t_s[0], t_s[-1]
-    fall = (t_s - t0) ** 2 * (t1 - t_s) / (t1 - t0) ** 2
     own = pelvis_y - np.interp(t_s, [t0, t1], [pelvis_y[0], pelvis_y[-1]])
-    slope = lambda y, i, j: (y[j] - y[i]) / (t_s[j] - t_s[i])
-    belt_mps = slope(belt_m, -3, -1)
-    lift_vy = slope(toe[:, 1] - own, 0, 2)
-    land_vx = slope(contact[:, 0], -3, -1) + belt_mps
+    lift_vy = (toe_y[2] - own[2] - toe_y[0] + own[0]) / (t_s[2] - t_s[0])
     c = np.clip((LIFT_OFF_VY_MPS - lift_vy) / (t1 - t0), 0.0, GRAVITY_MPS2)
-    y = c * (t_s - t0) * (t1 - t_s) - own
-    x = (land_vx - LANDING_VX_BELT * belt_mps) * fall
-    return np.stack([x, y], axis=-1)[1:-1]
+    return (c * (t_s - t0) * (t1 - t_s) - own)[1:-1]
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """[start, stop) index pairs of the True runs of a boolean array."""
     d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
+
+
+# How long the departing toe rises at LIFT_OFF_VY_MPS after toe-off, and the landing point approaches the belt
+# at LANDING_VX_BELT before the strike; each blends into the profile's own motion over BLEND_S.
+TAKE_OFF_S = 0.02
+LANDING_S = 0.05
+LANDING_MAX_S = 0.25
+MIN_FALL_SHARE = 0.25
+BLEND_S = 0.03
+
+
+def place_feet(pts: np.ndarray, t_s: np.ndarray, speed_mps: np.ndarray, events: dict) -> np.ndarray:
+    """The planted runner's points [time, point, 3] with each foot leaving and meeting the belt as a real one:
+    after each toe-off the toe rises at LIFT_OFF_VY_MPS (the foot turns about the ankle), before each strike
+    the landing point moves at a constant velocity, LANDING_VX_BELT of the belt speed forward against the belt
+    (the foot is moved and the knee found for the thigh and shank: `_knee`). Rigid: every segment keeps its length."""
+    out = np.array(pts, dtype=float)
+    for foot, ev in events.items():
+        for t0 in ev["toe_off_s"]:
+            _lift_toe(out, foot, t_s, float(t0))
+        for t1 in ev["strike_s"]:
+            _land(out, foot, t_s, float(t1), float(np.interp(t1, t_s, speed_mps)))
+    return out
+
+
+def _weight(dt: np.ndarray, hold_s: float) -> np.ndarray:
+    """1 within hold_s of the event, a smooth step down to 0 at hold_s + BLEND_S."""
+    u = np.clip((dt - hold_s) / BLEND_S, 0.0, 1.0)
+    return 1.0 - u * u * (3 - 2 * u)
+
+
+def _lift_toe(pts, foot, t_s, t0):
+    """The departing toe's height as the real toe's (`toe_rise_m`) from TOE_LEAD_S before the toe-off to
+    TAKE_OFF_S after it, then blending into the profile's path over BLEND_S: the foot turns about the ankle
+    (at most MAX_EXTRA_PLANTAR_RAD more than the profile's), and the leg moves the ankle for the rest."""
+    k = np.flatnonzero((t_s > t0 - TOE_LEAD_S) & (t_s < t0 + TAKE_OFF_S + BLEND_S))
+    if not k.size:
+        return
+    ankle, toe = pts[k, _IDX[f"{foot}.ankle"], :2], pts[k, _IDX[f"{foot}.toe"], :2]
+    w = _weight(t_s[k] - t0, TAKE_OFF_S)
+    want_y = w * toe_rise_m(t_s[k] - t0) + (1 - w) * toe[:, 1]
+    r = toe - ankle
+    theta = np.arctan2(r[:, 1], r[:, 0])
+    s = np.clip((want_y - ankle[:, 1]) / np.linalg.norm(r, axis=1), -1.0, 1.0)
+    new = np.where(np.cos(theta) >= 0, np.arcsin(s), np.pi - np.arcsin(s))
+    turn = np.clip(new - theta, -MAX_EXTRA_PLANTAR_RAD, MAX_EXTRA_PLANTAR_RAD)
+    for p in ("toe", "heel"):
+        _rotate(pts, k, _IDX[f"{foot}.{p}"], ankle, turn)
+    rest = want_y - pts[k, _IDX[f"{foot}.toe"], 1]
+    _move_foot(pts, foot, k, np.stack([np.zeros(k.size), rest], axis=-1))
+
+
+# The real toe's rise (the shared force trial, above): 0.21 m/s at the force's toe-off, 0.29 m/s 10-20 ms
+# later; a velocity LIFT_OFF_VY_MPS (1 - exp(-(t - t_lead) / tau)) through both (TOE_VY_AT_OFF_MPS at the
+# toe-off, TOE_VY_LATER_MPS TOE_LATER_S after it) starts TOE_LEAD_S before the toe-off: the sole unloads.
+TOE_VY_AT_OFF_MPS = 0.21
+TOE_VY_LATER_MPS = 0.29
+TOE_LATER_S = 0.015
+_TAU_S = TOE_LATER_S / np.log((LIFT_OFF_VY_MPS - TOE_VY_AT_OFF_MPS) / (LIFT_OFF_VY_MPS - TOE_VY_LATER_MPS))
+TOE_LEAD_S = -_TAU_S * np.log(1 - TOE_VY_AT_OFF_MPS / LIFT_OFF_VY_MPS)
+
+
+def toe_rise_m(dt_s):
+    """The toe's height above the belt dt_s after its toe-off (0 before TOE_LEAD_S ahead of it)."""
+    u = np.clip(np.asarray(dt_s) + TOE_LEAD_S, 0.0, None)
+    return LIFT_OFF_VY_MPS * (u - _TAU_S * (1 - np.exp(-u / _TAU_S)))
+
+
+MAX_EXTRA_PLANTAR_RAD = np.deg2rad(20.0)
+
+
+def _move_foot(pts, foot, k, shift):
+    """Moves the foot (ankle, heel, toe) of frames k by shift [n, 2] and re-solves the knee (`_knee`)."""
+    hip, knee, ankle = (pts[k, _IDX[f"{foot}.{p}"], :2] for p in ("hip", "knee", "ankle"))
+    pts[k, _IDX[f"{foot}.knee"], :2] = _knee(hip, knee, ankle, ankle + shift)
+    for p in ("ankle", "toe", "heel"):
+        pts[k, _IDX[f"{foot}.{p}"], :2] += shift
+
+
+def _rotate(pts, k, i, centre, angle):
+    d = pts[k, i, :2] - centre
+    c, s = np.cos(angle), np.sin(angle)
+    pts[k, i, :2] = centre + np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=-1)
+
+
+def _land(pts, foot, t_s, t1, speed):
+    """The landing point's fore-aft path against the belt before the strike: its velocity falls from the
+    profile's own to LANDING_VX_BELT x speed at the strike, never below (`_slowing`), from the latest moment
+    (LANDING_S to LANDING_MAX_S before) from which its mean velocity to the strike is above LANDING_VX_BELT x
+    speed by MIN_FALL_SHARE of the fall (no contact at belt speed before the strike)."""
+    k1 = int(np.searchsorted(t_s, t1))
+    if k1 >= t_s.size or k1 < 3:
+        return
+    heel, toe = pts[:, _IDX[f"{foot}.heel"], :2], pts[:, _IDX[f"{foot}.toe"], :2]
+    point = heel if heel[k1, 1] < toe[k1, 1] else toe
+    x_belt = point[:, 0] + speed * t_s                       # against the belt (constant speed near the strike)
+    v_belt = np.gradient(x_belt, t_s)
+    v1 = LANDING_VX_BELT * speed
+    for ka in range(int(np.searchsorted(t_s, t1 - LANDING_S)), -1, -1):
+        w = t1 - t_s[ka]
+        mean = (x_belt[k1] - x_belt[ka]) / w
+        if w > LANDING_MAX_S:
+            return
+        if v_belt[ka] > v1 and (mean - v1) >= MIN_FALL_SHARE * (v_belt[ka] - v1):
+            break
+    k = np.arange(ka + 1, k1)
+    want = x_belt[ka] + w * _slowing(v_belt[ka], mean, v1, (t_s[k] - t_s[ka]) / w)
+    _move_foot(pts, foot, k, np.stack([want - x_belt[k], np.zeros(k.size)], axis=-1))
+
+
+def _slowing(v0, mean, v1, s):
+    """Distance / duration at s in [0, 1] of a velocity falling from v0 to v1 with the given mean:
+    v1 + (v0 - v1) f(s), f = (1 - s)^p for a mean in the fall's upper half (p = 1 a straight fall), else
+    a (1 - s)^6 + (1 - a) (1 - s): most of the fall early, still slowing into the strike."""
+    r = (mean - v1) / (v0 - v1)
+    if r >= 0.5:
+        p, a = 1.0 / r - 1.0, 1.0
+    else:
+        p = 6.0
+        a = (0.5 - r) / (0.5 - 1.0 / (p + 1))
+    big = (1.0 - (1.0 - s) ** (p + 1)) / (p + 1)
+    line = s - 0.5 * s * s
+    return v1 * s + (v0 - v1) * (a * big + (1 - a) * line)
+
+
+def _knee(hip, knee, ankle, moved):
+    """The knee [n, 2] that keeps the thigh and shank lengths between the hip and the moved ankle, on the
+    same side of the hip-ankle line as it was (the leg held straight where the ankle is out of reach)."""
+    thigh = np.linalg.norm(knee - hip, axis=1)
+    shank = np.linalg.norm(ankle - knee, axis=1)
+    d_vec = moved - hip
+    d = np.linalg.norm(d_vec, axis=1)
+    e = d_vec / d[:, None]
+    n = np.stack([-e[:, 1], e[:, 0]], axis=-1)
+    was = ankle - hip
+    side = np.sign(was[:, 0] * (knee - hip)[:, 1] - was[:, 1] * (knee - hip)[:, 0])
+    a = (thigh ** 2 - shank ** 2 + d ** 2) / (2 * d)
+    h = np.sqrt(np.clip(thigh ** 2 - a ** 2, 0.0, None))
+    return hip + a[:, None] * e + (side * h)[:, None] * n

@@ -17,7 +17,7 @@ from gaitfit.angles import PROFILE_JOINTS
 from gaitfit.checks import check_positive
 from gaitfit.laws import BodySize, GaitLaws, check_speed, gait_timing
 from gaitfit.motion import JointProfiles, default_profile, pose_points_3d
-from gaitfit.planting import plant_offsets, planted_at, planted_profile
+from gaitfit.planting import place_feet, plant_offsets, planted_at, planted_profile
 from gaitfit.pulses import PulseLog
 from gaitfit.skeleton import MODEL_POINTS, PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, Skeleton, \
     STANDING_HEIGHT_UNITS, skeleton_from_lengths
@@ -192,6 +192,8 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
         jnp.asarray(phase_m), jnp.asarray(ang_m), jnp.asarray(root_m)))
     shift = _plant(runner, schedule, by_speed, t, phase, s, events, t_m) if plant_feet else np.zeros((t_m.size, 2))
     pts[:, :, :2] += shift[:, None, :]
+    if plant_feet:
+        pts = place_feet(pts, t_m, schedule.speed_at(t_m), events)
     pts = pts + marker_noise_m * rng.standard_normal(pts.shape)
     markers = MarkerTracks(times_s=t_m, positions_m=pts, names=MODEL_POINTS, rate_hz=marker_rate_hz,
                            source="gaitfit simulator")

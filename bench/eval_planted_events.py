@@ -1,0 +1,105 @@
+"""Marker events on the planted simulated runner against its true events.
+
+For each (seed, belt speed): the runner `gaitfit simulate --speed V --duration 6 --marker-noise-mm 2
+--seed S --plant-feet` draws (same library calls), `gaitfit events`' marker method on its 3-D markers,
+and per seed the median strike and toe-off error over the matched contacts (marker minus truth), the
+mean support error (the stride table's mean against the truth's support time, as the test does), and
+the physical checks of the drawn feet: the landing foot's speed against the belt 10 ms before the true
+strike (in units of the belt speed; a real foot is at 0.38 at the strike) and the toe's rise at the
+true toe-off (m/s; a real toe: ~0.2-0.3). Prints a markdown table and how many seeds are within 5 ms.
+
+    .venv/bin/python bench/eval_planted_events.py [--speeds 2.5,3,4] [--seeds 20,7,7] [--unplanted]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from gaitfit.events import marker_events, stride_table  # noqa: E402
+from gaitfit.io.markers import detect_markerset  # noqa: E402
+from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
+
+DURATION_S = 6.0
+NOISE_M = float(__import__("os").environ.get("NOISE_MM", "2")) / 1e3
+MATCH_S = 0.05
+
+
+def _matched_errors(truth: np.ndarray, found: np.ndarray) -> np.ndarray:
+    found = found[np.isfinite(found)]
+    if not found.size:
+        return np.zeros(0)
+    d = found[np.abs(found[:, None] - truth[None, :]).argmin(axis=0)] - truth
+    return d[np.abs(d) < MATCH_S]
+
+
+def _foot_checks(sim, speed: float) -> tuple[float, float]:
+    """(the slowest of heel/toe's speed against the belt 10 ms before each true strike / belt speed, min over
+    contacts; the toe's rise at each true toe-off followed by a flight, m/s, max over contacts), noise-free."""
+    m, names = sim.markers, list(sim.markers.names)
+    t = m.times_s
+    before, rise = [], []
+    for foot, ev in sim.events.items():
+        pts = {p: m.positions_m[:, names.index(f"{foot}.{p}"), :2] for p in ("heel", "toe")}
+        for s in ev["strike_s"][ev["strike_s"] > 0.1]:
+            v = [np.hypot(np.interp(s - 0.005, t, np.gradient(p[:, 0], t)) + speed,
+                          np.interp(s - 0.005, t, np.gradient(p[:, 1], t))) for p in pts.values()]
+            before.append(min(v) / speed)
+        vy = np.gradient(pts["toe"][:, 1], t)
+        for o in ev["toe_off_s"][(ev["toe_off_s"] > 0.1) & (ev["toe_off_s"] < t[-1] - 0.1)]:
+            rise.append(np.interp(o + 0.005, t, vy))
+    segs = [("hip", "knee"), ("knee", "ankle"), ("ankle", "toe"), ("ankle", "heel"), ("heel", "toe")]
+    stretch = max(np.ptp(np.linalg.norm(m.positions_m[:, names.index(f"{f}.{a}")] - m.positions_m[:, names.index(f"{f}.{b}")],
+                                        axis=1)) for f in "RL" for a, b in segs)
+    return float(np.min(before)), float(np.max(rise)), float(stretch)
+
+
+def evaluate(seed: int, speed: float, planted: bool = True) -> dict:
+    runner = sample_runner(seed, planted=planted)
+    sched = SpeedSchedule.constant(speed)
+    sim = simulate_run(runner, sched, duration_s=DURATION_S, seed=seed, marker_noise_m=NOISE_M, plant_feet=planted)
+    clean = simulate_run(runner, sched, duration_s=DURATION_S, seed=seed, plant_feet=planted)
+    ms, _ = detect_markerset(sim.markers)
+    ev = marker_events(sim.markers, markerset=ms, belt_speed_mps=speed)
+    strike, toe = [], []
+    for foot, tr in sim.events.items():
+        s, o = ev.of_side(foot)
+        strike.append(_matched_errors(tr["strike_s"], s))
+        toe.append(_matched_errors(tr["toe_off_s"], o))
+    support = stride_table(ev).summary()["support_time_s"]["mean"]
+    truth = float(np.mean(np.concatenate([e["toe_off_s"] - e["strike_s"] for e in sim.events.values()])))
+    before, rise, stretch = _foot_checks(clean, speed)
+    return dict(seed=seed, speed=speed, strike_ms=1e3 * np.median(np.concatenate(strike)),
+                toe_off_ms=1e3 * np.median(np.concatenate(toe)), support_ms=1e3 * (support - truth),
+                before=before, rise=rise, stretch=stretch, shift=clean.settings.get("plant_shift_max_m", [np.nan, np.nan]))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--speeds", default="2.5,3,4")
+    p.add_argument("--seeds", default="7,20,7", help="seeds 1..N per speed, one N per speed")
+    p.add_argument("--unplanted", action="store_true", help="the runner without --plant-feet")
+    a = p.parse_args(argv)
+    speeds = [float(x) for x in a.speeds.split(",")]
+    counts = [int(x) for x in a.seeds.split(",")]
+    print("| speed | seed | strike ms | toe-off ms | support ms | foot/belt 5 ms before strike | toe rise m/s "
+          "| shift x, y mm | segment stretch mm |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for v, n in zip(speeds, counts):
+        ok = 0
+        for seed in range(1, n + 1):
+            r = evaluate(seed, v, planted=not a.unplanted)
+            ok += abs(r["support_ms"]) <= 5
+            print(f"| {v:g} | {seed} | {r['strike_ms']:+.1f} | {r['toe_off_ms']:+.1f} | {r['support_ms']:+.1f} "
+                  f"| {r['before']:.2f} | {r['rise']:.2f} | {1e3 * r['shift'][0]:.0f}, {1e3 * r['shift'][1]:.0f} | {1e3 * r['stretch']:.2f} |",
+                  flush=True)
+        print(f"\n{v:g} m/s: {ok} of {n} seeds with support within 5 ms\n", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
