@@ -55,7 +55,14 @@ def _foot_checks(sim, speed: float) -> tuple[float, float]:
     segs = [("hip", "knee"), ("knee", "ankle"), ("ankle", "toe"), ("ankle", "heel"), ("heel", "toe")]
     stretch = max(np.ptp(np.linalg.norm(m.positions_m[:, names.index(f"{f}.{a}")] - m.positions_m[:, names.index(f"{f}.{b}")],
                                         axis=1)) for f in "RL" for a, b in segs)
-    return float(np.min(before)), float(np.max(rise)), float(stretch)
+    low = np.inf
+    for foot, ev in sim.events.items():
+        off = np.ones(t.size, bool)
+        for on, end in zip(ev["strike_s"], ev["toe_off_s"]):
+            off &= (t < on - 0.005) | (t > end + 0.005)
+        off &= t > 0.3
+        low = min(low, min(m.positions_m[off, names.index(f"{foot}.{p}"), 1].min() for p in ("heel", "toe")))
+    return float(np.min(before)), float(np.max(rise)), float(stretch), float(low)
 
 
 def evaluate(seed: int, speed: float, planted: bool = True) -> dict:
@@ -72,10 +79,10 @@ def evaluate(seed: int, speed: float, planted: bool = True) -> dict:
         toe.append(_matched_errors(tr["toe_off_s"], o))
     support = stride_table(ev).summary()["support_time_s"]["mean"]
     truth = float(np.mean(np.concatenate([e["toe_off_s"] - e["strike_s"] for e in sim.events.values()])))
-    before, rise, stretch = _foot_checks(clean, speed)
+    before, rise, stretch, low = _foot_checks(clean, speed)
     return dict(seed=seed, speed=speed, strike_ms=1e3 * np.median(np.concatenate(strike)),
                 toe_off_ms=1e3 * np.median(np.concatenate(toe)), support_ms=1e3 * (support - truth),
-                before=before, rise=rise, stretch=stretch, shift=clean.settings.get("plant_shift_max_m", [np.nan, np.nan]))
+                before=before, rise=rise, stretch=stretch, low=low, shift=clean.settings.get("plant_shift_max_m", [np.nan, np.nan]))
 
 
 def main(argv=None) -> int:
@@ -87,15 +94,15 @@ def main(argv=None) -> int:
     speeds = [float(x) for x in a.speeds.split(",")]
     counts = [int(x) for x in a.seeds.split(",")]
     print("| speed | seed | strike ms | toe-off ms | support ms | foot/belt 5 ms before strike | toe rise m/s "
-          "| shift x, y mm | segment stretch mm |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| shift x, y mm | segment stretch mm | lowest swing foot mm |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for v, n in zip(speeds, counts):
         ok = 0
         for seed in range(1, n + 1):
             r = evaluate(seed, v, planted=not a.unplanted)
             ok += abs(r["support_ms"]) <= 5
             print(f"| {v:g} | {seed} | {r['strike_ms']:+.1f} | {r['toe_off_ms']:+.1f} | {r['support_ms']:+.1f} "
-                  f"| {r['before']:.2f} | {r['rise']:.2f} | {1e3 * r['shift'][0]:.0f}, {1e3 * r['shift'][1]:.0f} | {1e3 * r['stretch']:.2f} |",
+                  f"| {r['before']:.2f} | {r['rise']:.2f} | {1e3 * r['shift'][0]:.0f}, {1e3 * r['shift'][1]:.0f} | {1e3 * r['stretch']:.2f} | {1e3 * r['low']:.0f} |",
                   flush=True)
         print(f"\n{v:g} m/s: {ok} of {n} seeds with support within 5 ms\n", flush=True)
     return 0

@@ -168,12 +168,8 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
     return dx, dy
 
 
-# How a real foot leaves and meets the belt, from the shared force trial (2.5 m/s; median of 78
-# contacts against the vertical force, 20 N): the virtual toe tip rises at 0.21 m/s at toe-off and
-# 0.29 m/s 10-20 ms after it; at the strike the heel still moves forward against the belt at 0.95 m/s,
-# 0.38 of the belt speed.
+# How fast a real toe rises as it leaves the belt (the shared force trial: `toe_rise_m` below).
 LIFT_OFF_VY_MPS = 0.3
-LANDING_VX_BELT = 0.38
 
 
 def _flight_shift(t_s, pelvis_y, toe_y) -> np.ndarray:
@@ -198,27 +194,56 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
 
 
-# How long the departing toe rises at LIFT_OFF_VY_MPS after toe-off, and the landing point approaches the belt
-# at LANDING_VX_BELT before the strike; each blends into the profile's own motion over BLEND_S.
+# How long the departing toe rises at LIFT_OFF_VY_MPS after toe-off (then blending into the profile's own
+# motion over BLEND_S; the real toe rises at 0.29-0.30 m/s until 20 ms after toe-off, 0.38 at 30 ms).
 TAKE_OFF_S = 0.02
-LANDING_S = 0.05
-LANDING_MAX_S = 0.25
-MIN_FALL_SHARE = 0.25
 BLEND_S = 0.03
+TOE_FLOOR_S = 0.1
 
 
 def place_feet(pts: np.ndarray, t_s: np.ndarray, speed_mps: np.ndarray, events: dict) -> np.ndarray:
-    """The planted runner's points [time, point, 3] with each foot leaving and meeting the belt as a real one:
-    after each toe-off the toe rises at LIFT_OFF_VY_MPS (the foot turns about the ankle), before each strike
-    the landing point moves at a constant velocity, LANDING_VX_BELT of the belt speed forward against the belt
-    (the foot is moved and the knee found for the thigh and shank: `_knee`). Rigid: every segment keeps its length."""
+    """The planted runner's points [time, point, 3] with each foot leaving and meeting the belt as a real one
+    and never passing through it: in swing the foot keeps SWING_CLEARANCE_M above the belt (`_clear_belt`),
+    after each toe-off the toe rises as the real toe (`_lift_toe`), before each strike the landing point slows
+    into the strike and meets the belt at LANDING_VX_BELT of the belt speed (`_land`). Each foot is turned
+    about the ankle or moved with the knee re-solved (`_knee`): every segment keeps its length."""
     out = np.array(pts, dtype=float)
     for foot, ev in events.items():
+        _clear_belt(out, foot, t_s, ev)
         for t0 in ev["toe_off_s"]:
             _lift_toe(out, foot, t_s, float(t0))
         for t1 in ev["strike_s"]:
             _land(out, foot, t_s, float(t1), float(np.interp(t1, t_s, speed_mps)))
     return out
+
+
+SWING_CLEARANCE_M = 0.01
+CLEAR_AWAY_S = 0.06         # the clearance holds this far from the foot's strikes and toe-offs
+
+
+def _clear_belt(pts, foot, t_s, ev):
+    """Lifts the swing foot (the leg moves the ankle) where its lower of heel and toe would pass below
+    SWING_CLEARANCE_M, at least CLEAR_AWAY_S from its contacts, tapering to nothing over BLEND_S."""
+    near = np.full(t_s.size, np.inf)
+    for e in np.concatenate([ev["strike_s"], ev["toe_off_s"]]):
+        near = np.minimum(near, np.abs(t_s - e))
+    swing = np.ones(t_s.size, bool)
+    for on, off in zip(ev["strike_s"], ev["toe_off_s"]):
+        swing &= (t_s < on) | (t_s > off)
+    low = np.minimum(pts[:, _IDX[f"{foot}.heel"], 1], pts[:, _IDX[f"{foot}.toe"], 1])
+    need = np.where(swing, np.clip(SWING_CLEARANCE_M - low, 0.0, None), 0.0)
+    half = max(1, int(round(BLEND_S / np.median(np.diff(t_s)))))
+    need = np.array([need[max(0, i - half):i + half + 1].max() for i in range(need.size)])     # hold
+    lift = need * _taper(near)
+    k = np.flatnonzero(lift > 0)
+    if k.size:
+        _move_foot(pts, foot, k, np.stack([np.zeros(k.size), lift[k]], axis=-1))
+
+
+def _taper(near_s):
+    """0 within CLEAR_AWAY_S - BLEND_S of a contact event, a smooth step up to 1 at CLEAR_AWAY_S."""
+    u = np.clip((near_s - (CLEAR_AWAY_S - BLEND_S)) / BLEND_S, 0.0, 1.0)
+    return u * u * (3 - 2 * u)
 
 
 def _weight(dt: np.ndarray, hold_s: float) -> np.ndarray:
@@ -229,14 +254,16 @@ def _weight(dt: np.ndarray, hold_s: float) -> np.ndarray:
 
 def _lift_toe(pts, foot, t_s, t0):
     """The departing toe's height as the real toe's (`toe_rise_m`) from TOE_LEAD_S before the toe-off to
-    TAKE_OFF_S after it, then blending into the profile's path over BLEND_S: the foot turns about the ankle
-    (at most MAX_EXTRA_PLANTAR_RAD more than the profile's), and the leg moves the ankle for the rest."""
-    k = np.flatnonzero((t_s > t0 - TOE_LEAD_S) & (t_s < t0 + TAKE_OFF_S + BLEND_S))
+    TAKE_OFF_S after it, then blending into the profile's path over BLEND_S, never below the real toe's
+    path until TOE_FLOOR_S (a toe does not sink back to the belt): the foot turns about the ankle (at most
+    MAX_EXTRA_PLANTAR_RAD more than the profile's), and the leg moves the ankle for the rest."""
+    k = np.flatnonzero((t_s > t0 - TOE_LEAD_S) & (t_s < t0 + TOE_FLOOR_S))
     if not k.size:
         return
     ankle, toe = pts[k, _IDX[f"{foot}.ankle"], :2], pts[k, _IDX[f"{foot}.toe"], :2]
     w = _weight(t_s[k] - t0, TAKE_OFF_S)
-    want_y = w * toe_rise_m(t_s[k] - t0) + (1 - w) * toe[:, 1]
+    rise = toe_rise_m(t_s[k] - t0)
+    want_y = w * rise + (1 - w) * np.maximum(toe[:, 1], rise)
     r = toe - ankle
     theta = np.arctan2(r[:, 1], r[:, 0])
     s = np.clip((want_y - ankle[:, 1]) / np.linalg.norm(r, axis=1), -1.0, 1.0)
@@ -248,31 +275,40 @@ def _lift_toe(pts, foot, t_s, t0):
     _move_foot(pts, foot, k, np.stack([np.zeros(k.size), rest], axis=-1))
 
 
-# The real toe's rise (the shared force trial, above): 0.21 m/s at the force's toe-off, 0.29 m/s 10-20 ms
-# later; a velocity LIFT_OFF_VY_MPS (1 - exp(-(t - t_lead) / tau)) through both (TOE_VY_AT_OFF_MPS at the
-# toe-off, TOE_VY_LATER_MPS TOE_LATER_S after it) starts TOE_LEAD_S before the toe-off: the sole unloads.
-TOE_VY_AT_OFF_MPS = 0.21
-TOE_VY_LATER_MPS = 0.29
-TOE_LATER_S = 0.015
-_TAU_S = TOE_LATER_S / np.log((LIFT_OFF_VY_MPS - TOE_VY_AT_OFF_MPS) / (LIFT_OFF_VY_MPS - TOE_VY_LATER_MPS))
-TOE_LEAD_S = -_TAU_S * np.log(1 - TOE_VY_AT_OFF_MPS / LIFT_OFF_VY_MPS)
+# The real toe's rise, from the shared force trial (2.5 m/s, 78 contacts, median 5-point velocity of the virtual
+# toe tip at 150 Hz: +0.05, 0.14, 0.20, 0.25, 0.28, 0.29, 0.30 m/s at -10, -5, 0, 5, 10, 15, 20 ms from the force's
+# toe-off): through the same velocity estimate, a tip rising at LIFT_OFF_VY_MPS from TOE_LEAD_S before the
+# toe-off gives +0.06, 0.13, 0.19, 0.25, 0.28, 0.29, 0.29 (the sole unloads while the last 20 N go).
+TOE_LEAD_S = 0.0035
 
 
 def toe_rise_m(dt_s):
     """The toe's height above the belt dt_s after its toe-off (0 before TOE_LEAD_S ahead of it)."""
-    u = np.clip(np.asarray(dt_s) + TOE_LEAD_S, 0.0, None)
-    return LIFT_OFF_VY_MPS * (u - _TAU_S * (1 - np.exp(-u / _TAU_S)))
+    return LIFT_OFF_VY_MPS * np.clip(np.asarray(dt_s) + TOE_LEAD_S, 0.0, None)
 
 
 MAX_EXTRA_PLANTAR_RAD = np.deg2rad(20.0)
 
 
 def _move_foot(pts, foot, k, shift):
-    """Moves the foot (ankle, heel, toe) of frames k by shift [n, 2] and re-solves the knee (`_knee`)."""
+    """Moves the foot (ankle, heel, toe) of frames k by shift [n, 2], as far as the leg reaches (the
+    shift shortened where the straight leg would have to stretch), and re-solves the knee (`_knee`)."""
     hip, knee, ankle = (pts[k, _IDX[f"{foot}.{p}"], :2] for p in ("hip", "knee", "ankle"))
+    reach = np.linalg.norm(knee - hip, axis=1) + np.linalg.norm(ankle - knee, axis=1) - 1e-6
+    shift = shift * _reachable(ankle - hip, shift, reach)[:, None]
     pts[k, _IDX[f"{foot}.knee"], :2] = _knee(hip, knee, ankle, ankle + shift)
     for p in ("ankle", "toe", "heel"):
         pts[k, _IDX[f"{foot}.{p}"], :2] += shift
+
+
+def _reachable(d, shift, reach):
+    """The largest lam in [0, 1] per row with |d + lam shift| <= reach (d within reach)."""
+    a = np.sum(shift * shift, axis=1)
+    b = 2 * np.sum(d * shift, axis=1)
+    c = np.sum(d * d, axis=1) - reach ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lam = (-b + np.sqrt(np.clip(b * b - 4 * a * c, 0.0, None))) / (2 * a)
+    return np.where(np.sum((d + shift) ** 2, axis=1) <= reach ** 2, 1.0, np.clip(np.nan_to_num(lam), 0.0, 1.0))
 
 
 def _rotate(pts, k, i, centre, angle):
@@ -281,11 +317,23 @@ def _rotate(pts, k, i, centre, angle):
     pts[k, i, :2] = centre + np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=-1)
 
 
+# The real heel's approach, from the shared force trial (2.5 m/s, 78 contacts, median 5-point velocity against
+# the belt at 150 Hz, in units of the belt speed: 1.58, 1.27, 0.95, 0.67, 0.38 at -40, -30, -20, -10, 0 ms from
+# the force's strike): through the same estimate, a heel slowing linearly, LANDING_VX_BELT + LANDING_SLOWING_PER_S
+# x (time to the strike), that stops on the belt at the strike gives 1.55, 1.27, 0.99, 0.67, 0.30.
+LANDING_VX_BELT = 0.43
+LANDING_SLOWING_PER_S = 28.1
+LANDING_RAMP_S = 0.04
+LANDING_DESCENT_MPS = 0.31    # the real heel at the strike: -0.31 m/s (median, same trial and estimate)
+LANDING_MAX_S = 0.25
+
+
 def _land(pts, foot, t_s, t1, speed):
-    """The landing point's fore-aft path against the belt before the strike: its velocity falls from the
-    profile's own to LANDING_VX_BELT x speed at the strike, never below (`_slowing`), from the latest moment
-    (LANDING_S to LANDING_MAX_S before) from which its mean velocity to the strike is above LANDING_VX_BELT x
-    speed by MIN_FALL_SHARE of the fall (no contact at belt speed before the strike)."""
+    """The landing point's fore-aft path against the belt before the strike: the real heel's linear slowing
+    over the last LANDING_RAMP_S, joined to the profile's own path by a cubic (`_hermite`) from the moment
+    (LANDING_RAMP_S + BLEND_S to LANDING_MAX_S before the strike) that keeps the cubic's slowest velocity
+    highest: the foot never moves with the belt before it touches. Within CLEAR_AWAY_S of the strike it
+    comes down onto the belt no slower than LANDING_DESCENT_MPS (never from below it)."""
     k1 = int(np.searchsorted(t_s, t1))
     if k1 >= t_s.size or k1 < 3:
         return
@@ -293,32 +341,31 @@ def _land(pts, foot, t_s, t1, speed):
     point = heel if heel[k1, 1] < toe[k1, 1] else toe
     x_belt = point[:, 0] + speed * t_s                       # against the belt (constant speed near the strike)
     v_belt = np.gradient(x_belt, t_s)
-    v1 = LANDING_VX_BELT * speed
-    for ka in range(int(np.searchsorted(t_s, t1 - LANDING_S)), -1, -1):
-        w = t1 - t_s[ka]
-        mean = (x_belt[k1] - x_belt[ka]) / w
-        if w > LANDING_MAX_S:
-            return
-        if v_belt[ka] > v1 and (mean - v1) >= MIN_FALL_SHARE * (v_belt[ka] - v1):
-            break
+    ramp = lambda tau: x_belt[k1] - speed * (LANDING_VX_BELT * tau + 0.5 * LANDING_SLOWING_PER_S * tau ** 2)
+    x_r, u_r = ramp(LANDING_RAMP_S), speed * (LANDING_VX_BELT + LANDING_SLOWING_PER_S * LANDING_RAMP_S)
+    first = np.searchsorted(t_s, t1 - LANDING_MAX_S)
+    last = np.searchsorted(t_s, t1 - LANDING_RAMP_S - BLEND_S)
+    if last <= first:
+        return
+    s = np.linspace(0.0, 1.0, 21)
+    slowest = [(_hermite(x_belt[i], v_belt[i], x_r, u_r, t1 - LANDING_RAMP_S - t_s[i], s)[1].min(), i)
+               for i in range(first, last)]
+    ka = max(slowest)[1]
+    w = t1 - LANDING_RAMP_S - t_s[ka]
     k = np.arange(ka + 1, k1)
-    want = x_belt[ka] + w * _slowing(v_belt[ka], mean, v1, (t_s[k] - t_s[ka]) / w)
-    _move_foot(pts, foot, k, np.stack([want - x_belt[k], np.zeros(k.size)], axis=-1))
+    tau = t1 - t_s[k]
+    early = _hermite(x_belt[ka], v_belt[ka], x_r, u_r, w, np.clip((t_s[k] - t_s[ka]) / w, 0.0, 1.0))[0]
+    want = np.where(tau <= LANDING_RAMP_S, ramp(tau), early)
+    up = np.where(tau <= CLEAR_AWAY_S, np.clip(LANDING_DESCENT_MPS * tau - point[k, 1], 0.0, None), 0.0)
+    _move_foot(pts, foot, k, np.stack([want - x_belt[k], up], axis=-1))
 
 
-def _slowing(v0, mean, v1, s):
-    """Distance / duration at s in [0, 1] of a velocity falling from v0 to v1 with the given mean:
-    v1 + (v0 - v1) f(s), f = (1 - s)^p for a mean in the fall's upper half (p = 1 a straight fall), else
-    a (1 - s)^6 + (1 - a) (1 - s): most of the fall early, still slowing into the strike."""
-    r = (mean - v1) / (v0 - v1)
-    if r >= 0.5:
-        p, a = 1.0 / r - 1.0, 1.0
-    else:
-        p = 6.0
-        a = (0.5 - r) / (0.5 - 1.0 / (p + 1))
-    big = (1.0 - (1.0 - s) ** (p + 1)) / (p + 1)
-    line = s - 0.5 * s * s
-    return v1 * s + (v0 - v1) * (a * big + (1 - a) * line)
+def _hermite(x0, v0, x1, v1, w, s):
+    """(position, velocity) at s in [0, 1] of the cubic from (x0, v0) to (x1, v1) over w seconds."""
+    p = (2 * s**3 - 3 * s**2 + 1) * x0 + (s**3 - 2 * s**2 + s) * w * v0 + (3 * s**2 - 2 * s**3) * x1 \
+        + (s**3 - s**2) * w * v1
+    v = ((6 * s**2 - 6 * s) * (x0 - x1)) / w + (3 * s**2 - 4 * s + 1) * v0 + (3 * s**2 - 2 * s) * v1
+    return p, v
 
 
 def _knee(hip, knee, ankle, moved):

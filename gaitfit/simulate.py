@@ -144,13 +144,16 @@ def _pulse_times(t, s, delta_s_m, jitter_s, rng):
     return t_k
 
 
-def _events(t, phase, duty, duration_s):
+def _events(t, phase, duty, duration_s, *, cut: bool = False):
+    """Contacts per foot whose toe-off is within the run (cut: also the last ones, whose toe-off is past
+    the end, with the toe-off at the end of the phase grid: for planting their stance)."""
     out = {}
     for foot, offset in (("R", 0.0), ("L", 0.5)):
         starts = np.arange(offset, phase[-1], 1.0)
         strike = np.interp(starts, phase, t)
-        toe = np.interp(starts + np.interp(strike, t, duty), phase, t)
-        keep = toe <= duration_s
+        toe = np.interp(starts + np.interp(strike, t, duty), phase, t, right=np.inf)
+        keep = strike <= duration_s if cut else toe <= duration_s
+        toe = np.minimum(toe, t[-1]) if cut else toe
         out[foot] = {"strike_s": strike[keep], "toe_off_s": toe[keep]}
     return out
 
@@ -190,10 +193,11 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
     ang_m, root_m = _coef_at(by_speed, schedule.speed_at(t_m))
     pts = np.array(jax.jit(jax.vmap(lambda p, a, r: pose_points_3d(runner.skeleton, JointProfiles(a, r), p)))(
         jnp.asarray(phase_m), jnp.asarray(ang_m), jnp.asarray(root_m)))
-    shift = _plant(runner, schedule, by_speed, t, phase, s, events, t_m) if plant_feet else np.zeros((t_m.size, 2))
+    cut = _events(t, phase, duty, duration_s, cut=True)
+    shift = _plant(runner, schedule, by_speed, t, phase, s, cut, t_m) if plant_feet else np.zeros((t_m.size, 2))
     pts[:, :, :2] += shift[:, None, :]
     if plant_feet:
-        pts = place_feet(pts, t_m, schedule.speed_at(t_m), events)
+        pts = place_feet(pts, t_m, schedule.speed_at(t_m), cut)
     pts = pts + marker_noise_m * rng.standard_normal(pts.shape)
     markers = MarkerTracks(times_s=t_m, positions_m=pts, names=MODEL_POINTS, rate_hz=marker_rate_hz,
                            source="gaitfit simulator")
