@@ -190,14 +190,10 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
     events = _events(t, phase, duty, duration_s)
     by_speed = (_planted_by_speed(runner, schedule) if plant_feet
                 else {v: (runner.profile, 1.0) for v in schedule.speeds_mps})
-    ang_m, root_m = _coef_at(by_speed, schedule.speed_at(t_m))
-    pts = np.array(jax.jit(jax.vmap(lambda p, a, r: pose_points_3d(runner.skeleton, JointProfiles(a, r), p)))(
-        jnp.asarray(phase_m), jnp.asarray(ang_m), jnp.asarray(root_m)))
-    cut = _events(t, phase, duty, duration_s, cut=True)
-    shift = _plant(runner, schedule, by_speed, t, phase, s, cut, t_m) if plant_feet else np.zeros((t_m.size, 2))
-    pts[:, :, :2] += shift[:, None, :]
     if plant_feet:
-        pts = place_feet(pts, t_m, schedule.speed_at(t_m), cut)
+        pts, shift = _planted_points(runner, schedule, by_speed, duration_s, stance_slowdown, t_m, marker_rate_hz)
+    else:
+        pts = _points(runner, by_speed, schedule, t_m, phase_m)
     pts = pts + marker_noise_m * rng.standard_normal(pts.shape)
     markers = MarkerTracks(times_s=t_m, positions_m=pts, names=MODEL_POINTS, rate_hz=marker_rate_hz,
                            source="gaitfit simulator")
@@ -234,6 +230,31 @@ def _coef_at(by_speed: dict, speed_mps):
     i1 = np.minimum(i0 + 1, v.size - 1)
     f = (w - i0)[:, None, None]
     return ang[i0] * (1 - f) + ang[i1] * f, root[i0] * (1 - f) + root[i1] * f
+
+
+def _points(runner, by_speed, schedule, t_m, phase_m) -> np.ndarray:
+    """The model points [frame, point, 3] of the profile (by speed) at each frame's phase."""
+    ang_m, root_m = _coef_at(by_speed, schedule.speed_at(t_m))
+    return np.array(jax.jit(jax.vmap(lambda p, a, r: pose_points_3d(runner.skeleton, JointProfiles(a, r), p)))(
+        jnp.asarray(phase_m), jnp.asarray(ang_m), jnp.asarray(root_m)))
+
+
+PLANT_TAIL_S = 0.5
+
+
+def _planted_points(runner, schedule, by_speed, duration_s, stance_slowdown, t_m, rate_hz):
+    """(points [frame, point, 3], pelvis shift [frame, 2]) of the planted runner at t_m: the stance feet
+    planted (`_plant`) and every foot placed (gaitfit.planting.place_feet) over a run PLANT_TAIL_S longer,
+    so that the contacts the end cuts move as whole ones (the same phase and belt up to the end)."""
+    t, v, phase, duty = _phase_grid(runner, schedule, duration_s + PLANT_TAIL_S)
+    belt_m = _belt_distance(t, v, phase, duty, stance_slowdown)
+    t_all = np.arange(t_m.size + int(PLANT_TAIL_S * rate_hz)) / rate_hz
+    events = _events(t, phase, duty, duration_s + PLANT_TAIL_S, cut=True)
+    pts = _points(runner, by_speed, schedule, t_all, np.interp(t_all, t, phase))
+    shift = _plant(runner, schedule, by_speed, t, phase, belt_m, events, t_all)
+    pts[:, :, :2] += shift[:, None, :]
+    pts = place_feet(pts, t_all, schedule.speed_at(t_all), events)
+    return pts[:t_m.size], shift[:t_m.size]
 
 
 def _plant(runner, schedule, by_speed, t, phase, belt_m, events, t_m) -> np.ndarray:

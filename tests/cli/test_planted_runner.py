@@ -69,23 +69,73 @@ def test_marker_events_match_the_true_support_within_5_ms(tmp_path, capsys, seed
     assert abs(got - truth) <= 0.005, (got, truth)
 
 
-@pytest.mark.parametrize("seed", [1, 3, 4, 5, 6])
-def test_the_toe_leaves_the_belt_rising(seed):
-    """At each true toe-off the toe departs from the belt: it rises at >= 0.2 m/s over the next
-    two frames (noise-free, 150 Hz) and stays above the belt for 30 ms; it did not before (seed 5 sank 4 mm)."""
-    from gaitfit.planting import LIFT_OFF_VY_MPS
+PHYSICAL_CASES = [(1, 3.0), (4, 3.0), (10, 3.0), (11, 3.0), (17, 3.0), (18, 3.0), (3, 2.5), (5, 2.5), (1, 4.0), (7, 4.0)]
+
+
+@pytest.fixture(scope="module", params=PHYSICAL_CASES, ids=lambda c: f"seed{c[0]}-{c[1]:g}mps")
+def clean_run(request):
+    """A noise-free planted run at 1 kHz (velocities by differences are then close to the true ones)."""
     from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
-    sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(SPEED), duration_s=3.0, seed=seed,
-                       plant_feet=True)
-    t, names = sim.markers.times_s, list(sim.markers.names)
+    seed, speed = request.param
+    sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(speed), duration_s=2.5, seed=seed,
+                       plant_feet=True, marker_rate_hz=1000.0)
+    return sim, speed
+
+
+def _point(sim, name):
+    return sim.markers.positions_m[:, list(sim.markers.names).index(name), :2]
+
+
+def test_the_toe_leaves_the_belt_as_a_real_toe(clean_run):
+    """At each true toe-off followed by a flight the toe tip is rising at 0.2-0.5 m/s (the real toe: 0.2 at the
+    force's toe-off, 0.29 10-20 ms later, by the same estimate; before this, drawn toes left at up to 1.8 m/s
+    or sank back 4 mm), and it stays above the belt for 30 ms."""
+    from gaitfit.planting import LIFT_OFF_VY_MPS
+    sim, _ = clean_run
+    t = sim.markers.times_s
     strikes = np.concatenate([ev["strike_s"] for ev in sim.events.values()])
     for foot, ev in sim.events.items():
-        toe = sim.markers.positions_m[:, names.index(f"{foot}.toe"), 1]
-        for off in ev["toe_off_s"][(ev["toe_off_s"] > 0.1) & (ev["toe_off_s"] < strikes.max())]:   # a flight follows
+        toe = _point(sim, f"{foot}.toe")[:, 1]
+        for off in ev["toe_off_s"][(ev["toe_off_s"] > 0.1) & (ev["toe_off_s"] < strikes.max())]:
             k = np.searchsorted(t, off)
-            rise = (np.interp(off + 2 / sim.markers.rate_hz, t, toe) - np.interp(off, t, toe)) * sim.markers.rate_hz / 2
-            assert rise >= LIFT_OFF_VY_MPS - 0.1, (foot, off, rise)      # the real toe: 0.21 m/s at toe-off
-            assert toe[k:k + int(0.03 * sim.markers.rate_hz)].min() > -1e-3, (foot, off)
+            rise = (np.interp(off + 0.01, t, toe) - np.interp(off, t, toe)) / 0.01
+            assert 0.2 <= rise <= LIFT_OFF_VY_MPS + 0.2, (foot, off, rise)
+            assert toe[k:k + 30].min() > -1e-4 and np.all(np.diff(toe[k:k + 30]) > 0), (foot, off)
+
+
+def test_the_landing_foot_slows_into_the_strike_and_never_moves_with_the_belt_before(clean_run):
+    """Over the 150 ms before each strike the slower of heel and toe moves forward against the belt at more
+    than 0.43 belt speeds (the real heel: 0.38-0.95 in the last 20 ms by the 5-point estimate), and the
+    landing point comes down onto the belt from above (before this, drawn feet reached belt speed 10-48 ms
+    early, or dipped 2 cm through the belt and rose onto it)."""
+    from gaitfit.planting import LANDING_VX_BELT
+    sim, speed = clean_run
+    t = sim.markers.times_s
+    for foot, ev in sim.events.items():
+        heel, toe = _point(sim, f"{foot}.heel"), _point(sim, f"{foot}.toe")
+        speeds = [np.hypot(np.gradient(p[:, 0], t) + speed, np.gradient(p[:, 1], t)) for p in (heel, toe)]
+        slow = np.minimum(*speeds) / speed
+        for s in ev["strike_s"][ev["strike_s"] > 0.2]:
+            before = (t > s - 0.15) & (t < s - 0.002)
+            assert slow[before].min() >= LANDING_VX_BELT - 0.02, (foot, s, slow[before].min())
+            low = np.minimum(heel[:, 1], toe[:, 1])
+            assert low[before].min() > -1e-4, (foot, s)
+
+
+def test_the_chain_stays_rigid_and_the_swing_foot_above_the_belt(clean_run):
+    """Moving the feet keeps every leg segment's length (thigh, shank, foot: within 1e-6 m) and no foot passes
+    below the belt between its contacts (before this, seeds 11 and 17 swung a foot 2-8 cm through it)."""
+    sim, _ = clean_run
+    t = sim.markers.times_s
+    for foot, ev in sim.events.items():
+        for a, b in (("hip", "knee"), ("knee", "ankle"), ("ankle", "toe"), ("ankle", "heel"), ("heel", "toe")):
+            length = np.linalg.norm(_point(sim, f"{foot}.{a}") - _point(sim, f"{foot}.{b}"), axis=1)
+            assert np.ptp(length) < 1e-6, (foot, a, b, np.ptp(length))
+        swing = np.ones(t.size, bool)
+        for on, off in zip(ev["strike_s"], ev["toe_off_s"]):
+            swing &= (t < on) | (t > off)
+        low = np.minimum(_point(sim, f"{foot}.heel")[:, 1], _point(sim, f"{foot}.toe")[:, 1])
+        assert low[swing].min() > -1e-4, (foot, low[swing].min())
 
 
 def test_sliding_runner_is_refused_not_reported(tmp_path, capsys):
