@@ -26,10 +26,12 @@ def add_arguments(p):
     p.add_argument("--marker-noise-mm", type=number_in(0, 100, unit="mm"), default=0.0, help="marker noise SD in mm")
     p.add_argument("--marker-rate", type=number_in(1, 10000, unit="Hz"), default=d.SIM_MARKER_RATE_HZ,
                    help="marker sampling rate in Hz")
-    p.add_argument("--plant-feet", action="store_true",
-                   help="a runner whose stance foot stays on the belt (leg profile beyond Table 1, excursions scaled "
-                        "per speed, pelvis shifted for the rest; docs/simulation.md); default: the default profile "
-                        "inside Table 1, whose stance foot slides")
+    p.add_argument("--paper-kinematics", action="store_true",
+                   help="the runner of the paper's gait laws and gaitfit's default profile inside Table 1, exactly as "
+                        "the fit's model draws it (its stance foot slides, so marker events on it are wrong); "
+                        "default: a planted runner, whose stance foot stays on the belt and whose feet leave and meet "
+                        "it as a real runner's (docs/simulation.md)")
+    p.add_argument("--plant-feet", action="store_true", help="the planted runner (the default; kept for older scripts)")
     p.add_argument("--cohort", type=number_in(1, 100000, kind=int), metavar="N",
                    help="N runners from gaitfit.cohort.POPULATION at 2-4 speeds each, a manifest for "
                         "`gaitfit batch` and the population truth (--speed/--schedule not used)")
@@ -61,7 +63,9 @@ def run(args) -> int:
     if (args.speed is None) == (args.schedule is None):
         raise InputError("give exactly one of --speed V or --schedule T:V,...")
     schedule = SpeedSchedule.constant(args.speed) if args.speed is not None else parse_schedule(args.schedule, args.ramp)
-    plant = args.plant_feet
+    if args.paper_kinematics and args.plant_feet:
+        raise InputError("--plant-feet and --paper-kinematics exclude each other: the planted runner is the default")
+    plant = not args.paper_kinematics
     sim = simulate_run(sample_runner(args.seed, planted=plant), schedule, plant_feet=plant,
                        duration_s=args.duration, seed=args.seed,
                        delta_s_m=args.delta_s, marker_rate_hz=args.marker_rate, pulse_jitter_s=args.jitter_ms / 1e3,

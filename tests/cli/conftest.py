@@ -1,4 +1,7 @@
-"""A short simulated run and a profile fitted to it, shared by the CLI tests (one fit per session)."""
+"""A short simulated run and a profile fitted to it, shared by the CLI tests (one fit per session).
+
+The run is the paper's kinematics (`--paper-kinematics`): exactly the fit's model, so the fitted profile
+is the model's own answer; the planted default runner is tested in test_planted_runner.py."""
 from __future__ import annotations
 
 import pytest
@@ -8,7 +11,8 @@ import pytest
 def sim_run(tmp_path_factory):
     from gaitfit.cli import main
     out = tmp_path_factory.mktemp("cli_sim")
-    assert main(["simulate", "--speed", "3", "--duration", "4", "--marker-noise-mm", "2", "--out", str(out)]) == 0
+    assert main(["simulate", "--speed", "3", "--duration", "4", "--marker-noise-mm", "2", "--paper-kinematics",
+                 "--out", str(out)]) == 0
     return out
 
 

@@ -32,9 +32,11 @@ def run_cli(argv, capsys):
 
 @pytest.fixture(scope="module")
 def w(tmp_path_factory):
-    """A folder with a short simulated run, profiles good and bad, and files that are not UTF-8."""
+    """A folder with a short simulated run (the paper's kinematics, whose stance foot slides: the issue's
+    silent wrong events), profiles good and bad, and files that are not UTF-8."""
     d = tmp_path_factory.mktemp("bad")
-    assert main(["simulate", "--speed", "3", "--duration", "4", "--marker-noise-mm", "2", "--out", str(d / "sim")]) == 0
+    assert main(["simulate", "--speed", "3", "--duration", "4", "--marker-noise-mm", "2", "--paper-kinematics",
+                 "--out", str(d / "sim")]) == 0
     good = profile_to_dict(paper_default_profile())
     variants = {"good": {}, "neg_support": {"laws": {**good["laws"], "support": {**good["laws"]["support"], "per_cycle": -5.0}}},
                 "thigh": {"skeleton": {**good["skeleton"], "lengths_m": {**good["skeleton"]["lengths_m"], "r_thigh": 1e6}}},
@@ -130,7 +132,7 @@ CASES = [
                                                   "--metrics-json", w / "m.txt"], 2, ["--metrics-json", ".json"]),
     ("replay-fps-zero", lambda w: ["replay", "--pulses", sim(w, "pulses.csv"), "--out", w / "r.csv", "--fps", "0"], 2,
      ["--fps", "(0, 1000] frames/s"]),
-    # the issue's first case: the default simulated runner's markers at its true belt speed (its stance foot slides)
+    # the issue's first case: the paper-kinematics runner's markers at its true belt speed (its stance foot slides)
     ("events-sliding-sim", lambda w: ["events", sim(w, "markers3d.csv"), "--belt-speed", "3"], 2,
      ["markers3d.csv", "duty factor"]),
     ("fit-no-events-sliding-sim", lambda w: ["fit", "--trial", f"{sim(w, 'markers2d.csv')},belt_speed=3",

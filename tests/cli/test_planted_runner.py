@@ -1,5 +1,5 @@
-"""The planted simulated runner (`gaitfit simulate --plant-feet`): its stance foot stays on the belt,
-and `gaitfit events` on its markers finds its true contacts."""
+"""The planted simulated runner (`gaitfit simulate`'s default): its stance foot stays on the belt, its feet
+leave and meet the belt as the shared force trial's, and `gaitfit events` on its markers finds its true contacts."""
 from __future__ import annotations
 
 import json
@@ -41,27 +41,29 @@ def _slide_per_stance_m(sim) -> np.ndarray:
 
 def test_planted_stance_foot_slides_at_most_1_cm(tmp_path):
     out = tmp_path / "clean"
-    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--plant-feet", "--out", str(out)]) == 0
+    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--out", str(out)]) == 0
     assert _slide_per_stance_m(out).max() <= 0.01
-    # the old runner slides: this measure sees it
+    # the paper's kinematics slide: this measure sees it
     old = tmp_path / "old"
-    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--out", str(old)]) == 0
+    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--paper-kinematics", "--out", str(old)]) == 0
     assert _slide_per_stance_m(old).max() > 0.05
 
 
-# (seed, belt speed): runners of 1.60-1.90 m with duty factors 0.31-0.37 at 2.5-4 m/s. The two xfails are
-# measured limits of the simulator, not of the detector: seed 10's landing foot moves with the belt
-# ~25 ms before its strike (the planted profile slows the foot to belt speed before it touches), and
-# seed 1 at 4 m/s lifts its toe at 1.4 m/s, faster than a real toe (the pelvis is never pulled up in
-# flight to slow it), so the marker toe-off comes ~10 ms early.
-CASES = [(1, 3.0), (5, 3.0), (6, 3.0), (8, 2.5), (5, 4.0), (3, 4.0),
-         pytest.param(10, 3.0, marks=pytest.mark.xfail(strict=True, reason="landing foot on belt speed early: +16 ms")),
-         pytest.param(1, 4.0, marks=pytest.mark.xfail(strict=True, reason="toe lifts at 1.4 m/s: -10 ms"))]
+# (seed, belt speed): runners of 1.60-1.90 m with duty factors 0.31-0.37 at 2.5-4 m/s
+# (bench/eval_planted_events.py measures 20 seeds at 3 m/s and 7 at 2.5 and 4 m/s: 32 of 34 within 5 ms).
+# The two xfails are the measured misses. Seed 4 at 3 m/s: marker toe-offs on a toe that rises as slowly as the
+# real one come +5.2 ms late (median) with 2 mm marker noise, -0.1 ms without it. Seed 1 at 4 m/s: the drawn
+# profile scaled to 4 m/s (excursions x1.52) points the departing foot almost straight down with the leg
+# straight, so the left toe cannot be held to the real toe's 0.3 m/s (it leaves at 0.4-0.53 m/s).
+CASES = [(1, 3.0), (5, 3.0), (6, 3.0), (10, 3.0), (11, 3.0), (17, 3.0), (18, 3.0), (1, 2.5), (4, 2.5), (7, 2.5),
+         (3, 4.0), (5, 4.0), (7, 4.0),
+         pytest.param(4, 3.0, marks=pytest.mark.xfail(strict=True, reason="toe-off +5 ms with 2 mm noise: +6.7 ms")),
+         pytest.param(1, 4.0, marks=pytest.mark.xfail(strict=True, reason="left toe leaves at 0.5 m/s: -6.2 ms"))]
 
 
 @pytest.mark.parametrize(("seed", "speed"), CASES)
 def test_marker_events_match_the_true_support_within_5_ms(tmp_path, capsys, seed, speed):
-    sim = _simulate(tmp_path, seed, "--plant-feet", speed=speed)
+    sim = _simulate(tmp_path, seed, speed=speed)
     capsys.readouterr()
     assert main(["events", str(sim / "markers3d.csv"), "--belt-speed", str(speed), "--json"]) == 0
     got = json.loads(capsys.readouterr().out)["summary"]["support_time_s"]["mean"]
@@ -139,7 +141,7 @@ def test_the_chain_stays_rigid_and_the_swing_foot_above_the_belt(clean_run):
 
 
 def test_sliding_runner_is_refused_not_reported(tmp_path, capsys):
-    sim = _simulate(tmp_path, 1)
+    sim = _simulate(tmp_path, 1, "--paper-kinematics")
     assert main(["events", str(sim / "markers3d.csv"), "--belt-speed", str(SPEED)]) == 2
     assert "duty factor" in capsys.readouterr().err
 

@@ -13,7 +13,7 @@ from gaitfit.cli import main
 def fitted(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("fitcli")
     assert main(["simulate", "--speed", "3.0", "--duration", "4", "--seed", "6", "--marker-noise-mm", "2",
-                 "--out", str(tmp / "sim")]) == 0
+                 "--paper-kinematics", "--out", str(tmp / "sim")]) == 0
     return tmp
 
 
