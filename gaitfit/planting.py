@@ -268,7 +268,7 @@ def _lift_toe(pts, foot, t_s, t0):
     theta = np.arctan2(r[:, 1], r[:, 0])
     s = np.clip((want_y - ankle[:, 1]) / np.linalg.norm(r, axis=1), -1.0, 1.0)
     new = np.where(np.cos(theta) >= 0, np.arcsin(s), np.pi - np.arcsin(s))
-    turn = np.clip(new - theta, -MAX_EXTRA_PLANTAR_RAD, MAX_EXTRA_PLANTAR_RAD)
+    turn = np.clip(np.angle(np.exp(1j * (new - theta))), -MAX_EXTRA_PLANTAR_RAD, MAX_EXTRA_PLANTAR_RAD)
     for p in ("toe", "heel"):
         _rotate(pts, k, _IDX[f"{foot}.{p}"], ankle, turn)
     rest = want_y - pts[k, _IDX[f"{foot}.toe"], 1]
@@ -326,13 +326,15 @@ LANDING_SLOWING_PER_S = 28.1
 LANDING_RAMP_S = 0.04
 LANDING_DESCENT_MPS = 0.31    # the real heel at the strike: -0.31 m/s (median, same trial and estimate)
 LANDING_MAX_S = 0.25
+MIN_APPROACH_VX_BELT = 0.6     # the real heel: above 0.67 belt speeds until 10 ms before the strike
 
 
 def _land(pts, foot, t_s, t1, speed):
     """The landing point's fore-aft path against the belt before the strike: the real heel's linear slowing
-    over the last LANDING_RAMP_S, joined to the profile's own path by a cubic (`_hermite`) from the moment
-    (LANDING_RAMP_S + BLEND_S to LANDING_MAX_S before the strike) that keeps the cubic's slowest velocity
-    highest: the foot never moves with the belt before it touches. Within CLEAR_AWAY_S of the strike it
+    over the last LANDING_RAMP_S, joined to the profile's own path by a cubic (`_hermite`) from the latest
+    moment (LANDING_RAMP_S + BLEND_S to LANDING_MAX_S before the strike) from which the cubic stays faster than
+    MIN_APPROACH_VX_BELT belt speeds (else the one that keeps its slowest velocity highest): the foot never
+    moves with the belt before it touches, and leaves the profile's path as late as it can. Within CLEAR_AWAY_S of the strike it
     comes down onto the belt no slower than LANDING_DESCENT_MPS (never from below it)."""
     k1 = int(np.searchsorted(t_s, t1))
     if k1 >= t_s.size or k1 < 3:
@@ -350,7 +352,8 @@ def _land(pts, foot, t_s, t1, speed):
     s = np.linspace(0.0, 1.0, 21)
     slowest = [(_hermite(x_belt[i], v_belt[i], x_r, u_r, t1 - LANDING_RAMP_S - t_s[i], s)[1].min(), i)
                for i in range(first, last)]
-    ka = max(slowest)[1]
+    fast = [i for m, i in slowest if m >= MIN_APPROACH_VX_BELT * speed]
+    ka = max(fast) if fast else max(slowest)[1]
     w = t1 - LANDING_RAMP_S - t_s[ka]
     k = np.arange(ka + 1, k1)
     tau = t1 - t_s[k]

@@ -40,7 +40,9 @@ def test_the_stance_term_cuts_the_replayed_slide(planted_fits):
     assert r1.ok and "stance" in r1.raw[0]
     assert slide1 < 0.75 * slide0, (slide0, slide1)   # 2.7 -> 1.6 cm when written
     rmse0, rmse1 = (r.trials[0]["marker_rmse_all_m"] for r in (r0, r1))
-    assert rmse1 < rmse0 + 0.003, (rmse0, rmse1)       # the markers are planted too: little to give up
+    # the markers are planted too: little to give up (3.0 mm since the simulated feet meet the belt as a real
+    # foot does, with a velocity jump at the strike that no 4-harmonic profile follows: 8.5 -> 11.5 mm)
+    assert rmse1 < rmse0 + 0.0035, (rmse0, rmse1)
 
 
 def test_the_stance_term_is_not_in_the_information_criteria(planted_fits):
