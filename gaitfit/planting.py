@@ -10,11 +10,11 @@ stance sweep equals the belt's travel (`swing_scale`), starting from a profile d
 to plant the foot (`planted_profile`). `plant_offsets` removes what is left: during each
 stance the pelvis is shifted so the lower of heel and toe stays on the belt at y = 0 and
 moves with it (rolling from heel to toe, no sliding); through each flight the pelvis flies a
-parabola (`_flight_shift`). `place_feet` then moves each foot, as a rigid leg, where a smooth
-joint profile cannot: the toe leaves the belt as the real one does (rising at 0.21 m/s at
-toe-off), and the landing foot slows into the strike and meets the belt still moving forward
-against it at 0.38 of the belt speed, a velocity jump, never at belt speed before it touches
-(the shared force trial's figures). See docs/simulation.md.
+parabola (`_flight_shift`). `place_feet` then moves each foot, as part of a rigid leg, where a
+smooth joint profile cannot follow a real foot (the shared force trial's): the toe leaves the
+belt rising at 0.3 m/s, the landing foot slows into the strike and stops on the belt there (a
+velocity jump), never moving with the belt before it touches, and the swing foot stays above
+the belt. See docs/simulation.md.
 """
 from __future__ import annotations
 
@@ -334,8 +334,9 @@ def _land(pts, foot, t_s, t1, speed):
     over the last LANDING_RAMP_S, joined to the profile's own path by a cubic (`_hermite`) from the latest
     moment (LANDING_RAMP_S + BLEND_S to LANDING_MAX_S before the strike) from which the cubic stays faster than
     MIN_APPROACH_VX_BELT belt speeds (else the one that keeps its slowest velocity highest): the foot never
-    moves with the belt before it touches, and leaves the profile's path as late as it can. Within CLEAR_AWAY_S of the strike it
-    comes down onto the belt no slower than LANDING_DESCENT_MPS (never from below it)."""
+    moves with the belt before it touches, and leaves the profile's path as late as it can. Within
+    CLEAR_AWAY_S of the strike it comes down onto the belt no slower than LANDING_DESCENT_MPS (never from
+    below it)."""
     k1 = int(np.searchsorted(t_s, t1))
     if k1 >= t_s.size or k1 < 3:
         return

@@ -173,9 +173,10 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
 
     plant_feet: keep each stance foot on the moving belt (gaitfit.planting; use a runner from
     sample_runner(seed, planted=True)): the leg joints' excursions are scaled per speed so the
-    stance sweep matches the belt, and the pelvis is shifted for what is left. At a constant
-    speed the returned runner carries the scaled profile, so truth and markers agree; the
-    scales and the largest shift are in settings."""
+    stance sweep matches the belt, the pelvis is shifted for what is left, and the feet are moved
+    (rigid legs) to leave and meet the belt as a real runner's (planting.place_feet). At a constant
+    speed the returned runner carries the scaled profile (what the markers follow, but for the
+    pelvis shift and, near the contacts, the feet); the scales and the largest shift are in settings."""
     check_positive(duration_s, "duration_s", "s")
     check_positive(delta_s_m, "delta_s_m", "m")
     rng = np.random.default_rng([seed, 11])
