@@ -56,6 +56,8 @@ def run(args) -> int:
     from gaitfit.io.atomic import FOLDER, check_outputs
     from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
 
+    if args.paper_kinematics and args.plant_feet:
+        raise InputError("--plant-feet and --paper-kinematics exclude each other: the planted runner is the default")
     check_outputs(args, out=FOLDER)
     if args.cohort is not None:
         return run_cohort(args)
@@ -63,8 +65,6 @@ def run(args) -> int:
     if (args.speed is None) == (args.schedule is None):
         raise InputError("give exactly one of --speed V or --schedule T:V,...")
     schedule = SpeedSchedule.constant(args.speed) if args.speed is not None else parse_schedule(args.schedule, args.ramp)
-    if args.paper_kinematics and args.plant_feet:
-        raise InputError("--plant-feet and --paper-kinematics exclude each other: the planted runner is the default")
     plant = not args.paper_kinematics
     sim = simulate_run(sample_runner(args.seed, planted=plant), schedule, plant_feet=plant,
                        duration_s=args.duration, seed=args.seed,

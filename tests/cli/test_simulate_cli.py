@@ -90,6 +90,7 @@ def test_speed_schedule_steps(tmp_path):
     (["--speed", "3", "--marker-rate", "0"], "argument --marker-rate: 0 is outside the allowed range [1, 10000] Hz"),
     (["--schedule", "0:2.5,x"], "expected 'T:V,T:V,...'"),
     ([], "give exactly one of --speed"),
+    (["--speed", "3", "--plant-feet", "--paper-kinematics"], "exclude each other"),
 ])
 def test_bad_arguments_give_clear_errors(tmp_path, capsys, argv, message):
     try:
