@@ -9,9 +9,12 @@ excursions (hip, knee, ankle about their means; `scale_swing`) at each speed unt
 stance sweep equals the belt's travel (`swing_scale`), starting from a profile designed
 to plant the foot (`planted_profile`). `plant_offsets` removes what is left: during each
 stance the pelvis is shifted so the lower of heel and toe stays on the belt at y = 0 and
-moves with it (rolling from heel to toe, no sliding). Through each flight the shift lifts the
-departing toe off the belt as a real toe leaves it and brings the landing foot onto the belt
-moving against it as a real heel does (`_flight_shift`). See docs/simulation.md.
+moves with it (rolling from heel to toe, no sliding); through each flight the pelvis flies a
+parabola (`_flight_shift`). `place_feet` then moves each foot, as part of a rigid leg, where a
+smooth joint profile cannot follow a real foot (the shared force trial's): the toe leaves the
+belt rising at 0.3 m/s, the landing foot slows into the strike and stops on the belt there (a
+velocity jump), never moving with the belt before it touches, and the swing foot stays above
+the belt. See docs/simulation.md.
 """
 from __future__ import annotations
 
@@ -132,8 +135,8 @@ def swing_scale(skeleton, profile, stride_length_m: float, duty: float) -> float
 
 def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.ndarray, belt_m: np.ndarray,
                   events: dict):
-    """Pelvis shift (dx, dy) [time] that keeps each stance foot's contact point on the belt, lifts it
-    off at toe-off and lands the next foot as a real runner's (`_flight_shift`).
+    """Pelvis shift (dx, dy) [time] that keeps each stance foot's contact point on the belt and, in
+    each flight, lifts the pelvis on a parabola (`_flight_shift`); `place_feet` then moves the feet.
 
     t_s, phase, belt_m, angle_coef, root_coef: a fine time grid with the phase, the belt distance
     and the profile coefficients at each time; events: {foot: {"strike_s": [...], "toe_off_s": [...]}}
@@ -142,7 +145,7 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
     pts = np.asarray(_pose_2d_each(skeleton, jnp.asarray(angle_coef), jnp.asarray(root_coef), jnp.asarray(phase)))
     dx, dy = np.zeros(t_s.size), np.zeros(t_s.size)
     stance = np.zeros(t_s.size, bool)
-    leaves, lands = {}, {}      # first sample after / of a stance -> the departing toe / landing point [time, (x, y)]
+    leaves = {}                 # first sample after a stance -> the departing toe [time, (x, y)]
     for foot, ev in events.items():
         heel, toe = pts[:, _IDX[f"{foot}.heel"]], pts[:, _IDX[f"{foot}.toe"]]
         step_dx, height = _pivot_steps(heel, toe)
@@ -155,54 +158,231 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
             dy[k0:k1] = -height[k0:k1]
             stance[k0:k1] = True
             leaves[k1] = toe
-            lands[k0] = heel if heel[k0, 1] < toe[k0, 1] else toe
     if stance.any() and not stance.all():
         dx[~stance] = np.interp(t_s[~stance], t_s[stance], dx[stance])
         dy[~stance] = np.interp(t_s[~stance], t_s[stance], dy[stance])
         for a, b in _runs(~stance):
-            if a in leaves and b in lands:
+            if a in leaves and b < t_s.size:
                 k = slice(a - 1, b + 1)
-                shift = np.stack([dx[k], dy[k]], axis=-1)
-                add = _flight_shift(t_s[k], belt_m[k], pts[k, _IDX["pelvis"], 1], leaves[a][k] + shift,
-                                    lands[b][k] + shift)
-                dx[a:b] += add[:, 0]
-                dy[a:b] += add[:, 1]
+                dy[a:b] += _flight_shift(t_s[k], pts[k, _IDX["pelvis"], 1], leaves[a][k, 1] + dy[k])
     return dx, dy
 
 
-# How a real foot leaves and meets the belt, from the shared force trial (2.5 m/s; median of 78
-# contacts against the vertical force, 20 N): the virtual toe tip rises at 0.21 m/s at toe-off and
-# 0.29 m/s 10-20 ms after it; at the strike the heel still moves forward against the belt at 0.95 m/s,
-# 0.38 of the belt speed.
+# How fast a real toe rises as it leaves the belt (the shared force trial: `toe_rise_m` below).
 LIFT_OFF_VY_MPS = 0.3
-LANDING_VX_BELT = 0.38
 
 
-def _flight_shift(t_s, belt_m, pelvis_y, toe, contact) -> np.ndarray:
-    """What one flight adds to the straight-line pelvis shift [sample, (x, y)], from the last stance
-    sample to the next stance's first (both ends excluded from the result).
+def _flight_shift(t_s, pelvis_y, toe_y) -> np.ndarray:
+    """What one flight adds to the straight-line pelvis height [sample], from the last stance sample to
+    the next stance's first (both ends excluded from the result).
 
-    pelvis_y: the profile's own pelvis height; toe: the departing toe and contact: the landing foot's
-    contact point [sample, (x, y)] with the straight-line shift. Height: the pelvis's own bounce is
-    removed and it flies a parabola, c (t - t0)(t1 - t) above the chord (falling at 2c), with the c
-    that lifts the departing toe at LIFT_OFF_VY_MPS as it leaves the belt, held between 0 (never
-    pulled up in flight) and g (falling at most at 2 g). Fore-aft: a cubic (t - t0)^2 (t1 - t), which
-    leaves the take-off alone, brings the landing point onto the belt moving forward against it at
-    LANDING_VX_BELT times the belt speed."""
+    pelvis_y: the profile's own pelvis height; toe_y: the departing toe's height with the straight-line
+    shift. The pelvis's own bounce is removed and it flies a parabola, c (t - t0)(t1 - t) above the chord
+    (falling at 2c), with the c that lifts the departing toe at LIFT_OFF_VY_MPS as it leaves the belt,
+    held between 0 (never pulled up in flight) and g (falling at most at 2 g). Fore-aft the pelvis keeps
+    the straight line (no force moves it in flight); the feet are placed by `place_feet`."""
     t0, t1 = t_s[0], t_s[-1]
-    fall = (t_s - t0) ** 2 * (t1 - t_s) / (t1 - t0) ** 2
     own = pelvis_y - np.interp(t_s, [t0, t1], [pelvis_y[0], pelvis_y[-1]])
-    slope = lambda y, i, j: (y[j] - y[i]) / (t_s[j] - t_s[i])
-    belt_mps = slope(belt_m, -3, -1)
-    lift_vy = slope(toe[:, 1] - own, 0, 2)
-    land_vx = slope(contact[:, 0], -3, -1) + belt_mps
+    lift_vy = (toe_y[2] - own[2] - toe_y[0] + own[0]) / (t_s[2] - t_s[0])
     c = np.clip((LIFT_OFF_VY_MPS - lift_vy) / (t1 - t0), 0.0, GRAVITY_MPS2)
-    y = c * (t_s - t0) * (t1 - t_s) - own
-    x = (land_vx - LANDING_VX_BELT * belt_mps) * fall
-    return np.stack([x, y], axis=-1)[1:-1]
+    return (c * (t_s - t0) * (t1 - t_s) - own)[1:-1]
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """[start, stop) index pairs of the True runs of a boolean array."""
     d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
+
+
+# How long the departing toe rises at LIFT_OFF_VY_MPS after toe-off (then blending into the profile's own
+# motion over BLEND_S; the real toe rises at 0.29-0.30 m/s until 20 ms after toe-off, 0.38 at 30 ms).
+TAKE_OFF_S = 0.02
+BLEND_S = 0.03
+TOE_FLOOR_S = 0.1
+
+
+def place_feet(pts: np.ndarray, t_s: np.ndarray, speed_mps: np.ndarray, events: dict) -> np.ndarray:
+    """The planted runner's points [time, point, 3] with each foot leaving and meeting the belt as a real one
+    and never passing through it: in swing the foot keeps SWING_CLEARANCE_M above the belt (`_clear_belt`),
+    after each toe-off the toe rises as the real toe (`_lift_toe`), before each strike the landing point slows
+    into the strike and meets the belt at LANDING_VX_BELT of the belt speed (`_land`). Each foot is turned
+    about the ankle or moved with the knee re-solved (`_knee`): every segment keeps its length."""
+    out = np.array(pts, dtype=float)
+    for foot, ev in events.items():
+        _clear_belt(out, foot, t_s, ev)
+        for t0 in ev["toe_off_s"]:
+            _lift_toe(out, foot, t_s, float(t0))
+        for t1 in ev["strike_s"]:
+            _land(out, foot, t_s, float(t1), float(np.interp(t1, t_s, speed_mps)))
+    return out
+
+
+SWING_CLEARANCE_M = 0.01
+CLEAR_AWAY_S = 0.06         # the clearance holds this far from the foot's strikes and toe-offs
+
+
+def _clear_belt(pts, foot, t_s, ev):
+    """Lifts the swing foot (the leg moves the ankle) where its lower of heel and toe would pass below
+    SWING_CLEARANCE_M, at least CLEAR_AWAY_S from its contacts, tapering to nothing over BLEND_S."""
+    near = np.full(t_s.size, np.inf)
+    for e in np.concatenate([ev["strike_s"], ev["toe_off_s"]]):
+        near = np.minimum(near, np.abs(t_s - e))
+    swing = np.ones(t_s.size, bool)
+    for on, off in zip(ev["strike_s"], ev["toe_off_s"]):
+        swing &= (t_s < on) | (t_s > off)
+    low = np.minimum(pts[:, _IDX[f"{foot}.heel"], 1], pts[:, _IDX[f"{foot}.toe"], 1])
+    need = np.where(swing, np.clip(SWING_CLEARANCE_M - low, 0.0, None), 0.0)
+    half = max(1, int(round(BLEND_S / np.median(np.diff(t_s)))))
+    need = np.array([need[max(0, i - half):i + half + 1].max() for i in range(need.size)])     # hold
+    lift = need * _taper(near)
+    k = np.flatnonzero(lift > 0)
+    if k.size:
+        _move_foot(pts, foot, k, np.stack([np.zeros(k.size), lift[k]], axis=-1))
+
+
+def _taper(near_s):
+    """0 within CLEAR_AWAY_S - BLEND_S of a contact event, a smooth step up to 1 at CLEAR_AWAY_S."""
+    u = np.clip((near_s - (CLEAR_AWAY_S - BLEND_S)) / BLEND_S, 0.0, 1.0)
+    return u * u * (3 - 2 * u)
+
+
+def _weight(dt: np.ndarray, hold_s: float) -> np.ndarray:
+    """1 within hold_s of the event, a smooth step down to 0 at hold_s + BLEND_S."""
+    u = np.clip((dt - hold_s) / BLEND_S, 0.0, 1.0)
+    return 1.0 - u * u * (3 - 2 * u)
+
+
+def _lift_toe(pts, foot, t_s, t0):
+    """The departing toe's height as the real toe's (`toe_rise_m`) from TOE_LEAD_S before the toe-off to
+    TAKE_OFF_S after it, then blending into the profile's path over BLEND_S, never below the real toe's
+    path until TOE_FLOOR_S (a toe does not sink back to the belt): the foot turns about the ankle (at most
+    MAX_EXTRA_PLANTAR_RAD more than the profile's), and the leg moves the ankle for the rest."""
+    k = np.flatnonzero((t_s > t0 - TOE_LEAD_S) & (t_s < t0 + TOE_FLOOR_S))
+    if not k.size:
+        return
+    ankle, toe = pts[k, _IDX[f"{foot}.ankle"], :2], pts[k, _IDX[f"{foot}.toe"], :2]
+    w = _weight(t_s[k] - t0, TAKE_OFF_S)
+    rise = toe_rise_m(t_s[k] - t0)
+    want_y = w * rise + (1 - w) * np.maximum(toe[:, 1], rise)
+    r = toe - ankle
+    theta = np.arctan2(r[:, 1], r[:, 0])
+    s = np.clip((want_y - ankle[:, 1]) / np.linalg.norm(r, axis=1), -1.0, 1.0)
+    new = np.where(np.cos(theta) >= 0, np.arcsin(s), np.pi - np.arcsin(s))
+    turn = np.clip(np.angle(np.exp(1j * (new - theta))), -MAX_EXTRA_PLANTAR_RAD, MAX_EXTRA_PLANTAR_RAD)
+    for p in ("toe", "heel"):
+        _rotate(pts, k, _IDX[f"{foot}.{p}"], ankle, turn)
+    rest = want_y - pts[k, _IDX[f"{foot}.toe"], 1]
+    _move_foot(pts, foot, k, np.stack([np.zeros(k.size), rest], axis=-1))
+
+
+# The real toe's rise, from the shared force trial (2.5 m/s, 78 contacts, median 5-point velocity of the virtual
+# toe tip at 150 Hz: +0.05, 0.14, 0.20, 0.25, 0.28, 0.29, 0.30 m/s at -10, -5, 0, 5, 10, 15, 20 ms from the force's
+# toe-off): through the same velocity estimate, a tip rising at LIFT_OFF_VY_MPS from TOE_LEAD_S before the
+# toe-off gives +0.06, 0.13, 0.19, 0.25, 0.28, 0.29, 0.29 (the sole unloads while the last 20 N go).
+TOE_LEAD_S = 0.0035
+
+
+def toe_rise_m(dt_s):
+    """The toe's height above the belt dt_s after its toe-off (0 before TOE_LEAD_S ahead of it)."""
+    return LIFT_OFF_VY_MPS * np.clip(np.asarray(dt_s) + TOE_LEAD_S, 0.0, None)
+
+
+MAX_EXTRA_PLANTAR_RAD = np.deg2rad(20.0)
+
+
+def _move_foot(pts, foot, k, shift):
+    """Moves the foot (ankle, heel, toe) of frames k by shift [n, 2], as far as the leg reaches (the
+    shift shortened where the straight leg would have to stretch), and re-solves the knee (`_knee`)."""
+    hip, knee, ankle = (pts[k, _IDX[f"{foot}.{p}"], :2] for p in ("hip", "knee", "ankle"))
+    reach = np.linalg.norm(knee - hip, axis=1) + np.linalg.norm(ankle - knee, axis=1) - 1e-6
+    shift = shift * _reachable(ankle - hip, shift, reach)[:, None]
+    pts[k, _IDX[f"{foot}.knee"], :2] = _knee(hip, knee, ankle, ankle + shift)
+    for p in ("ankle", "toe", "heel"):
+        pts[k, _IDX[f"{foot}.{p}"], :2] += shift
+
+
+def _reachable(d, shift, reach):
+    """The largest lam in [0, 1] per row with |d + lam shift| <= reach (d within reach)."""
+    a = np.sum(shift * shift, axis=1)
+    b = 2 * np.sum(d * shift, axis=1)
+    c = np.sum(d * d, axis=1) - reach ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lam = (-b + np.sqrt(np.clip(b * b - 4 * a * c, 0.0, None))) / (2 * a)
+    return np.where(np.sum((d + shift) ** 2, axis=1) <= reach ** 2, 1.0, np.clip(np.nan_to_num(lam), 0.0, 1.0))
+
+
+def _rotate(pts, k, i, centre, angle):
+    d = pts[k, i, :2] - centre
+    c, s = np.cos(angle), np.sin(angle)
+    pts[k, i, :2] = centre + np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=-1)
+
+
+# The real heel's approach, from the shared force trial (2.5 m/s, 78 contacts, median 5-point velocity against
+# the belt at 150 Hz, in units of the belt speed: 1.58, 1.27, 0.95, 0.67, 0.38 at -40, -30, -20, -10, 0 ms from
+# the force's strike): through the same estimate, a heel slowing linearly, LANDING_VX_BELT + LANDING_SLOWING_PER_S
+# x (time to the strike), that stops on the belt at the strike gives 1.55, 1.27, 0.99, 0.67, 0.30.
+LANDING_VX_BELT = 0.43
+LANDING_SLOWING_PER_S = 28.1
+LANDING_RAMP_S = 0.04
+LANDING_DESCENT_MPS = 0.31    # the real heel at the strike: -0.31 m/s (median, same trial and estimate)
+LANDING_MAX_S = 0.25
+MIN_APPROACH_VX_BELT = 0.6     # the real heel: above 0.67 belt speeds until 10 ms before the strike
+
+
+def _land(pts, foot, t_s, t1, speed):
+    """The landing point's fore-aft path against the belt before the strike: the real heel's linear slowing
+    over the last LANDING_RAMP_S, joined to the profile's own path by a cubic (`_hermite`) from the latest
+    moment (LANDING_RAMP_S + BLEND_S to LANDING_MAX_S before the strike) from which the cubic stays faster than
+    MIN_APPROACH_VX_BELT belt speeds (else the one that keeps its slowest velocity highest): the foot never
+    moves with the belt before it touches, and leaves the profile's path as late as it can. Within
+    CLEAR_AWAY_S of the strike it comes down onto the belt no slower than LANDING_DESCENT_MPS (never from
+    below it)."""
+    k1 = int(np.searchsorted(t_s, t1))
+    if k1 >= t_s.size or k1 < 3:
+        return
+    heel, toe = pts[:, _IDX[f"{foot}.heel"], :2], pts[:, _IDX[f"{foot}.toe"], :2]
+    point = heel if heel[k1, 1] < toe[k1, 1] else toe
+    x_belt = point[:, 0] + speed * t_s                       # against the belt (constant speed near the strike)
+    v_belt = np.gradient(x_belt, t_s)
+    ramp = lambda tau: x_belt[k1] - speed * (LANDING_VX_BELT * tau + 0.5 * LANDING_SLOWING_PER_S * tau ** 2)
+    x_r, u_r = ramp(LANDING_RAMP_S), speed * (LANDING_VX_BELT + LANDING_SLOWING_PER_S * LANDING_RAMP_S)
+    first = np.searchsorted(t_s, t1 - LANDING_MAX_S)
+    last = np.searchsorted(t_s, t1 - LANDING_RAMP_S - BLEND_S)
+    if last <= first:
+        return
+    s = np.linspace(0.0, 1.0, 21)
+    slowest = [(_hermite(x_belt[i], v_belt[i], x_r, u_r, t1 - LANDING_RAMP_S - t_s[i], s)[1].min(), i)
+               for i in range(first, last)]
+    fast = [i for m, i in slowest if m >= MIN_APPROACH_VX_BELT * speed]
+    ka = max(fast) if fast else max(slowest)[1]
+    w = t1 - LANDING_RAMP_S - t_s[ka]
+    k = np.arange(ka + 1, k1)
+    tau = t1 - t_s[k]
+    early = _hermite(x_belt[ka], v_belt[ka], x_r, u_r, w, np.clip((t_s[k] - t_s[ka]) / w, 0.0, 1.0))[0]
+    want = np.where(tau <= LANDING_RAMP_S, ramp(tau), early)
+    up = np.where(tau <= CLEAR_AWAY_S, np.clip(LANDING_DESCENT_MPS * tau - point[k, 1], 0.0, None), 0.0)
+    _move_foot(pts, foot, k, np.stack([want - x_belt[k], up], axis=-1))
+
+
+def _hermite(x0, v0, x1, v1, w, s):
+    """(position, velocity) at s in [0, 1] of the cubic from (x0, v0) to (x1, v1) over w seconds."""
+    p = (2 * s**3 - 3 * s**2 + 1) * x0 + (s**3 - 2 * s**2 + s) * w * v0 + (3 * s**2 - 2 * s**3) * x1 \
+        + (s**3 - s**2) * w * v1
+    v = ((6 * s**2 - 6 * s) * (x0 - x1)) / w + (3 * s**2 - 4 * s + 1) * v0 + (3 * s**2 - 2 * s) * v1
+    return p, v
+
+
+def _knee(hip, knee, ankle, moved):
+    """The knee [n, 2] that keeps the thigh and shank lengths between the hip and the moved ankle, on the
+    same side of the hip-ankle line as it was (the leg held straight where the ankle is out of reach)."""
+    thigh = np.linalg.norm(knee - hip, axis=1)
+    shank = np.linalg.norm(ankle - knee, axis=1)
+    d_vec = moved - hip
+    d = np.linalg.norm(d_vec, axis=1)
+    e = d_vec / d[:, None]
+    n = np.stack([-e[:, 1], e[:, 0]], axis=-1)
+    was = ankle - hip
+    side = np.sign(was[:, 0] * (knee - hip)[:, 1] - was[:, 1] * (knee - hip)[:, 0])
+    a = (thigh ** 2 - shank ** 2 + d ** 2) / (2 * d)
+    h = np.sqrt(np.clip(thigh ** 2 - a ** 2, 0.0, None))
+    return hip + a[:, None] * e + (side * h)[:, None] * n

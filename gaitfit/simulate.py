@@ -17,7 +17,7 @@ from gaitfit.angles import PROFILE_JOINTS
 from gaitfit.checks import check_positive
 from gaitfit.laws import BodySize, GaitLaws, check_speed, gait_timing
 from gaitfit.motion import JointProfiles, default_profile, pose_points_3d
-from gaitfit.planting import plant_offsets, planted_at, planted_profile
+from gaitfit.planting import place_feet, plant_offsets, planted_at, planted_profile
 from gaitfit.pulses import PulseLog
 from gaitfit.skeleton import MODEL_POINTS, PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, Skeleton, \
     STANDING_HEIGHT_UNITS, skeleton_from_lengths
@@ -144,13 +144,16 @@ def _pulse_times(t, s, delta_s_m, jitter_s, rng):
     return t_k
 
 
-def _events(t, phase, duty, duration_s):
+def _events(t, phase, duty, duration_s, *, cut: bool = False):
+    """Contacts per foot whose toe-off is within the run (cut: also the last ones, whose toe-off is past
+    the end, with the toe-off at the end of the phase grid: for planting their stance)."""
     out = {}
     for foot, offset in (("R", 0.0), ("L", 0.5)):
         starts = np.arange(offset, phase[-1], 1.0)
         strike = np.interp(starts, phase, t)
-        toe = np.interp(starts + np.interp(strike, t, duty), phase, t)
-        keep = toe <= duration_s
+        toe = np.interp(starts + np.interp(strike, t, duty), phase, t, right=np.inf)
+        keep = strike <= duration_s if cut else toe <= duration_s
+        toe = np.minimum(toe, t[-1]) if cut else toe
         out[foot] = {"strike_s": strike[keep], "toe_off_s": toe[keep]}
     return out
 
@@ -170,9 +173,10 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
 
     plant_feet: keep each stance foot on the moving belt (gaitfit.planting; use a runner from
     sample_runner(seed, planted=True)): the leg joints' excursions are scaled per speed so the
-    stance sweep matches the belt, and the pelvis is shifted for what is left. At a constant
-    speed the returned runner carries the scaled profile, so truth and markers agree; the
-    scales and the largest shift are in settings."""
+    stance sweep matches the belt, the pelvis is shifted for what is left, and the feet are moved
+    (rigid legs) to leave and meet the belt as a real runner's (planting.place_feet). At a constant
+    speed the returned runner carries the scaled profile (what the markers follow, but for the
+    pelvis shift and, near the contacts, the feet); the scales and the largest shift are in settings."""
     check_positive(duration_s, "duration_s", "s")
     check_positive(delta_s_m, "delta_s_m", "m")
     rng = np.random.default_rng([seed, 11])
@@ -187,11 +191,10 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
     events = _events(t, phase, duty, duration_s)
     by_speed = (_planted_by_speed(runner, schedule) if plant_feet
                 else {v: (runner.profile, 1.0) for v in schedule.speeds_mps})
-    ang_m, root_m = _coef_at(by_speed, schedule.speed_at(t_m))
-    pts = np.array(jax.jit(jax.vmap(lambda p, a, r: pose_points_3d(runner.skeleton, JointProfiles(a, r), p)))(
-        jnp.asarray(phase_m), jnp.asarray(ang_m), jnp.asarray(root_m)))
-    shift = _plant(runner, schedule, by_speed, t, phase, s, events, t_m) if plant_feet else np.zeros((t_m.size, 2))
-    pts[:, :, :2] += shift[:, None, :]
+    if plant_feet:
+        pts, shift = _planted_points(runner, schedule, by_speed, duration_s, stance_slowdown, t_m, marker_rate_hz)
+    else:
+        pts = _points(runner, by_speed, schedule, t_m, phase_m)
     pts = pts + marker_noise_m * rng.standard_normal(pts.shape)
     markers = MarkerTracks(times_s=t_m, positions_m=pts, names=MODEL_POINTS, rate_hz=marker_rate_hz,
                            source="gaitfit simulator")
@@ -228,6 +231,31 @@ def _coef_at(by_speed: dict, speed_mps):
     i1 = np.minimum(i0 + 1, v.size - 1)
     f = (w - i0)[:, None, None]
     return ang[i0] * (1 - f) + ang[i1] * f, root[i0] * (1 - f) + root[i1] * f
+
+
+def _points(runner, by_speed, schedule, t_m, phase_m) -> np.ndarray:
+    """The model points [frame, point, 3] of the profile (by speed) at each frame's phase."""
+    ang_m, root_m = _coef_at(by_speed, schedule.speed_at(t_m))
+    return np.array(jax.jit(jax.vmap(lambda p, a, r: pose_points_3d(runner.skeleton, JointProfiles(a, r), p)))(
+        jnp.asarray(phase_m), jnp.asarray(ang_m), jnp.asarray(root_m)))
+
+
+PLANT_TAIL_S = 0.5
+
+
+def _planted_points(runner, schedule, by_speed, duration_s, stance_slowdown, t_m, rate_hz):
+    """(points [frame, point, 3], pelvis shift [frame, 2]) of the planted runner at t_m: the stance feet
+    planted (`_plant`) and every foot placed (gaitfit.planting.place_feet) over a run PLANT_TAIL_S longer,
+    so that the contacts the end cuts move as whole ones (the same phase and belt up to the end)."""
+    t, v, phase, duty = _phase_grid(runner, schedule, duration_s + PLANT_TAIL_S)
+    belt_m = _belt_distance(t, v, phase, duty, stance_slowdown)
+    t_all = np.arange(t_m.size + int(PLANT_TAIL_S * rate_hz)) / rate_hz
+    events = _events(t, phase, duty, duration_s + PLANT_TAIL_S, cut=True)
+    pts = _points(runner, by_speed, schedule, t_all, np.interp(t_all, t, phase))
+    shift = _plant(runner, schedule, by_speed, t, phase, belt_m, events, t_all)
+    pts[:, :, :2] += shift[:, None, :]
+    pts = place_feet(pts, t_all, schedule.speed_at(t_all), events)
+    return pts[:t_m.size], shift[:t_m.size]
 
 
 def _plant(runner, schedule, by_speed, t, phase, belt_m, events, t_m) -> np.ndarray:

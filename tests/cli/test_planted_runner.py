@@ -1,5 +1,5 @@
-"""The planted simulated runner (`gaitfit simulate --plant-feet`): its stance foot stays on the belt,
-and `gaitfit events` on its markers finds its true contacts."""
+"""The planted simulated runner (`gaitfit simulate`'s default): its stance foot stays on the belt, its feet
+leave and meet the belt as the shared force trial's, and `gaitfit events` on its markers finds its true contacts."""
 from __future__ import annotations
 
 import json
@@ -41,27 +41,30 @@ def _slide_per_stance_m(sim) -> np.ndarray:
 
 def test_planted_stance_foot_slides_at_most_1_cm(tmp_path):
     out = tmp_path / "clean"
-    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--plant-feet", "--out", str(out)]) == 0
+    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--out", str(out)]) == 0
     assert _slide_per_stance_m(out).max() <= 0.01
-    # the old runner slides: this measure sees it
+    # the paper's kinematics slide: this measure sees it
     old = tmp_path / "old"
-    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--out", str(old)]) == 0
+    assert main(["simulate", "--speed", str(SPEED), "--duration", "4", "--paper-kinematics", "--out", str(old)]) == 0
     assert _slide_per_stance_m(old).max() > 0.05
 
 
-# (seed, belt speed): runners of 1.60-1.90 m with duty factors 0.31-0.37 at 2.5-4 m/s. The two xfails are
-# measured limits of the simulator, not of the detector: seed 10's landing foot moves with the belt
-# ~25 ms before its strike (the planted profile slows the foot to belt speed before it touches), and
-# seed 1 at 4 m/s lifts its toe at 1.4 m/s, faster than a real toe (the pelvis is never pulled up in
-# flight to slow it), so the marker toe-off comes ~10 ms early.
-CASES = [(1, 3.0), (5, 3.0), (6, 3.0), (8, 2.5), (5, 4.0), (3, 4.0),
-         pytest.param(10, 3.0, marks=pytest.mark.xfail(strict=True, reason="landing foot on belt speed early: +16 ms")),
-         pytest.param(1, 4.0, marks=pytest.mark.xfail(strict=True, reason="toe lifts at 1.4 m/s: -10 ms"))]
+# (seed, belt speed): runners of 1.60-1.90 m with duty factors 0.31-0.37 at 2.5-4 m/s
+# (bench/eval_planted_events.py measures 20 seeds at 3 m/s and 7 at 2.5 and 4 m/s: 32 of 34 within 5 ms).
+# The two xfails are the measured misses. Seed 4 at 3 m/s: marker toe-offs on a toe that rises as slowly as the
+# real one come +5.2 ms late (median) with 2 mm marker noise (without noise: toe-off +0.3, support -0.1 ms).
+# Seed 1 at 4 m/s: the drawn profile scaled to 4 m/s (excursions x1.52) points the departing foot almost
+# straight down with the leg straight, so the left toe cannot be held to the real toe's 0.3 m/s (it leaves at
+# 0.4-0.53 m/s).
+CASES = [(1, 3.0), (5, 3.0), (6, 3.0), (10, 3.0), (11, 3.0), (17, 3.0), (18, 3.0), (1, 2.5), (4, 2.5), (7, 2.5),
+         (3, 4.0), (5, 4.0), (7, 4.0),
+         pytest.param(4, 3.0, marks=pytest.mark.xfail(strict=True, reason="toe-off +5 ms with 2 mm noise: +6.7 ms")),
+         pytest.param(1, 4.0, marks=pytest.mark.xfail(strict=True, reason="left toe leaves at 0.5 m/s: -6.2 ms"))]
 
 
 @pytest.mark.parametrize(("seed", "speed"), CASES)
 def test_marker_events_match_the_true_support_within_5_ms(tmp_path, capsys, seed, speed):
-    sim = _simulate(tmp_path, seed, "--plant-feet", speed=speed)
+    sim = _simulate(tmp_path, seed, speed=speed)
     capsys.readouterr()
     assert main(["events", str(sim / "markers3d.csv"), "--belt-speed", str(speed), "--json"]) == 0
     got = json.loads(capsys.readouterr().out)["summary"]["support_time_s"]["mean"]
@@ -69,27 +72,77 @@ def test_marker_events_match_the_true_support_within_5_ms(tmp_path, capsys, seed
     assert abs(got - truth) <= 0.005, (got, truth)
 
 
-@pytest.mark.parametrize("seed", [1, 3, 4, 5, 6])
-def test_the_toe_leaves_the_belt_rising(seed):
-    """At each true toe-off the toe departs from the belt: it rises at >= 0.2 m/s over the next
-    two frames (noise-free, 150 Hz) and stays above the belt for 30 ms; it did not before (seed 5 sank 4 mm)."""
-    from gaitfit.planting import LIFT_OFF_VY_MPS
+PHYSICAL_CASES = [(1, 3.0), (4, 3.0), (10, 3.0), (11, 3.0), (17, 3.0), (18, 3.0), (3, 2.5), (5, 2.5), (1, 4.0), (7, 4.0)]
+
+
+@pytest.fixture(scope="module", params=PHYSICAL_CASES, ids=lambda c: f"seed{c[0]}-{c[1]:g}mps")
+def clean_run(request):
+    """A noise-free planted run at 1 kHz (velocities by differences are then close to the true ones)."""
     from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
-    sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(SPEED), duration_s=3.0, seed=seed,
-                       plant_feet=True)
-    t, names = sim.markers.times_s, list(sim.markers.names)
+    seed, speed = request.param
+    sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(speed), duration_s=2.5, seed=seed,
+                       plant_feet=True, marker_rate_hz=1000.0)
+    return sim, speed
+
+
+def _point(sim, name):
+    return sim.markers.positions_m[:, list(sim.markers.names).index(name), :2]
+
+
+def test_the_toe_leaves_the_belt_as_a_real_toe(clean_run):
+    """At each true toe-off followed by a flight the toe tip is rising at 0.2-0.5 m/s (the real toe: 0.2 at the
+    force's toe-off, 0.29 10-20 ms later, by the same estimate; before this, drawn toes left at up to 1.8 m/s
+    or sank back 4 mm), and it stays above the belt for 30 ms."""
+    from gaitfit.planting import LIFT_OFF_VY_MPS
+    sim, _ = clean_run
+    t = sim.markers.times_s
     strikes = np.concatenate([ev["strike_s"] for ev in sim.events.values()])
     for foot, ev in sim.events.items():
-        toe = sim.markers.positions_m[:, names.index(f"{foot}.toe"), 1]
-        for off in ev["toe_off_s"][(ev["toe_off_s"] > 0.1) & (ev["toe_off_s"] < strikes.max())]:   # a flight follows
+        toe = _point(sim, f"{foot}.toe")[:, 1]
+        for off in ev["toe_off_s"][(ev["toe_off_s"] > 0.1) & (ev["toe_off_s"] < strikes.max())]:
             k = np.searchsorted(t, off)
-            rise = (np.interp(off + 2 / sim.markers.rate_hz, t, toe) - np.interp(off, t, toe)) * sim.markers.rate_hz / 2
-            assert rise >= LIFT_OFF_VY_MPS - 0.1, (foot, off, rise)      # the real toe: 0.21 m/s at toe-off
-            assert toe[k:k + int(0.03 * sim.markers.rate_hz)].min() > -1e-3, (foot, off)
+            rise = (np.interp(off + 0.01, t, toe) - np.interp(off, t, toe)) / 0.01
+            assert 0.2 <= rise <= LIFT_OFF_VY_MPS + 0.2, (foot, off, rise)
+            assert toe[k:k + 30].min() > -1e-4 and np.all(np.diff(toe[k:k + 30]) > 0), (foot, off)
+
+
+def test_the_landing_foot_slows_into_the_strike_and_never_moves_with_the_belt_before(clean_run):
+    """Over the 150 ms before each strike the slower of heel and toe moves forward against the belt at more
+    than 0.43 belt speeds (the real heel: 0.38-0.95 in the last 20 ms by the 5-point estimate), and the
+    landing point comes down onto the belt from above (before this, drawn feet reached belt speed 10-48 ms
+    early, or dipped 2 cm through the belt and rose onto it)."""
+    from gaitfit.planting import LANDING_VX_BELT
+    sim, speed = clean_run
+    t = sim.markers.times_s
+    for foot, ev in sim.events.items():
+        heel, toe = _point(sim, f"{foot}.heel"), _point(sim, f"{foot}.toe")
+        speeds = [np.hypot(np.gradient(p[:, 0], t) + speed, np.gradient(p[:, 1], t)) for p in (heel, toe)]
+        slow = np.minimum(*speeds) / speed
+        for s in ev["strike_s"][ev["strike_s"] > 0.2]:
+            before = (t > s - 0.15) & (t < s - 0.002)
+            assert slow[before].min() >= LANDING_VX_BELT - 0.02, (foot, s, slow[before].min())
+            low = np.minimum(heel[:, 1], toe[:, 1])
+            assert low[before].min() > -1e-4, (foot, s)
+
+
+def test_the_chain_stays_rigid_and_the_swing_foot_above_the_belt(clean_run):
+    """Moving the feet keeps every leg segment's length (thigh, shank, foot: within 1e-6 m) and no foot passes
+    below the belt between its contacts (before this, seeds 11 and 17 swung a foot 2-8 cm through it)."""
+    sim, _ = clean_run
+    t = sim.markers.times_s
+    for foot, ev in sim.events.items():
+        for a, b in (("hip", "knee"), ("knee", "ankle"), ("ankle", "toe"), ("ankle", "heel"), ("heel", "toe")):
+            length = np.linalg.norm(_point(sim, f"{foot}.{a}") - _point(sim, f"{foot}.{b}"), axis=1)
+            assert np.ptp(length) < 1e-6, (foot, a, b, np.ptp(length))
+        swing = np.ones(t.size, bool)
+        for on, off in zip(ev["strike_s"], ev["toe_off_s"]):
+            swing &= (t < on) | (t > off)
+        low = np.minimum(_point(sim, f"{foot}.heel")[:, 1], _point(sim, f"{foot}.toe")[:, 1])
+        assert low[swing].min() > -1e-4, (foot, low[swing].min())
 
 
 def test_sliding_runner_is_refused_not_reported(tmp_path, capsys):
-    sim = _simulate(tmp_path, 1)
+    sim = _simulate(tmp_path, 1, "--paper-kinematics")
     assert main(["events", str(sim / "markers3d.csv"), "--belt-speed", str(SPEED)]) == 2
     assert "duty factor" in capsys.readouterr().err
 
