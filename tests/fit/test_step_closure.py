@@ -76,3 +76,16 @@ def test_a_broken_closure_keeps_the_free_flight_line():
                             closure_chi2=1.0, closure_dof=3, closure_p=0.8)
     assert paper.form == "linear_in_cycle"        # the closure goes with the speed form only
 
+
+
+@pytest.mark.parametrize("bad", ["step_closure", "step_closure+inverse_speed", "inverse_speed+", "a+b+c"])
+def test_the_pair_option_reaches_the_settings_and_a_flight_only_support_is_refused(bad):
+    import argparse
+
+    from gaitfit.commands.fit import load_settings
+    from gaitfit.errors import InputError
+    ns = dict(config=None, normalization=None, harmonics=None, law_form=None)
+    forms = load_settings(argparse.Namespace(**ns, timing_form="inverse_speed+step_closure")).law_forms()
+    assert forms["support"] is InverseSpeed and forms["flight"] is StepClosure
+    with pytest.raises(InputError, match=r"SUPPORT\+FLIGHT such as \['inverse_speed\+step_closure'"):
+        load_settings(argparse.Namespace(**ns, timing_form=bad))
