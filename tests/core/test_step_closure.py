@@ -85,12 +85,5 @@ def test_profile_checks_see_the_closure_flight():
 
 
 @pytest.mark.parametrize("normalization", NORMALIZATIONS)
-def test_the_runtime_evaluates_the_closure_as_the_core(normalization):
-    from gaitfit.runtime.model import RuntimeModel
-    p = _closure_profile()
-    p = RunnerProfile(GaitLaws(**p.laws.forms(), normalization=normalization), p.skeleton, p.profile)
-    m = RuntimeModel.from_profile(p)
-    for v in (1.5, 2.5, 3.7, 5.2, 8.0):
-        t = gait_timing(p.laws, v, p.body, validate=False)
-        want = tuple(float(x) for x in (t.stride_length_m, t.cycle_time_s, t.support_time_s, t.flight_time_s))
-        assert m.timing(v) == pytest.approx(want, rel=1e-12, abs=1e-15)
+def test_the_runtime_evaluates_the_closure_as_the_core(normalization, runtime_timing_as_core):
+    runtime_timing_as_core(_closure_profile(), normalization)

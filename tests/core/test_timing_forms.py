@@ -117,14 +117,5 @@ def test_profile_files_of_the_old_form_still_load(tmp_path):
 
 
 @pytest.mark.parametrize("normalization", NORMALIZATIONS)
-def test_the_runtime_evaluates_the_speed_form_as_the_core(normalization):
-    from gaitfit.runtime.model import RuntimeModel
-    p = _inverse_profile()
-    p = RunnerProfile(GaitLaws(**p.laws.forms(), normalization=normalization), p.skeleton, p.profile)
-    m = RuntimeModel.from_profile(p)
-    for v in (1.5, 2.5, 3.7, 5.2, 8.0):
-        t = gait_timing(p.laws, v, p.body, validate=False)
-        got = m.timing(v)
-        want = tuple(float(x) for x in (t.stride_length_m, t.cycle_time_s, t.support_time_s, t.flight_time_s))
-        assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
-        assert m.duty_factor(v) == pytest.approx(min(max(want[2] / want[1], 0.0), 1.0), rel=1e-12)
+def test_the_runtime_evaluates_the_speed_form_as_the_core(normalization, runtime_timing_as_core):
+    runtime_timing_as_core(_inverse_profile(), normalization)
