@@ -82,3 +82,8 @@ class PulseLog:
     @property
     def duration_s(self) -> float:
         return float(self.t_s[-1] - self.t_s[0]) if self.t_s.size else 0.0
+
+    @property
+    def mean_speed_mps(self) -> float:
+        """Mean belt speed between the first and the last pulse (distance_m / duration_s)."""
+        return float(self.distance_m / max(self.duration_s, 1e-9))

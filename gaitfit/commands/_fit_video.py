@@ -106,7 +106,7 @@ def _belt(opts: dict, spec: str):
     if "pulses" in opts:
         from gaitfit.io.pulselog import load_pulse_log
         pulses = load_pulse_log(opts["pulses"])
-        return None, pulses, float(pulses.distance_m / max(float(pulses.t_s[-1] - pulses.t_s[0]), 1e-9))
+        return None, pulses, pulses.mean_speed_mps
     if "belt_speed" in opts:
         return opts["belt_speed"], None, opts["belt_speed"]
     raise InputError(f"--trial {spec!r}: a video trial needs pulses=LOG (or belt_speed=V m/s)")

@@ -46,7 +46,7 @@ def _given_speed(args, notes: list[str]) -> tuple[float | None, str]:
     if args.pulses:
         from gaitfit.io.pulselog import load_pulse_log
         log = load_pulse_log(args.pulses)
-        v = float(log.distance_m / max(log.duration_s, 1e-9))
+        v = log.mean_speed_mps
         notes.append(f"belt speed {v:.3f} m/s from the pulse log {args.pulses}")
         return v, f"the pulse log {args.pulses}"
     v = belt_speed_from_name(args.trial)

@@ -66,19 +66,13 @@ class LackOfFit:
 def _trial_speed(trial) -> float:
     if trial.belt_speed_mps is not None:
         return float(trial.belt_speed_mps)
-    p = trial.pulses
-    return float(p.distance_m / max(float(p.t_s[-1] - p.t_s[0]), 1e-9))
+    return trial.pulses.mean_speed_mps
 
 
 def _trial_means(trial):
     """(speed m/s, mean stride time s, SE of the log mean) of the strides inside the tracks' span."""
-    from gaitfit.fit._data import strides
-    mids, dur = strides(trial.events)
-    t = trial.tracks.times_s
-    dur = dur[(mids >= t[0]) & (mids <= t[-1])]
-    if dur.size < 2:
-        return None
-    return _trial_speed(trial), float(np.mean(dur)), float(np.std(dur, ddof=1) / np.mean(dur) / np.sqrt(dur.size))
+    m = _kind_mean(trial, "strides")
+    return None if m is None else (_trial_speed(trial), m[0], m[1] / m[0])
 
 
 def power_law_lack_of_fit(trials) -> LackOfFit:

@@ -117,7 +117,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
         speed = belt_speed_from_name(path)
         if speed is None:
             raise InputError(f"--trial {spec!r}: no belt speed: add belt_speed=V (m/s) or pulses=LOG")
-    ev_speed = speed if speed is not None else float(pulses.distance_m / max(pulses.duration_s, 1e-9))
+    ev_speed = speed if speed is not None else pulses.mean_speed_mps
     check_given_speed(raw, ms, ev_speed, f"--trial {spec!r}", trust=trust_belt_speed)
     sources = {"markers": path, **{k: v for k, v in opts.items() if k in ("pulses", "forces", "events")}}
     if "events" in opts:
