@@ -257,7 +257,8 @@ class StanceTerm(AbstractTerm):
         return settings.stance_sd_mps > 0
 
     def raw(self, d, state):
-        return stance_velocity(d, state.model_points_m)
+        stride = gait_timing(state.laws, d.v_mps, state.body, validate=False).stride_length_m
+        return stance_velocity(d, state.model_points_m, state.phase, stride)
 
     @staticmethod
     def valid(d):
@@ -283,12 +284,22 @@ def stance_contact_points(d, model_points_m):
     return jnp.stack([heels[0], p[:, 1], heels[1], p[:, 3]], axis=1)
 
 
-def stance_velocity(d, model_points_m):
-    """[interval, STANCE_POINTS, 2] world velocity (m/s) of the feet's contact points between frames."""
+def stance_velocity(d, model_points_m, phase=None, stride_length_m=None):
+    """[interval, STANCE_POINTS, 2] world velocity (m/s) of the feet's contact points between frames.
+
+    With the trial's phase and the laws' stride length per frame: the velocity the profile gives
+    them when replayed (the runtime advances the phase by ds / L_c(v), eq 1-2), i.e. the motion per
+    unit of the trial's phase times the laws' phase rate, not the trial's own cadence (which may
+    leave eq 1-2: FitSettings.trial_cadence_sd, drift terms)."""
     p = stance_contact_points(d, model_points_m)
     dt = jnp.diff(d.t_s)[:, None, None]
-    belt = (jnp.diff(d.s_m)[:, None] / dt[:, 0]) * jnp.asarray([1.0, 0.0])
-    return jnp.diff(p, axis=0) / dt + belt[:, None, :]
+    ds = jnp.diff(d.s_m)[:, None, None]
+    belt = (ds / dt) * jnp.asarray([1.0, 0.0])
+    if phase is None:
+        return jnp.diff(p, axis=0) / dt + belt
+    inv = 1.0 / stride_length_m
+    replay = ds * 0.5 * (inv[1:] + inv[:-1])[:, None, None] / jnp.diff(phase)[:, None, None]
+    return jnp.diff(p, axis=0) * replay / dt + belt
 
 
 TRIAL_TERMS = (MarkerTerm, StrikeTerm, SupportTerm, FlightTerm, CycleTerm, StanceTerm)

@@ -10,6 +10,7 @@ from gaitfit.errors import InputError
 from gaitfit.fit import FitSettings
 from gaitfit.fit._data import stance_intervals, stance_points
 from gaitfit.fit._terms import STANCE_POINTS, TRIAL_TERMS, StanceTerm, start_terms
+from gaitfit.laws import BodySize, GaitLaws, PowerLaw
 from gaitfit.skeleton import MODEL_POINTS
 
 BELT_MPS = 3.0
@@ -19,6 +20,7 @@ DT_S = 0.02
 TILT_DEG = np.array([20.0, 15.0, 10.0, 5.0, 0.0, 0.0, 0.0, -5.0, -10.0, -15.0, -20.0, -25.0])
 HEEL0, TOE0 = np.array([0.0, 0.03]), np.array([0.2, 0.05])   # flat: heel marker 3 cm above the heel, toe 5 cm
 NAMES = ["R.heel", "R.toe", "L.heel", "L.toe"]
+STRIDE_M = 2.4                      # eq 1 of the case: a constant stride length (si units, b = 0)
 
 
 def _rot(a):
@@ -48,14 +50,18 @@ def _rolling_foot(slide_mps=0.0):
     return t, pts
 
 
-def _case(slide_mps=0.0, events=None):
+def _case(slide_mps=0.0, events=None, cadence_eps=0.0):
+    """(trial data, state): the trial's phase runs (1 + cadence_eps) times eq 1's phase rate."""
     t, pts = _rolling_foot(slide_mps)
     events = events or {"R": {"strike_s": [-0.001], "toe_off_s": [t[-1] + 0.001]}, "L": {"strike_s": [], "toe_off_s": []}}
     obs = pts[:, [MODEL_POINTS.index(n) for n in NAMES]]
     point, sole = stance_points(events, t, obs, NAMES)
-    d = SimpleNamespace(t_s=jnp.asarray(t), s_m=jnp.asarray(BELT_MPS * t), stance_valid=jnp.asarray(stance_intervals(events, t)),
+    d = SimpleNamespace(t_s=jnp.asarray(t), s_m=jnp.asarray(BELT_MPS * t), v_mps=jnp.full(t.size, BELT_MPS),
+                        stance_valid=jnp.asarray(stance_intervals(events, t)),
                         stance_point=jnp.asarray(point), heel_sole_m=jnp.asarray(sole))
-    return d, SimpleNamespace(model_points_m=jnp.asarray(pts))
+    laws = GaitLaws(PowerLaw(STRIDE_M, 0.0), normalization="si")
+    phase = jnp.asarray((1.0 + cadence_eps) * BELT_MPS * t / STRIDE_M)
+    return d, SimpleNamespace(model_points_m=jnp.asarray(pts), phase=phase, laws=laws, body=BodySize(0.9, 1.8))
 
 
 def test_a_rolling_foot_that_does_not_slide_has_no_residual():
@@ -71,6 +77,22 @@ def test_a_rolling_foot_that_does_not_slide_has_no_residual():
     np.testing.assert_allclose(np.asarray(d.heel_sole_m)[0], [-0.03 * 0.1, -0.03], atol=0.01)   # ~3 cm down
     # the left foot is in the air: nothing held, whatever it does
     assert not held[:, 2:].any()
+
+
+def test_held_at_the_laws_phase_rate_not_the_trials_cadence():
+    """A foot planted at the trial's own cadence, 2 % above eq 1-2's, slides when the profile is
+    replayed at eq 1's stride length: the treadmill-frame velocity scales by 1 / 1.02, so the held
+    point moves forward at 3 x 0.02 / 1.02 m/s, in x only."""
+    d, state = _case(cadence_eps=0.02)
+    raw = np.asarray(StanceTerm(jnp.zeros((11, 4, 2))).raw(d, state))
+    held = np.asarray(StanceTerm.valid(d))[..., 0] > 0
+    np.testing.assert_allclose(raw[held][:, 0], BELT_MPS * 0.02 / 1.02, rtol=1e-9)
+    np.testing.assert_allclose(raw[held][:, 1], 0.0, atol=1e-9)
+    # the same foot sliding at 0.1 m/s in the trial's frame: its treadmill velocity scaled alike
+    d, slid = _case(slide_mps=0.1, cadence_eps=0.02)
+    heel = np.asarray(d.stance_point)[:, 0] == 1.0
+    raw = np.asarray(StanceTerm(jnp.zeros((11, 4, 2))).raw(d, slid))
+    np.testing.assert_allclose(raw[heel, 0, 0], (0.1 - BELT_MPS) / 1.02 + BELT_MPS, rtol=1e-6)
 
 
 def test_which_point_is_held_when():
