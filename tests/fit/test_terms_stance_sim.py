@@ -39,10 +39,10 @@ def planted_fits():
 def test_the_stance_term_cuts_the_replayed_slide(planted_fits):
     (r0, slide0), (r1, slide1) = planted_fits["without"], planted_fits["with"]
     assert r1.ok and "stance" in r1.raw[0]
-    assert slide1 < 0.75 * slide0, (slide0, slide1)   # contact point: 6.1 -> 4.0 mm when written
+    assert slide1 < 0.75 * slide0, (slide0, slide1)   # contact point: 30.0 -> 21.2 mm with today's simulated feet
     rmse0, rmse1 = (r.trials[0]["marker_rmse_all_m"] for r in (r0, r1))
     # the markers are planted too: little to give up (3.0 mm since the simulated feet meet the belt as a real
-    # foot does, with a velocity jump at the strike that no 4-harmonic profile follows: 8.5 -> 11.5 mm)
+    # foot does, with a velocity jump at the strike that no 4-harmonic profile follows: 8.5 -> 9.7 mm today)
     assert rmse1 < rmse0 + 0.0035, (rmse0, rmse1)
 
 
