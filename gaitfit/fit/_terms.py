@@ -11,8 +11,9 @@ Reweighting, the uncertainty's bread rows and the result's statistics loop over 
     FlightTerm     eq 4 minus each measured flight (toe-off to the other foot's strike), s
     CycleTerm      eq 1-2 minus each measured stride time, s (only with free trial cadences)
     StanceTerm     world velocity of the predicted foot's contact point while the foot is on the
-                   belt (between its strike and toe-off), m/s: the part of a stance foot that
-                   touches the belt moves with it (only with FitSettings.stance_sd_mps > 0)
+                   belt (between its strike and toe-off), at eq 1's phase rate, m/s: the part of a
+                   stance foot that touches the belt moves with it when the profile is replayed
+                   (only with FitSettings.stance_sd_mps > 0)
 
 The stance term is a constraint of physics, not a measurement: its SD is the stated
 stance_sd_mps, not re-estimated (its scatter would only say how well the profile can follow it),
@@ -22,6 +23,11 @@ time (gaitfit.contact): the heel's (the heel point carried down to the sole) whi
 markers have it the lower, then the toe point; both axes, for the point on the belt neither
 slides nor lifts. Which one is on the belt is the markers' (TrialData.stance_point), as fixed as
 a validity mask, so the residual stays smooth in the parameters.
+The velocity is the one the replay gives: the runtime advances the phase by ds / L_c(v) (eq 1),
+while the trial's phase runs at (1 + cadence_eps) times that plus drift, so the term takes the
+motion per unit of the trial's phase times eq 1's phase rate. Held at the trial's own rate, the
+profile was geared to the measured stride length, 1.4-1.5 % off eq 1 on the shared runner, and
+the replayed contact point crept 0.6-1 cm per stance.
 
 An event term's SD is its scatter about its mean (a law that misses one speed by a constant
 must not make that trial's events count less, nor look like outliers); a duration is the
@@ -244,9 +250,9 @@ class CycleTerm(AbstractEventTerm):
 
 class StanceTerm(AbstractTerm):
     """The contact point of a foot on the belt moves with it: the world velocity (treadmill-frame
-    velocity plus the belt's, x forward) of each STANCE_POINTS entry's contact point over each
-    frame interval, [interval, STANCE_POINTS, 2] m/s, held where TrialData.stance_point has that
-    point on the belt (both axes). One stated SD (FitSettings.stance_sd_mps) for every row,
+    velocity at eq 1's phase rate, stance_velocity, plus the belt's, x forward) of each
+    STANCE_POINTS entry's contact point over each frame interval, [interval, STANCE_POINTS, 2]
+    m/s, held where TrialData.stance_point has that point on the belt (both axes). One stated SD (FitSettings.stance_sd_mps) for every row,
     robust weights about it."""
 
     name: ClassVar[str] = "stance"
