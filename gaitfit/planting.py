@@ -73,10 +73,19 @@ DESIGN_DUTY_FACTOR = 0.345
 _RETIME_SAMPLES = 256
 
 
-def retime(profile: JointProfiles, duty: float) -> JointProfiles:
-    """The profile with its toe-off moved from DESIGN_DUTY_FACTOR to `duty`: a smooth phase warp
-    w(phi) = phi + e sin(2 pi phi) with w(duty) = DESIGN_DUTY_FACTOR, projected back on the Fourier basis."""
-    e = (DESIGN_DUTY_FACTOR - duty) / np.sin(2 * np.pi * duty)
+_MAX_WARP = 0.1    # |e| of one warp step: w' = 1 + 2 pi e cos(2 pi phi) stays above 0.37 (no phase runs back)
+
+
+def retime(profile: JointProfiles, duty: float, from_duty: float = DESIGN_DUTY_FACTOR) -> JointProfiles:
+    """The profile with its toe-off moved from `from_duty` to `duty`: a smooth phase warp
+    w(phi) = phi + e sin(2 pi phi) with w(duty) = from_duty, projected back on the Fourier basis; a move
+    that needs |e| > _MAX_WARP (the warp would fold back) is made in equal steps of duty that each do not."""
+    e = (from_duty - duty) / np.sin(2 * np.pi * duty)
+    if abs(e) > _MAX_WARP:
+        ends = np.linspace(from_duty, duty, int(np.ceil(abs(e) / _MAX_WARP)) + 1)
+        for a, b in zip(ends[:-1], ends[1:]):
+            profile = retime(profile, b, a)
+        return profile
     phi = np.arange(_RETIME_SAMPLES) / _RETIME_SAMPLES
     basis = np.asarray(fourier_basis(phi, profile.n_harmonics))
     warped = np.asarray(fourier_basis(phi + e * np.sin(2 * np.pi * phi), profile.n_harmonics))
@@ -97,18 +106,19 @@ _pose_2d_each = jax.jit(jax.vmap(lambda sk, a, r, p: pose_points_2d(sk, JointPro
                                  in_axes=(None, 0, 0, 0)))
 
 
-def _pivot_steps(heel: np.ndarray, toe: np.ndarray):
+def pivot_steps(heel: np.ndarray, toe: np.ndarray, xp=np):
     """Per step k -> k+1: (contact-point x change, contact-point height at k); the contact point
-    is the lower of heel and toe at k, the same point at both ends of the step."""
+    is the lower of heel and toe at k, the same point at both ends of the step. xp: the array
+    namespace (jax.numpy where the planted default is solved)."""
     use_heel = heel[:-1, 1] < toe[:-1, 1]
-    dx = np.where(use_heel, heel[1:, 0] - heel[:-1, 0], toe[1:, 0] - toe[:-1, 0])
-    return dx, np.minimum(heel[:, 1], toe[:, 1])
+    dx = xp.where(use_heel, heel[1:, 0] - heel[:-1, 0], toe[1:, 0] - toe[:-1, 0])
+    return dx, xp.minimum(heel[:, 1], toe[:, 1])
 
 
 def stance_sweep_m(skeleton, profile, duty: float, k: float = 1.0, n: int = 100) -> float:
     """How far back the right foot's contact point moves relative to the pelvis over phases [0, duty]."""
     pts = np.asarray(_pose_2d(skeleton, profile, jnp.full(n, k), jnp.linspace(0.0, duty, n)))
-    dx, _ = _pivot_steps(pts[:, _IDX["R.heel"]], pts[:, _IDX["R.toe"]])
+    dx, _ = pivot_steps(pts[:, _IDX["R.heel"]], pts[:, _IDX["R.toe"]])
     return float(-dx.sum())
 
 
@@ -118,7 +128,7 @@ def stance_slip_m(skeleton, profile, stride_length_m: float, duty: float, n: int
     point against the belt, the range of its height), over phases [0, duty] at `stride_length_m`."""
     phase = np.linspace(0.0, duty, n)
     pts = np.asarray(_pose_2d(skeleton, profile, jnp.ones(n), jnp.asarray(phase)))
-    dx, height = _pivot_steps(pts[:, _IDX["R.heel"]], pts[:, _IDX["R.toe"]])
+    dx, height = pivot_steps(pts[:, _IDX["R.heel"]], pts[:, _IDX["R.toe"]])
     against_belt = np.concatenate([[0.0], np.cumsum(dx + np.diff(phase) * stride_length_m)])
     return float(np.ptp(against_belt)), float(np.ptp(height))
 
@@ -148,7 +158,7 @@ def plant_offsets(skeleton, angle_coef, root_coef, t_s: np.ndarray, phase: np.nd
     leaves = {}                 # first sample after a stance -> the departing toe [time, (x, y)]
     for foot, ev in events.items():
         heel, toe = pts[:, _IDX[f"{foot}.heel"]], pts[:, _IDX[f"{foot}.toe"]]
-        step_dx, height = _pivot_steps(heel, toe)
+        step_dx, height = pivot_steps(heel, toe)
         for on, off in zip(ev["strike_s"], ev["toe_off_s"]):
             k0, k1 = np.searchsorted(t_s, [on, off])
             if k1 - k0 < 2:

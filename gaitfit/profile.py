@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 from gaitfit.laws import BodySize, GaitLaws
 from gaitfit.motion import JointProfiles, SpeedSlope, default_profile
+from gaitfit.planted_default import planted_default
 from gaitfit.skeleton import Skeleton, skeleton_from_height
 
 DEFAULT_HEIGHT_M = 1.75  # height of the paper's default runner when no profile is given
@@ -33,7 +34,14 @@ class RunnerProfile:
         return BodySize(self.skeleton.leg_length_m, self.skeleton.height_m)
 
 
-def paper_default_profile(height_m: float = DEFAULT_HEIGHT_M) -> RunnerProfile:
-    """The paper's runner: its coefficients, its proportions, gaitfit's default joint profile."""
+def paper_default_profile(height_m: float = DEFAULT_HEIGHT_M, *, planted: bool = True) -> RunnerProfile:
+    """The paper's runner: its coefficients and proportions, and a joint profile whose stance foot stays
+    on the belt (gaitfit.planted_default: leg joints and pelvis with a speed slope, beyond Table 1 where
+    planting needs it; the trunk and arms gaitfit's default). planted=False: gaitfit's default joint
+    profile inside Table 1 (gaitfit.motion.default_profile), whose replayed stance foot slides ~19 cm
+    per stance at 3 m/s."""
     skeleton = skeleton_from_height(height_m)
-    return RunnerProfile(GaitLaws(), skeleton, default_profile(skeleton), name="paper default")
+    if not planted:
+        return RunnerProfile(GaitLaws(), skeleton, default_profile(skeleton), name="paper default (Table 1)")
+    profile, slope = planted_default(skeleton)
+    return RunnerProfile(GaitLaws(), skeleton, profile, name="paper default", speed_slope=slope)

@@ -1,0 +1,102 @@
+"""The default runner's planted joint profile: the paper's laws, a stance foot that stays on the belt.
+
+What `gaitfit replay`, the viewer, the exports and the demo draw when no fitted profile is given
+(gaitfit.profile.paper_default_profile). The runtime draws a profile as it is, with no pelvis shift
+(unlike the simulator, gaitfit.planting.plant_offsets), so the profile itself must carry the stance
+foot back with the belt: over a stance the lower of heel and toe moves back v t_s = L duty against the
+pelvis and stays at height 0. With the paper's laws L and duty change with speed (3.15 m and 0.142 at
+2.5 m/s, 4.22 m and 0.176 at 4.5 m/s for the paper's 1.75 m runner), and one profile over phase plants
+the foot at one stride only (gaitfit.planting), so the profile has a speed slope (gaitfit.motion.
+SpeedSlope): its hip, knee and ankle series and the pelvis (fore-aft and height) are a reference
+profile plus (v - v_ref) times a slope, held at the ends of PLANTED_DEFAULT_SPEEDS_LEG_PER_S.
+
+Speeds are in leg lengths per second and the pelvis in leg lengths: with the paper's laws in the leg
+normalisation the stride in leg lengths and the duty factor depend on v / leg only, and the paper's
+skeleton scales with its height, so one set of constants plants every height (the range is
+2.5-4.5 m/s at the default 1.75 m, and scales with the leg: 2.29-4.11 m/s at 1.60 m).
+
+The constants were solved offline by `bench/solve_planted_default.py` (least squares, optimistix
+Levenberg-Marquardt), starting from gaitfit.planting's planted profile retimed to the paper's duty
+factor and scaled to its stance sweep (planting.retime, planting.swing_scale), against:
+- at 13 speeds over the range: the stance foot's rolling contact point (planting's pivot steps, the
+  lower of heel and toe) moving with the belt and at height 0 over [0, duty];
+- the swing foot at least planting.SWING_CLEARANCE_M above the belt from planting.CLEAR_AWAY_S after
+  toe-off to CLEAR_AWAY_S before the strike, and never below it;
+- the knee and ankle above JOINT_FLOOR_DEG (no straight knee, no plantarflexion beyond a running
+  toe-off's); a pull to the starting profile's course, and the slope kept small (a weak prior).
+The trunk, arms (gaitfit.motion.DEFAULT_PROFILE_DEG, inside Table 1) and the laws stay the paper's.
+Where it leaves Table 1 (hip extension, plantarflexion, knee below 30 deg) and why: docs/simulation.md.
+tests/cli/test_planted_default.py replays the stored constants through the runtime and checks that
+they still plant the foot (contact point, gaitfit.contact) and clear the belt.
+"""
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+
+from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.motion import DEFAULT_HARMONICS, JointProfiles, SpeedSlope, default_profile, series_from_peaks
+from gaitfit.planting import SWING_JOINTS
+
+# Solved by bench/solve_planted_default.py; (mean, [(harmonic, amplitude, peak phase), ...]) as DEFAULT_PROFILE_DEG.
+# Leg joints at the reference speed (degrees) and their change per leg length per second (degrees per leg/s).
+PLANTED_DEFAULT_DEG = {
+    "hip": (16.1482, [(1, 28.8312, 0.79868), (2, 12.1546, 0.44939), (3, 1.0779, 0.13506), (4, 3.0066, 0.02448)]),
+    "knee": (54.1235, [(1, 39.5563, 0.61389), (2, 5.953, 0.27814), (3, 15.4558, 0.04942), (4, 5.9949, 0.24679)]),
+    "ankle": (-28.553, [(1, 8.4959, 0.03337), (2, 11.7918, 0.09081), (3, 9.8609, 0.09491), (4, 2.0757, 0.02752)]),
+}
+PLANTED_DEFAULT_SLOPE_DEG = {
+    "hip": (0.0864, [(1, 1.5742, 0.80245), (2, 0.9928, 0.42156), (3, 0.509, 0.06795), (4, 0.7893, 0.06728)]),
+    "knee": (0.1409, [(1, 0.6127, 0.42788), (2, 0.7322, 0.29776), (3, 0.8137, 0.03202), (4, 2.1404, 0.0578)]),
+    "ankle": (-0.3269, [(1, 0.0806, 0.38178), (2, 0.7773, 0.05263), (3, 1.9336, 0.04761), (4, 1.536, 0.191)]),
+}
+# Pelvis fore-aft ("x") and height ("y"), in leg lengths, and their change per leg/s (even harmonics only:
+# one pelvis for both legs, whose steps are half a stride apart).
+PLANTED_DEFAULT_PELVIS_LEG = {
+    "x": (0.0, [(2, 0.014068, 0.45683), (4, 0.017855, 0.1396)]),
+    "y": (0.99261, [(2, 0.015253, 0.08164), (4, 0.013598, 0.08114)]),
+}
+PLANTED_DEFAULT_PELVIS_SLOPE_LEG = {
+    "x": (0.0, [(2, 0.025093, 0.47114), (4, 0.001524, 0.1821)]),
+    "y": (-0.013556, [(2, 0.009361, 0.03963), (4, 0.005855, 0.11456)]),
+}
+PLANTED_DEFAULT_REF_SPEED_LEG_PER_S = 4.0
+PLANTED_DEFAULT_SPEEDS_LEG_PER_S = (2.85, 5.15)
+# Joint floors of the solve (degrees): the knee not straight, the ankle not beyond a running toe-off's
+# plantarflexion (-30 deg from the sole flat on a vertical shank, which is ankle -17.8 deg in gaitfit's angles).
+JOINT_FLOOR_DEG = {"knee": 3.0, "ankle": -48.0}
+
+
+
+def pelvis_harmonics(n_harmonics: int = DEFAULT_HARMONICS) -> list[int]:
+    """Indices of the pelvis series' free coefficients: the mean and the even harmonics."""
+    return [0] + [i for k in range(2, n_harmonics + 1, 2) for i in (2 * k - 1, 2 * k)]
+
+
+def planted_default(skeleton, n_harmonics: int = DEFAULT_HARMONICS) -> tuple[JointProfiles, SpeedSlope]:
+    """(profile at the reference speed, its SpeedSlope) of the planted default for a skeleton:
+    trunk and arms as gaitfit.motion.default_profile, leg joints and pelvis from the constants above."""
+    leg = float(skeleton.leg_length_m)
+    ang = np.asarray(default_profile(skeleton, n_harmonics).angle_coef_rad).copy()
+    slope = np.zeros_like(ang)
+    for j in SWING_JOINTS:
+        ang[PROFILE_JOINTS.index(j)] = np.deg2rad(series_from_peaks(*PLANTED_DEFAULT_DEG[j], n_harmonics))
+        slope[PROFILE_JOINTS.index(j)] = np.deg2rad(series_from_peaks(*PLANTED_DEFAULT_SLOPE_DEG[j], n_harmonics)) / leg
+    root = np.stack([series_from_peaks(*PLANTED_DEFAULT_PELVIS_LEG[a], n_harmonics) for a in "xy"]) * leg
+    root_slope = np.stack([series_from_peaks(*PLANTED_DEFAULT_PELVIS_SLOPE_LEG[a], n_harmonics) for a in "xy"])
+    lo, hi = (leg * u for u in PLANTED_DEFAULT_SPEEDS_LEG_PER_S)
+    return (JointProfiles(jnp.asarray(ang), jnp.asarray(root)),
+            SpeedSlope(JointProfiles(jnp.asarray(slope), jnp.asarray(root_slope)),
+                       leg * PLANTED_DEFAULT_REF_SPEED_LEG_PER_S, lo, hi))
+
+
+def peaks_from_series(coef, digits: int = 4) -> tuple[float, list]:
+    """series_from_peaks' inverse: (mean, [(harmonic, amplitude, peak phase), ...]), rounded; harmonics
+    of amplitude 0 left out."""
+    coef = np.asarray(coef, float)
+    peaks = []
+    for k in range(1, (coef.size - 1) // 2 + 1):
+        a, b = coef[2 * k - 1], coef[2 * k]
+        if np.hypot(a, b) > 0:
+            peaks.append((k, round(float(np.hypot(a, b)), digits), round(float(np.arctan2(b, a) / (2 * np.pi * k)) % (1 / k), 5)))
+    return round(float(coef[0]), digits) + 0.0, peaks

@@ -1,0 +1,79 @@
+"""The default runner (gaitfit.profile.paper_default_profile: the paper's laws, gaitfit.planted_default's
+profile) replayed through the runtime from constant-speed pulses, as `gaitfit replay` draws it without a
+fitted profile: its stance foot stays on the belt (the contact point, gaitfit.contact, judged per stance
+as bench/bench_sliding.py does) and its swing foot clears the belt. The Table 1 profile it replaces slides."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitfit.planting import CLEAR_AWAY_S, SWING_CLEARANCE_M
+from gaitfit.profile import DEFAULT_HEIGHT_M, paper_default_profile
+from gaitfit.pulses import PulseLog
+from gaitfit.runtime.model import RuntimeModel
+from gaitfit.runtime.pipeline import _HEEL, _TOE
+from gaitfit.runtime.render import replay_frames
+
+SPEEDS_MPS = (2.5, 3.0, 3.5, 4.0, 4.5)
+DELTA_S_M, DURATION_S, FPS, SETTLE_S = 0.01, 6.0, 120.0, 1.0
+MAX_SLIDE_M = 0.01
+
+
+def _replay(profile, speed_mps, mode="lt"):
+    """(frames, per-stance records after SETTLE_S) of a constant-speed pulse log replayed without pinning."""
+    n = int(DURATION_S * speed_mps / DELTA_S_M)
+    log = PulseLog(np.arange(n), np.arange(n) * DELTA_S_M / speed_mps, DELTA_S_M)
+    stream, metrics = replay_frames([profile], log, mode=mode, fps=FPS, pin_feet=False)
+    frames = [f[0] for f in stream]
+    return frames, [s for s in metrics[0].slide.stances if s["t_start_s"] > SETTLE_S]
+
+
+def _stances_expected(profile, speed_mps) -> int:
+    """Whole stances of both feet after SETTLE_S, less one per foot for the ends."""
+    cycle_s = RuntimeModel.from_profile(profile).timing(speed_mps)[1]
+    return int(2 * (DURATION_S - SETTLE_S) / cycle_s) - 2
+
+
+@pytest.mark.parametrize("mode", ["lt", "exact"])
+@pytest.mark.parametrize("speed", SPEEDS_MPS)
+def test_default_profile_plants_its_stance_foot(speed, mode):
+    profile = paper_default_profile()
+    _, stances = _replay(profile, speed, mode)
+    slide = np.array([s["slide_contact_m"] for s in stances])
+    assert len(stances) >= _stances_expected(profile, speed)
+    assert slide.mean() <= MAX_SLIDE_M and slide.max() <= MAX_SLIDE_M, (slide.mean(), slide.max())
+
+
+@pytest.mark.parametrize("speed", SPEEDS_MPS)
+def test_default_stance_foot_on_the_belt_and_swing_foot_above_it(speed):
+    """In stance the lower of heel and toe is within 5 mm of the belt; in swing it never goes below the
+    belt, and from CLEAR_AWAY_S after toe-off to CLEAR_AWAY_S before the strike it is SWING_CLEARANCE_M
+    above it (within 1 mm)."""
+    frames, _ = _replay(paper_default_profile(), speed)
+    frames = [f for f in frames if f.t_s > SETTLE_S]
+    t = np.array([f.t_s for f in frames])
+    for k, foot in enumerate("RL"):
+        low = np.array([min(f.points_m[_HEEL[foot], 1], f.points_m[_TOE[foot], 1]) for f in frames])
+        down = np.array([f.contact[k] for f in frames])
+        edges = t[np.flatnonzero(np.diff(down.astype(int)))]
+        away = np.array([np.abs(edges - x).min() for x in t]) >= CLEAR_AWAY_S
+        assert np.abs(low[down]).max() <= 0.005, (foot, np.abs(low[down]).max())
+        assert low[~down].min() >= -0.001, (foot, low[~down].min())
+        assert low[~down & away].min() >= SWING_CLEARANCE_M - 0.001, (foot, low[~down & away].min())
+
+
+@pytest.mark.parametrize("height", [1.6, 1.9])
+def test_default_profile_plants_at_other_heights(height):
+    """The constants are in leg lengths: at 1.6 and 1.9 m the range's ends (scaled with the leg) plant too."""
+    profile = paper_default_profile(height)
+    for v in (2.5 * height / DEFAULT_HEIGHT_M, 4.5 * height / DEFAULT_HEIGHT_M):
+        _, stances = _replay(profile, v)
+        slide = np.array([s["slide_contact_m"] for s in stances])
+        assert len(stances) >= _stances_expected(profile, v)
+        assert slide.max() <= MAX_SLIDE_M, (height, v, slide.max())
+
+
+def test_the_table_1_profile_slides():
+    """The measure can fail: the default joint profile inside Table 1 slides ~19 cm per stance at 3 m/s."""
+    _, stances = _replay(paper_default_profile(planted=False), 3.0)
+    assert np.mean([s["slide_contact_m"] for s in stances]) > 0.1
