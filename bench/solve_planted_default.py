@@ -43,9 +43,10 @@ N_SPEEDS, N_STANCE, N_SWING = 13, 40, 90
 HEEL, TOE = MODEL_POINTS.index("R.heel"), MODEL_POINTS.index("R.toe")
 ROWS = np.array([PROFILE_JOINTS.index(j) for j in planting.SWING_JOINTS])      # of the profile's series
 POSE = [POSE_ANGLES.index(f"r_{j}") for j in planting.SWING_JOINTS]             # of speed_pose's angles
-# Residual scales: 1 per 1/3 mm step slip, 1 mm height, 1/3 mm clearance missing, 0.01 rad below a joint floor;
-# the prior: 1 per REG_ANGLE_DEG from the start, REG_SLOPE_DEG per leg/s, REG_PELVIS_LEG.
-REG_ANGLE_DEG, REG_SLOPE_DEG, REG_PELVIS_LEG = 15.0, 10.0, 0.015
+# Residual scales: 1 per 1/3 mm step slip, 1 mm height, 0.1 mm clearance missing, 0.01 rad below a joint floor;
+# the prior: 1 per REG_ANGLE_DEG from the start, REG_SLOPE_DEG per leg/s, REG_PELVIS_LEG (fore-aft held closer:
+# a real pelvis surges by a few cm).
+REG_ANGLE_DEG, REG_SLOPE_DEG, REG_PELVIS_LEG = 15.0, 10.0, np.array([0.005, 0.015])    # pelvis: fore-aft, height
 
 
 class Problem:
@@ -91,19 +92,21 @@ class Problem:
         pts = self.points(th, ph, v)
         dx, height = planting.pivot_steps(pts[:, HEEL], pts[:, TOE], xp=jnp)
         slip = (dx + L * jnp.diff(ph)) * 3e3
-        sw = duty + (1 - duty) * jnp.arange(1, N_SWING + 1) / (N_SWING + 1)
+        ends = jnp.array([duty + planting.CLEAR_AWAY_S / T, 1 - planting.CLEAR_AWAY_S / T])   # where the clearance starts
+        sw = jnp.concatenate([duty + (1 - duty) * jnp.arange(1, N_SWING + 1) / (N_SWING + 1), ends])
         pw = self.points(th, sw, v)
         low = jnp.minimum(pw[:, HEEL, 1], pw[:, TOE, 1])
-        need = jnp.where(jnp.minimum(sw - duty, 1 - sw) * T >= planting.CLEAR_AWAY_S, planting.SWING_CLEARANCE_M, 0.0)
+        need = jnp.where(jnp.minimum(sw - duty, 1 - sw) * T >= planting.CLEAR_AWAY_S - 1e-9, planting.SWING_CLEARANCE_M, 0.0)
         prof, slope = self.profiles(th)
         ang = speed_pose(prof, slope, jnp.linspace(0.0, 1.0, 64, endpoint=False), v)[0]
         floors = [jax.nn.relu(jnp.deg2rad(lo) - ang[:, POSE_ANGLES.index(f"r_{j}")]) * 100 for j, lo in JOINT_FLOOR_DEG.items()]
-        return jnp.concatenate([slip, height * 1e3, jax.nn.relu(need - low) * 3e3, *floors])
+        return jnp.concatenate([slip, height * 1e3, jax.nn.relu(need - low) * 1e4, *floors])
 
     def residuals(self, th, _=None):
         na, nr, t0 = self.na, self.nr, self.theta0
-        prior = [jnp.rad2deg(th[:na] - t0[:na]) / REG_ANGLE_DEG, (th[na:na + nr] - t0[na:na + nr]) / self.leg / REG_PELVIS_LEG,
-                 jnp.rad2deg(th[na + nr:2 * na + nr]) * self.leg / REG_SLOPE_DEG, th[2 * na + nr:] / REG_PELVIS_LEG]
+        pelvis = np.repeat(REG_PELVIS_LEG, nr // 2)
+        prior = [jnp.rad2deg(th[:na] - t0[:na]) / REG_ANGLE_DEG, (th[na:na + nr] - t0[na:na + nr]) / self.leg / pelvis,
+                 jnp.rad2deg(th[na + nr:2 * na + nr]) * self.leg / REG_SLOPE_DEG, th[2 * na + nr:] / pelvis]
         return jnp.concatenate([self.speed_residuals(th, *x) for x in zip(self.v, self.L, self.duty, self.T)] + prior)
 
 
@@ -150,8 +153,8 @@ CHECK_DURATION_S, CHECK_SETTLE_S, CHECK_FPS = 8.0, 1.0, 120.0
 def check(height_m: float, mode: str):
     """The stored constants replayed through the runtime (gaitfit.profile.paper_default_profile, constant-speed
     pulses 1 cm apart, no pinning, 120 fps, the first second left out): per speed the contact point's slide
-    per stance (gaitfit.contact, as bench/bench_sliding.py), the stance foot's height and the swing foot's
-    lowest point away from its contacts, and the leg joints' ranges."""
+    per stance (gaitfit.contact, as bench/bench_sliding.py), the stance foot's height, the swing foot's
+    lowest point away from its contacts, the pelvis's ranges and the leg joints' ranges."""
     from gaitfit.profile import paper_default_profile
     from gaitfit.pulses import PulseLog
     from gaitfit.runtime.pipeline import _HEEL, _TOE
@@ -171,12 +174,15 @@ def check(height_m: float, mode: str):
             low = np.array([min(f.points_m[_HEEL[foot], 1], f.points_m[_TOE[foot], 1]) for f in frames])
             down = np.array([f.contact[k] for f in frames])
             edges = t[np.flatnonzero(np.diff(down.astype(int)))]
-            away = np.array([np.abs(edges - x).min() for x in t]) >= planting.CLEAR_AWAY_S
+            away = np.array([np.abs(edges - x).min() for x in t]) >= planting.CLEAR_AWAY_S + 1 / CHECK_FPS
+            away &= (t > edges[0]) & (t < edges[-1])
             stance_h, swing_low = max(stance_h, np.abs(low[down]).max()), min(swing_low, low[~down & away].min())
+        pelvis = np.array([f.points_m[MODEL_POINTS.index("pelvis")] for f in frames])
         ang = np.rad2deg(np.array([f.angles_rad for f in frames]))
         rng = ", ".join(f"{j} {ang[:, i].min():.0f} to {ang[:, i].max():.0f}" for j, i in zip(planting.SWING_JOINTS, POSE))
         print(f"  {v:.2f} m/s: {slide.size} stances, slide {100 * slide.mean():.2f} / {100 * slide.max():.2f} cm; stance foot "
-              f"within {1000 * stance_h:.1f} mm of the belt; swing foot >= {1000 * swing_low:.1f} mm; deg: {rng}")
+              f"within {1000 * stance_h:.1f} mm of the belt; swing foot >= {1000 * swing_low:.1f} mm; pelvis range fore-aft "
+              f"{100 * np.ptp(pelvis[:, 0]):.1f} cm, height {100 * np.ptp(pelvis[:, 1]):.1f} cm; deg: {rng}")
 
 
 def main():

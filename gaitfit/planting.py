@@ -73,7 +73,7 @@ DESIGN_DUTY_FACTOR = 0.345
 _RETIME_SAMPLES = 256
 
 
-_MAX_WARP = 0.1    # |e| of one warp step: w' = 1 + 2 pi e cos(2 pi phi) stays above 0.37 (no phase runs back)
+_MAX_WARP = 0.15   # |e| of one warp step: w' = 1 + 2 pi e cos(2 pi phi) stays above 0.05 (no phase runs back)
 
 
 def retime(profile: JointProfiles, duty: float, from_duty: float = DESIGN_DUTY_FACTOR) -> JointProfiles:

@@ -56,7 +56,8 @@ def test_default_stance_foot_on_the_belt_and_swing_foot_above_it(speed):
         low = np.array([min(f.points_m[_HEEL[foot], 1], f.points_m[_TOE[foot], 1]) for f in frames])
         down = np.array([f.contact[k] for f in frames])
         edges = t[np.flatnonzero(np.diff(down.astype(int)))]
-        away = np.array([np.abs(edges - x).min() for x in t]) >= CLEAR_AWAY_S
+        away = np.array([np.abs(edges - x).min() for x in t]) >= CLEAR_AWAY_S + 1 / FPS    # edges: to a frame
+        away &= (t > edges[0]) & (t < edges[-1])              # a contact before and after: known distances
         assert np.abs(low[down]).max() <= 0.005, (foot, np.abs(low[down]).max())
         assert low[~down].min() >= -0.001, (foot, low[~down].min())
         assert low[~down & away].min() >= SWING_CLEARANCE_M - 0.001, (foot, low[~down & away].min())
@@ -77,3 +78,24 @@ def test_the_table_1_profile_slides():
     """The measure can fail: the default joint profile inside Table 1 slides ~19 cm per stance at 3 m/s."""
     _, stances = _replay(paper_default_profile(planted=False), 3.0)
     assert np.mean([s["slide_contact_m"] for s in stances]) > 0.1
+
+
+def test_retime_to_the_papers_duty_moves_the_toe_off_without_folding_the_phase():
+    """planting.retime from 0.345 to the paper's duty 0.15 (one warp that far would run the phase back
+    through mid-swing, e = 0.24): the retimed leg at 0.15 is the planted leg at 0.345, at 0 (the strike) the
+    planted leg at 0, and each joint keeps its number of peaks over the stride (a folded warp adds peaks:
+    3, 3 and 4 instead of 2). 12 harmonics, so that projecting the warped series back loses little."""
+    from gaitfit.motion import pose_angles
+    from gaitfit.planting import DESIGN_DUTY_FACTOR, planted_profile, retime
+    from gaitfit.skeleton import skeleton_from_height
+    prof = planted_profile(skeleton_from_height(DEFAULT_HEIGHT_M), n_harmonics=12)
+    timed = retime(prof, 0.15)
+    for at, was in ((0.15, DESIGN_DUTY_FACTOR), (0.0, 0.0)):
+        got, want = np.rad2deg(np.asarray(pose_angles(timed, at))), np.rad2deg(np.asarray(pose_angles(prof, was)))
+        np.testing.assert_allclose(got[1:4], want[1:4], atol=1.0)
+    phase = np.linspace(0.0, 1.0, 1000, endpoint=False)
+
+    def peaks(p):
+        a = np.asarray(pose_angles(p, phase))[:, 1:4]
+        return ((a > np.roll(a, 1, axis=0)) & (a > np.roll(a, -1, axis=0))).sum(axis=0).tolist()
+    assert peaks(timed) == peaks(prof) == [2, 2, 2]
