@@ -23,7 +23,8 @@ factor and scaled to its stance sweep (planting.retime, planting.swing_scale), a
 - the swing foot at least planting.SWING_CLEARANCE_M above the belt from planting.CLEAR_AWAY_S after
   toe-off to CLEAR_AWAY_S before the strike, and never below it;
 - the knee and ankle above JOINT_FLOOR_DEG (no straight knee, no plantarflexion beyond a running
-  toe-off's); a pull to the starting profile's course, and the slope kept small (a weak prior).
+  toe-off's); a pull to the starting profile's course (the pelvis's fore-aft swing held closest), and
+  the slope kept small (a weak prior).
 The trunk, arms (gaitfit.motion.DEFAULT_PROFILE_DEG, inside Table 1) and the laws stay the paper's.
 Where it leaves Table 1 (hip extension, plantarflexion, knee below 30 deg) and why: docs/simulation.md.
 tests/cli/test_planted_default.py replays the stored constants through the runtime and checks that
