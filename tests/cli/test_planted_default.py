@@ -15,7 +15,7 @@ from gaitfit.runtime.pipeline import _HEEL, _TOE
 from gaitfit.runtime.render import replay_frames
 
 SPEEDS_MPS = (2.5, 3.0, 3.5, 4.0, 4.5)
-DELTA_S_M, DURATION_S, FPS, SETTLE_S = 0.01, 6.0, 120.0, 1.0
+DELTA_S_M, DURATION_S, FPS, SETTLE_S = 0.01, 4.5, 120.0, 1.0
 MAX_SLIDE_M = 0.01
 
 
