@@ -97,7 +97,7 @@ class RunMetrics:
             self.lateness_s.append(lateness_s)
         rt = self.runtime
         if rt.mode == "lt" and rt.clock.state is not None:
-            exact = rt.model.angles_rad(rt.clock.state.phase)
+            exact = rt.model.angles_rad(rt.clock.state.phase, rt.clock.state.rate_mps)   # the speed pose, as drawn
             self.lt_error_deg.append(float(np.rad2deg(np.max(np.abs(f.angles_rad - exact)))))
         self.slide.add(f)
         self.max_pin_m = max(self.max_pin_m, abs(f.pin_offset_m))

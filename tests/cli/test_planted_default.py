@@ -99,3 +99,16 @@ def test_retime_to_the_papers_duty_moves_the_toe_off_without_folding_the_phase()
         a = np.asarray(pose_angles(p, phase))[:, 1:4]
         return ((a > np.roll(a, 1, axis=0)) & (a > np.roll(a, -1, axis=0))).sum(axis=0).tolist()
     assert peaks(timed) == peaks(prof) == [2, 2, 2]
+
+
+def test_the_l_theta_error_of_a_sloped_profile_is_measured_against_its_speed_pose():
+    """The runtime's L-theta error (metrics: lt frame against the exact pose) compares with the pose at the
+    displayed speed: for the default, whose slope moves joints by degrees per m/s, 1 cm keyframes stay within
+    a fraction of a degree (against the reference speed's pose it read 1.5 deg rms at 3 m/s)."""
+    n = int(DURATION_S * 3.0 / DELTA_S_M)
+    stream, metrics = replay_frames([paper_default_profile()], PulseLog(np.arange(n), np.arange(n) * DELTA_S_M / 3.0,
+                                                                        DELTA_S_M), mode="lt", fps=60.0)
+    for _ in stream:
+        pass
+    err = metrics[0].summary()["lt_error_vs_exact_deg"]
+    assert err["rms"] < 0.1 and err["max"] < 0.5, err
