@@ -33,7 +33,7 @@ from gaitfit.skeleton import MODEL_POINTS
 # by 3 cm, and the angles follow running's usual course (hip 30 deg at strike, -12 at toe-off; knee
 # 20/42/18 at strike/mid-stance/toe-off, ~110 in swing; ankle about -18 at toe-off). It leaves
 # Table 1's running ranges, which have no hip extension, no plantarflexion and no knee below 30 deg:
-# with those the foot cannot travel back the ~0.75 m a 3 m/s stance needs (the default profile,
+# with those the foot cannot travel back the ~0.75 m a 3 m/s stance needs (motion.default_profile,
 # inside Table 1, slides 13 cm per stance and lifts the foot 18 cm). Same form as DEFAULT_PROFILE_DEG.
 PLANTED_PROFILE_DEG = {
     "hip": (27.79, [(1, 27.92, 0.820), (2, 13.37, 0.122)]),
