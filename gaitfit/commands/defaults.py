@@ -5,6 +5,12 @@ runner whose fit finished contributes its trials' measured mean durations, its h
 manifest's, else its fitted skeleton's), leg length and sex. The output is a profile the
 runtime loads like any other, for the body given by --height/--sex (default: the cohort's
 median height, sex unknown); its `fit.population` holds the model to make others.
+
+The model is fitted in the law forms the runners were fitted with (profile `laws.*.form`),
+and the default profile stores those forms by name. Runners fitted with different forms are
+refused, naming them, unless --law-form / --timing-form name the forms for the population:
+the model refits every runner's measured durations in those forms (the durations do not
+depend on the form a runner was fitted with).
 """
 from __future__ import annotations
 
@@ -25,6 +31,9 @@ def add_arguments(p):
     p.add_argument("--sex", choices=("F", "M"), help="sex of that body (default: unknown, the cohort's mix)")
     p.add_argument("--report", help="folder for population.png and validation.json")
     p.add_argument("--no-validation", action="store_true", help="skip the leave-one-runner-out table (slow for big cohorts)")
+    p.add_argument("--law-form", help="eq 1's form for the population (default: the runners' own)")
+    p.add_argument("--timing-form", help="eq 3-4's forms for the population, NAME or SUPPORT+FLIGHT "
+                                         "(default: the runners' own)")
 
 
 def _table_path(results: str) -> Path:
@@ -37,14 +46,15 @@ def _table_path(results: str) -> Path:
 
 
 def load_runner_data(results: str):
-    """RunnerData of every finished runner, and the normalisation they share."""
+    """RunnerData of every finished runner, the normalisation they share, the table, and each
+    runner's law forms (runner -> role -> form name)."""
     import numpy as np
 
     from gaitfit.batch import read_table
     from gaitfit.io.profile_file import load_profile
     from gaitfit.population import RunnerData
     table = _table_path(results)
-    runners, norms = [], set()
+    runners, norms, forms = [], set(), {}
     for row in read_table(table):
         if row.get("status") not in ("ok", "max_steps") or not row.get("profile"):
             continue
@@ -56,21 +66,57 @@ def load_runner_data(results: str):
         runners.append(RunnerData(row["runner"], float(height), body.get("leg_length_m"), row.get("sex") or None,
                                   g("speed_mps"), g("cycle_time_s"), g("support_time_s"), g("flight_time_s")))
         norms.add(prof.laws.normalization)
+        forms[row["runner"]] = prof.laws.form_names()
     if len(runners) < 3:
         raise InputError(f"{table}: {len(runners)} finished runners; population defaults need at least 3")
     if len(norms) != 1:
         raise InputError(f"{table}: runners were fitted in different normalisations {sorted(norms)}; use one")
-    return runners, norms.pop(), table
+    return runners, norms.pop(), table, forms
+
+
+def _form_list(forms: dict) -> str:
+    return ", ".join(f"{role} {name}" for role, name in forms.items())
+
+
+def chosen_forms(law_form: str | None, timing_form: str | None) -> dict:
+    """role -> form name that --law-form / --timing-form name (FitSettings' syntax)."""
+    from gaitfit.fit._settings import stride_forms, timing_form_classes
+    chosen = {}
+    if law_form is not None:
+        if law_form not in stride_forms():
+            raise InputError(f"--law-form {law_form!r}; expected one of {sorted(stride_forms())}")
+        chosen["stride"] = law_form
+    if timing_form is not None:
+        support, flight = timing_form_classes(timing_form)
+        chosen |= {"support": support.name, "flight": flight.name}
+    return chosen
+
+
+def population_forms(runner_forms: dict, chosen: dict, table) -> dict:
+    """role -> form name of the population model: the chosen one, else the one every runner was fitted with."""
+    from gaitfit.laws import LAW_ROLES
+    out, mixed = {}, []
+    for role in LAW_ROLES:
+        groups: dict = {}
+        for runner, forms in runner_forms.items():
+            groups.setdefault(forms[role], []).append(runner)
+        if role in chosen or len(groups) == 1:
+            out[role] = chosen.get(role) or next(iter(groups))
+        else:
+            mixed.append(f"{role}: " + "; ".join(f"{form} ({', '.join(names)})" for form, names in groups.items()))
+    if mixed:
+        raise InputError(f"{table}: runners were fitted with different law forms ({' | '.join(mixed)}); fit them "
+                         f"with one set of forms, or name the population's with --law-form / --timing-form")
+    return out
 
 
 def default_profile_for(model, runners, height_m, sex, extra: dict):
     from gaitfit.fit._profile import json_safe
     from gaitfit.motion import default_profile
-    from gaitfit.population import theta_to_laws
     from gaitfit.profile import RunnerProfile
     from gaitfit.skeleton import skeleton_from_height
     skeleton = skeleton_from_height(height_m)
-    laws = theta_to_laws(model.theta(height_m, sex), model.normalization)
+    laws = model.laws(model.theta(height_m, sex))
     fit = {"status": "ok", "kind": "population defaults", "population": model.to_dict(),
            "body": {"height_m": height_m, "sex": sex or "unknown", "leg_length_m": float(skeleton.leg_length_m)},
            **extra}
@@ -103,18 +149,19 @@ def run(args) -> int:
     from gaitfit.population import fit_population, leave_one_out
 
     check_outputs(args, out=(".json",), report=FOLDER)
-    runners, norm, table = load_runner_data(args.results)
-    model = fit_population(runners, norm)
+    runners, norm, table, runner_forms = load_runner_data(args.results)
+    forms = population_forms(runner_forms, chosen_forms(args.law_form, args.timing_form), table)
+    model = fit_population(runners, norm, forms=forms)
     height = args.height or float(np.median([r.height_m for r in runners]))
     extra = {"support_notes": support_notes(runners, height, args.sex)}
     if not args.no_validation:
-        loo = leave_one_out(runners, norm)
+        loo = leave_one_out(runners, norm, forms)
         extra["leave_one_out"] = {k: loo[k] for k in ("defaults", "paper", "paper_over_defaults")}
     profile = default_profile_for(model, runners, height, args.sex, extra)
     profile = type(profile)(profile.laws, profile.skeleton, profile.profile, name=profile.name, fit=profile.fit,
                             provenance=json_safe({"inputs": provenance_inputs([table]), "n_runners": len(runners)}))
     out = save_profile(args.out, profile)
-    print(f"population defaults from {len(runners)} runners ({norm} normalisation) -> {out}")
+    print(f"population defaults from {len(runners)} runners ({norm} normalisation; {_form_list(forms)}) -> {out}")
     for note in extra["support_notes"]:
         print(f"  note: {note}")
     if "leave_one_out" in extra:

@@ -8,18 +8,21 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.laws import PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing
-from gaitfit.population._model import RunnerData, fit_population, leg_of, shrunken_theta
+from gaitfit.population._design import leg_of
+from gaitfit.population._model import RunnerData, fit_population, shrunken_theta
 
 LOO_ITERATIONS = 60      # EM steps of each leave-one-out model, warm-started from the whole cohort's
 
 
-def _without(runners, i, normalization, full):
-    return fit_population(runners[:i] + runners[i + 1:], normalization, start=full, iterations=LOO_ITERATIONS)
+def _without(runners, i, full):
+    return fit_population(runners[:i] + runners[i + 1:], full.normalization, forms=full.forms, start=full,
+                          iterations=LOO_ITERATIONS)
 
 
-def predict_timing(theta, normalization: str, speed_mps, leg_length_m: float, height_m: float) -> dict:
-    from gaitfit.population._lawfit import theta_to_laws
-    laws = theta_to_laws(np.asarray(theta, float), normalization)
+def predict_timing(theta, normalization: str, speed_mps, leg_length_m: float, height_m: float, forms=None) -> dict:
+    """Cycle, support and flight time of the laws theta (of `forms`, default the paper's) at speed_mps."""
+    from gaitfit.population._theta import theta_to_laws
+    laws = theta_to_laws(np.asarray(theta, float), normalization, forms)
     t = gait_timing(laws, np.asarray(speed_mps, float), BodySize(leg_length_m, height_m), validate=False)
     return {k: np.asarray(getattr(t, k)) for k in ("cycle_time_s", "support_time_s", "flight_time_s")}
 
@@ -39,30 +42,31 @@ def summary(errors) -> dict:
     return {"median": float(np.median(e)), "p90": float(np.percentile(e, 90)), "mean": float(np.mean(e)), "n": int(e.size)}
 
 
-def leave_one_out(runners: list[RunnerData], normalization: str = "leg") -> dict:
-    """Body size (and sex) alone: each runner predicted by the model of all the others, and by the paper's laws."""
-    rows, full = [], fit_population(runners, normalization)
+def leave_one_out(runners: list[RunnerData], normalization: str = "leg", forms=None) -> dict:
+    """Body size (and sex) alone: each runner predicted by the model of all the others (in `forms`,
+    default the paper's), and by the paper's laws."""
+    rows, full = [], fit_population(runners, normalization, forms=forms)
     for i, r in enumerate(runners):
-        model = _without(runners, i, normalization, full)
+        model = _without(runners, i, full)
         leg = model.leg_ratio * r.height_m          # body size alone: height (leg length from the cohort's ratio)
-        pred = predict_timing(model.theta(r.height_m, r.sex), normalization, r.speed_mps, leg, r.height_m)
+        pred = predict_timing(model.theta(r.height_m, r.sex), normalization, r.speed_mps, leg, r.height_m, model.forms)
         rows.append({"runner": r.name, "defaults": rel_error(pred["cycle_time_s"], r.cycle_s),
                      "paper": rel_error(paper_laws_cycle(r, leg), r.cycle_s)})
     d, p = summary([x["defaults"] for x in rows]), summary([x["paper"] for x in rows])
     return {"runners": rows, "defaults": d, "paper": p, "paper_over_defaults": p["median"] / max(d["median"], 1e-12)}
 
 
-def one_trial(runners: list[RunnerData], own_theta: dict, normalization: str = "leg") -> dict:
+def one_trial(runners: list[RunnerData], own_theta: dict, normalization: str = "leg", forms=None) -> dict:
     """Runners with 2+ trials keep only their first: shrunken laws (model of the others + that trial)
-    against the runner's own one-trial fit (`own_theta[name]`), both at the runner's other speeds."""
-    rows, full = [], fit_population(runners, normalization)
+    against the runner's own one-trial fit (`own_theta[name]`, the same forms), both at the runner's other speeds."""
+    rows, full = [], fit_population(runners, normalization, forms=forms)
     for i, r in enumerate(runners):
         if r.speed_mps.size < 2 or r.name not in own_theta:
             continue
-        model = _without(runners, i, normalization, full)
+        model = _without(runners, i, full)
         seen, unseen = r.only_trials([0]), r.only_trials(range(1, r.speed_mps.size))
         leg = leg_of(r, model.leg_ratio)
-        pred = lambda th: predict_timing(th, normalization, unseen.speed_mps, leg, r.height_m)["cycle_time_s"]
+        pred = lambda th: predict_timing(th, normalization, unseen.speed_mps, leg, r.height_m, model.forms)["cycle_time_s"]
         rows.append({"runner": r.name, "shrunken": rel_error(pred(shrunken_theta(model, seen)), unseen.cycle_s),
                      "own_fit": rel_error(pred(own_theta[r.name]), unseen.cycle_s),
                      "body_only": rel_error(pred(model.theta(r.height_m, r.sex)), unseen.cycle_s)})

@@ -7,19 +7,21 @@ For each runner, Gauss-Newton (Levenberg-damped, a fixed number of steps, so it 
     r_flight  = (t_f(v) - t_f,measured) / sd_flight_s                  one per flight
     r_prior   = (theta - prior_mean) / prior_sd                        weak, optional
 
-with T_c, t_s, t_f from gaitfit.laws.gait_timing and theta = (log a, b, c1, c0, d1, d0).
-Padded entries have zero weight. `fit_laws_batch` is one jitted vmap over runners.
+with T_c, t_s, t_f from gaitfit.laws.gait_timing and theta the forms' coefficients in their
+unconstrained coordinates (gaitfit.population._theta; (log a, b, c1, c0, d1, d0) for the
+paper's forms). Padded entries have zero weight. `fit_laws_batch` is one jitted vmap over
+runners, for any forms (one compile per set of forms and pad size).
 """
 from __future__ import annotations
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import numpy as np
 from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.laws import LAW_COEFFICIENTS, PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing
+from gaitfit.laws import BodySize, gait_timing
+from gaitfit.population._theta import form_names, law_forms, theta_names, theta_to_laws
 
 N_STEPS = 6          # eq 1-4 are nearly linear in theta: Gauss-Newton converges in 3-4 steps
 DAMPING = 1e-6
@@ -44,24 +46,8 @@ class LawData(eqx.Module):
     height_m: Float[Array, ""]
 
 
-def theta_to_laws(theta, normalization: str) -> GaitLaws:
-    values = dict(zip(LAW_COEFFICIENTS, (jnp.exp(theta[0]), *(theta[i] for i in range(1, 6)))))
-    return GaitLaws.from_coefficients(values, normalization=normalization)
-
-
-def laws_to_theta(laws: GaitLaws) -> np.ndarray:
-    c = laws.coefficients()
-    v = np.array([float(c[k]) for k in LAW_COEFFICIENTS])
-    v[0] = np.log(v[0])
-    return v
-
-
-def paper_theta() -> np.ndarray:
-    return laws_to_theta(GaitLaws.from_coefficients(PAPER_COEFFICIENTS))
-
-
-def law_residuals(theta, d: LawData, prior_mean, prior_w, normalization: str):
-    laws = theta_to_laws(theta, normalization)
+def law_residuals(theta, d: LawData, prior_mean, prior_w, normalization: str, forms=None):
+    laws = theta_to_laws(theta, normalization, forms)
     body = BodySize(d.leg_length_m, d.height_m)
     safe = lambda v, w: jnp.where(w > 0, v, 3.0)          # padded speeds: any valid speed, zero weight
     tc = gait_timing(laws, safe(d.cycle_v_mps, d.cycle_w), body, validate=False).cycle_time_s
@@ -73,29 +59,33 @@ def law_residuals(theta, d: LawData, prior_mean, prior_w, normalization: str):
     return jnp.concatenate([r_c, r_s, r_f, prior_w * (theta - prior_mean)])
 
 
-def _gauss_newton(theta0, d, prior_mean, prior_w, normalization):
-    f = lambda th: law_residuals(th, d, prior_mean, prior_w, normalization)
+def _gauss_newton(theta0, d, prior_mean, prior_w, normalization, forms):
+    f = lambda th: law_residuals(th, d, prior_mean, prior_w, normalization, forms)
+    eye = jnp.eye(theta0.shape[-1])
 
     def step(_, th):
         r, J = f(th), jax.jacfwd(f)(th)
         H = J.T @ J
-        H = H + DAMPING * (jnp.diag(jnp.diag(H)) + jnp.eye(6))
+        H = H + DAMPING * (jnp.diag(jnp.diag(H)) + eye)
         return th - jnp.linalg.solve(H, J.T @ r)
 
     theta = jax.lax.fori_loop(0, N_STEPS, step, theta0)
     r, J = f(theta), jax.jacfwd(f)(theta)
-    return theta, jnp.linalg.inv(J.T @ J + DAMPING * jnp.eye(6)), jnp.sum(r ** 2)
+    return theta, jnp.linalg.inv(J.T @ J + DAMPING * eye), jnp.sum(r ** 2)
+
+
+def fit_laws_batch(theta0, data: LawData, prior_mean, prior_w, normalization: str = "leg", forms=None):
+    """theta [R, P], covariance [R, P, P] (from J^T J) and cost [R] for R runners (leading axis);
+    forms: role -> form class or name (default the paper's), P = their number of coefficients
+    (gaitfit.population._theta: theta's layout, prior_theta for the forms' prior means)."""
+    forms = law_forms(forms)
+    if theta0.shape[-1] != sum(len(c.field_names()) for c in forms.values()):
+        raise ValueError(f"theta0 has {theta0.shape[-1]} coefficients; the forms {form_names(forms)} have "
+                         f"{theta_names(forms)}")
+    return _fit_laws_batch(theta0, data, prior_mean, prior_w, normalization, tuple(forms.items()))
 
 
 @eqx.filter_jit
-def fit_laws_batch(theta0, data: LawData, prior_mean, prior_w, normalization: str = "leg"):
-    """theta [R, 6], covariance [R, 6, 6] (from J^T J) and cost [R] for R runners (leading axis)."""
-    return jax.vmap(_gauss_newton, in_axes=(0, 0, None, None, None))(theta0, data, prior_mean, prior_w, normalization)
-
-
-def prior_weights(law_prior_sd: dict | None) -> np.ndarray:
-    """1/SD of each entry of theta (log a's SD relative to the paper's a); zeros for no prior."""
-    if not law_prior_sd:
-        return np.zeros(6)
-    sd = [law_prior_sd["a"] / PAPER_COEFFICIENTS["a"]] + [law_prior_sd[k] for k in LAW_COEFFICIENTS[1:]]
-    return 1.0 / np.asarray(sd)
+def _fit_laws_batch(theta0, data, prior_mean, prior_w, normalization, forms: tuple):
+    one = lambda th, d: _gauss_newton(th, d, prior_mean, prior_w, normalization, dict(forms))
+    return jax.vmap(one)(theta0, data)

@@ -17,7 +17,7 @@ def population_bands(model, height_m: float, sex, speeds, *, seed: int = 0) -> d
     """Median and 2.5/97.5 % of each duration over runners of this body size drawn from the model."""
     leg = model.leg_ratio * height_m
     draws = np.random.default_rng(seed).multivariate_normal(model.theta(height_m, sex), model.omega, N_DRAWS)
-    sims = [predict_timing(th, model.normalization, speeds, leg, height_m) for th in draws[:200]]
+    sims = [predict_timing(th, model.normalization, speeds, leg, height_m, model.forms) for th in draws[:200]]
     out = {}
     for key, _, _ in PANELS:
         arr = np.stack([s[key] for s in sims])
