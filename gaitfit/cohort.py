@@ -129,9 +129,7 @@ def simulate_trial_events(cr: CohortRunner, population: Population = POPULATION,
 
 
 def runner_truth(cr: CohortRunner) -> dict:
-    from gaitfit.laws import LAW_COEFFICIENTS
+    from gaitfit.io.simfiles import laws_truth
     sk = cr.runner.skeleton
     return {"name": cr.name, "sex": cr.sex, "height_m": cr.height_m, "leg_length_m": float(sk.leg_length_m),
-            "skeleton_height_m": float(sk.height_m), "speeds_mps": list(cr.speeds_mps),
-            "laws": {**{k: float(cr.runner.laws.coefficients()[k]) for k in LAW_COEFFICIENTS},
-                     "normalization": cr.runner.laws.normalization}}
+            "skeleton_height_m": float(sk.height_m), "speeds_mps": list(cr.speeds_mps), "laws": laws_truth(cr.runner.laws)}

@@ -43,10 +43,11 @@ def _spec_key(spec: str) -> list:
 
 
 def input_hash(row) -> str:
-    from gaitfit.fit import settings_from_dict
-    settings = settings_from_dict(dict(row.options), where=f"runner {row.name}: options").to_dict()
+    from gaitfit.batch._options import runner_settings
+    settings, auto = runner_settings(row)
     doc = {"gaitfit": __version__, "trials": [_spec_key(s) for s in row.trials],
+           **({"auto_forms": list(auto)} if auto else {}),     # absent when none: older results still resume
            "static": file_digest(row.static) if row.static else None, "markerset": row.markerset,
            "trust_belt_speed": row.trust_belt_speed,
-           "settings": settings}
+           "settings": settings.to_dict()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()

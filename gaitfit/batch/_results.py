@@ -1,7 +1,11 @@
 """Result rows of a batch (one per runner) and the table: CSV and Parquet (pyarrow).
 
-Columns carry units in their names. Laws are eq 1-4's coefficients in the fit's
-normalisation, with 95 % intervals (`a_lo`, `a_hi`, ...); timings split compile and solve.
+Columns carry units in their names. Laws are each role's form by name (`stride_form`,
+`support_form`, `flight_form`) and the coefficients of every registered form, named as in
+results and files (gaitfit.laws.coefficient_name: a, b, c1, c0, d1, d0 for the paper's forms,
+`support_k`, ... for others), in the fit's normalisation, with 95 % intervals (`a_lo`,
+`a_hi`, ...); a form's columns are empty where another form was fitted. Timings split
+compile and solve.
 """
 from __future__ import annotations
 
@@ -10,17 +14,29 @@ import math
 from pathlib import Path
 
 from gaitfit.io.atomic import write_atomic
-from gaitfit.laws import LAW_COEFFICIENTS
+from gaitfit.laws import LAW_FORMS, LAW_ROLES, coefficient_name
+from gaitfit.population._theta import accepts
 
+
+def coefficient_columns() -> tuple:
+    """Every registered form's coefficient names, role by role (the paper's first: registration order)."""
+    names = [coefficient_name(role, f) for role in LAW_ROLES for cls in LAW_FORMS.values() if accepts(role, cls)
+             for f in cls.field_names()]
+    return tuple(dict.fromkeys(names))
+
+
+FORM_COLUMNS = tuple(f"{r}_form" for r in LAW_ROLES)
+COEFFICIENTS = coefficient_columns()
 ID_COLUMNS = ("runner", "status", "message", "input_hash", "skipped", "n_trials", "speeds_mps", "height_m", "sex")
-LAW_COLUMNS = ("normalization",) + tuple(c for k in LAW_COEFFICIENTS for c in (k, f"{k}_lo", f"{k}_hi"))
+LAW_COLUMNS = ("normalization",) + FORM_COLUMNS + tuple(c for k in COEFFICIENTS for c in (k, f"{k}_lo", f"{k}_hi"))
 QUALITY_COLUMNS = ("leg_length_m", "body_height_m", "marker_rmse_m", "residual_sd", "strike_rms_s", "cycle_rms_s",
                    "not_determined", "steps")
 TIMING_COLUMNS = ("load_s", "compile_s", "solve_s", "fit_s", "compile_cache_hits", "executable_cache_hits", "worker",
                   "started_unix_s")
 COLUMNS = ID_COLUMNS + LAW_COLUMNS + QUALITY_COLUMNS + TIMING_COLUMNS + ("profile", "detail")
 NUMERIC = {c for c in COLUMNS if c not in ("runner", "status", "message", "input_hash", "skipped", "speeds_mps", "sex",
-                                           "normalization", "not_determined", "worker", "profile", "detail")}
+                                           "normalization", "not_determined", "worker", "profile", "detail",
+                                           *FORM_COLUMNS)}
 
 
 def _identity(row, digest: str) -> dict:
@@ -35,8 +51,9 @@ def result_row(row, result, profile, digest: str, *, load_s: float, timings: dic
     laws = {k: float(v) for k, v in profile.laws.coefficients().items()}
     rec = {**_identity(row, digest), "status": str(result.status), "message": result.message,
            "speeds_mps": ";".join(f"{t['measured']['speed_mps']:.3f}" for t in fit["trials"]),
-           "normalization": profile.laws.normalization}
-    for k in LAW_COEFFICIENTS:   # the paper's forms' columns; NaN where another eq-1 form was fitted
+           "normalization": profile.laws.normalization,
+           **{f"{r}_form": n for r, n in profile.laws.form_names().items()}}
+    for k in COEFFICIENTS:       # NaN where another form was fitted
         lo, hi = ci.get(k, (math.nan, math.nan))
         rec |= {k: laws.get(k, math.nan), f"{k}_lo": lo, f"{k}_hi": hi}
     ev = fit["event_errors_s"]

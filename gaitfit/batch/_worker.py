@@ -55,24 +55,26 @@ def finished_row(out_dir, name: str, digest: str) -> dict | None:
 
 def _fit(row, out: Path, name: str):
     from gaitfit.commands.fit import provenance_inputs
-    from gaitfit.io.trials import load_trial
-    from gaitfit.fit import fit, settings_from_dict
+    from gaitfit.batch._options import fit_with_auto_forms, runner_settings
     from gaitfit.fit._profile import result_to_profile
+    from gaitfit.io.trials import load_trial
     from gaitfit.io.markers import load_markers
     from gaitfit.io.profile_file import save_profile
     from gaitfit.timing import CompileTimer
     t0 = time.perf_counter()
-    settings = settings_from_dict(dict(row.options), where=f"runner {name}: options")
+    settings, auto = runner_settings(row)
     static = load_markers(row.static) if row.static else None
     loaded = [load_trial(s, markerset_name=row.markerset, static=static, trust_belt_speed=row.trust_belt_speed)
               for s in row.trials]
     load_s = time.perf_counter() - t0
     trials = [t for t, _ in loaded]
     with CompileTimer() as timer:
-        result = fit(trials, settings)
+        result, choices = fit_with_auto_forms(trials, settings, auto)
     files = [p for t in trials for p in t.sources.values()] + ([row.static] if row.static else [])
     profile = result_to_profile(result, name=name, inputs=provenance_inputs(files),
-                                event_methods=[m for _, m in loaded])
+                                event_methods=[m for _, m in loaded],
+                                law_form_comparison=choices.pop("law_form_comparison", None))
+    profile.fit.update(choices)
     save_profile(out / PROFILE_FILE, profile)
     return result, profile, load_s, timer
 

@@ -5,6 +5,10 @@
     DIR/markers2d.csv   the same projected on the sagittal plane (x, y)
     DIR/events.csv      true gait events: foot,event,t_s (event = strike | toe_off)
     DIR/truth.json      the true parameters (laws, body, skeleton, profile, schedule, settings)
+
+truth.json's "laws" holds every coefficient by name (a, b, c1, ...: gaitfit.laws.coefficient_name),
+the normalisation and "forms" (role -> form name); files written before forms were stored
+are the paper's forms (`laws_from_truth` reads both).
 """
 from __future__ import annotations
 
@@ -20,7 +24,7 @@ from gaitfit.io.text import read_text
 from gaitfit.io.atomic import write_atomic
 from gaitfit.io.markers_csv import save_markers_csv
 from gaitfit.io.pulselog import save_pulse_log
-from gaitfit.laws import gait_timing
+from gaitfit.laws import LAW_FORMS, GaitLaws, gait_timing
 from gaitfit.skeleton import SEGMENTS
 
 EVENT_KINDS = ("strike", "toe_off")
@@ -34,12 +38,24 @@ def timing_dict(laws, speed_mps, body) -> dict:
             "duty_factor": float(t.duty_factor), "closure_error_s": float(t.closure_error_s)}
 
 
+def laws_truth(laws: GaitLaws) -> dict:
+    """The laws as truth files hold them: coefficients by name, normalisation, forms by name."""
+    return {**{k: float(v) for k, v in laws.coefficients().items()}, "normalization": laws.normalization,
+            "forms": laws.form_names()}
+
+
+def laws_from_truth(d: dict) -> GaitLaws:
+    """GaitLaws from a truth file's "laws" (laws_truth; without "forms": the paper's forms)."""
+    forms = {r: LAW_FORMS[n] for r, n in d.get("forms", {}).items()}
+    return GaitLaws.from_coefficients(d, forms=forms, normalization=d["normalization"])
+
+
 def truth_dict(sim) -> dict:
     r = sim.runner
     sk = r.skeleton
     return {
         "gaitfit_version": __version__,
-        "laws": {**{k: float(v) for k, v in r.laws.coefficients().items()}, "normalization": r.laws.normalization},
+        "laws": laws_truth(r.laws),
         "body": {"leg_length_m": float(sk.leg_length_m), "height_m": float(sk.height_m)},
         "skeleton": {"lengths_m": dict(zip(SEGMENTS, map(float, sk.lengths_m))),
                      "hip_half_width_m": float(sk.hip_half_width_m),

@@ -18,18 +18,19 @@ from gaitfit.laws import LAW_FORMS, LAW_ROLES, AbstractStrideLaw, GaitLaws
 def law_forms(forms=None) -> dict:
     """role -> form class from None (the paper's forms: GaitLaws' defaults), classes or names."""
     base = {r: type(f) for r, f in GaitLaws().forms().items()}
-    out = {**base, **{r: _form_class(r, f) for r, f in (forms or {}).items()}}
-    GaitLaws.at_prior(out)                              # a flight-only form in the support role is refused here
-    return out
+    return {**base, **{r: _form_class(r, f) for r, f in (forms or {}).items()}}
+
+
+def accepts(role: str, cls) -> bool:
+    """Whether a form class may stand in this role (eq 1's forms in "stride"; a flight-only form only in "flight")."""
+    return issubclass(cls, AbstractStrideLaw) == (role == "stride") and not (role == "support" and cls.flight_only)
 
 
 def _form_class(role: str, form):
-    if isinstance(form, type):
-        return form
-    cls = LAW_FORMS.get(form)
-    if role not in LAW_ROLES or cls is None or issubclass(cls, AbstractStrideLaw) != (role == "stride"):
-        known = sorted(k for k, c in LAW_FORMS.items() if issubclass(c, AbstractStrideLaw) == (role == "stride"))
-        raise InputError(f"law form {role} = {form!r}; expected one of {known}")
+    cls = form if isinstance(form, type) else LAW_FORMS.get(form)
+    if role not in LAW_ROLES or cls is None or not accepts(role, cls):
+        known = sorted(k for k, c in LAW_FORMS.items() if accepts(role, c))
+        raise InputError(f"law form {role} = {getattr(form, 'name', form)!r}; expected one of {known}")
     return cls
 
 

@@ -9,6 +9,9 @@ from gaitfit.cli import main
 
 N_RUNNERS = 6
 FAST_OPTIONS = "[options]\nouter_iterations = 1\nn_harmonics = 2\n"
+# the batch below fits these runners with another eq 3-4 form (the simulated flight is the closure)
+OTHER_FORM = "inverse_speed+step_closure"
+OTHER_FORM_RUNNERS = ("r0001", "r0002", "r0003")
 
 
 def simulate_cohort(out, n=N_RUNNERS, seed=3):
@@ -16,6 +19,15 @@ def simulate_cohort(out, n=N_RUNNERS, seed=3):
                  "--marker-rate", "50", "--out", str(out)]) == 0
     manifest = out / "manifest.toml"
     manifest.write_text(manifest.read_text().replace("[options]\n", FAST_OPTIONS, 1))
+    return manifest
+
+
+def give_runners_a_form(manifest, names=OTHER_FORM_RUNNERS, form=OTHER_FORM):
+    """These runners' own options: timing_form = form."""
+    text = manifest.read_text()
+    for name in names:
+        text = text.replace(f'name = "{name}"\n', f'name = "{name}"\noptions = {{timing_form = "{form}"}}\n', 1)
+    manifest.write_text(text)
     return manifest
 
 
@@ -40,6 +52,12 @@ def add_corrupt_runners(cohort):
 
 
 @pytest.fixture(scope="session")
+def other_form_runners():
+    """The batch_run runners fitted with OTHER_FORM."""
+    return OTHER_FORM_RUNNERS
+
+
+@pytest.fixture(scope="session")
 def cohort(tmp_path_factory):
     out = tmp_path_factory.mktemp("cohort")
     return simulate_cohort(out)
@@ -47,9 +65,10 @@ def cohort(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def batch_run(tmp_path_factory, cohort):
-    """The 6 good runners plus 3 corrupt ones through `gaitfit batch` on a 2-worker LocalCluster."""
+    """The 6 good runners (3 of them fitted with OTHER_FORM) plus 3 corrupt ones through `gaitfit batch`
+    on a 2-worker LocalCluster."""
     work = tmp_path_factory.mktemp("batchrun")
     shutil.copytree(cohort.parent, work / "cohort")
-    manifest = add_corrupt_runners(work / "cohort")
+    manifest = give_runners_a_form(add_corrupt_runners(work / "cohort"))
     code = main(["batch", str(manifest), "--out", str(work / "out"), "--workers", "2"])
     return work, manifest, code

@@ -34,11 +34,12 @@ def test_six_runners_fitted_and_three_corrupt_reported(batch_run):
     assert "markers2d.csv" in bad["bad3"]["message"] and "bad3" in bad["bad3"]["message"]
 
 
-def test_results_match_the_truth_and_tables_agree(batch_run):
+def test_results_match_the_truth_and_tables_agree(batch_run, other_form_runners):
     from gaitfit.batch import read_table
     from gaitfit.io.cohort_files import load_population
     from gaitfit.io.profile_file import load_profile
-    from gaitfit.laws import BodySize, GaitLaws, gait_timing
+    from gaitfit.io.simfiles import laws_from_truth
+    from gaitfit.laws import BodySize, gait_timing
     work, manifest, _ = batch_run
     out = work / "out"
     csv_rows = {r["runner"]: r for r in read_table(out / "results.csv")}
@@ -50,8 +51,15 @@ def test_results_match_the_truth_and_tables_agree(batch_run):
         assert row["a_lo"] <= row["a"] <= row["a_hi"] and row["compile_s"] >= 0 and row["solve_s"] > 0
         assert csv_rows[name]["a"] == pytest.approx(row["a"], rel=1e-9)
         prof = load_profile(out / row["profile"])
+        other = name in other_form_runners          # the table holds each runner's forms and their own coefficients
+        assert (row["support_form"], row["flight_form"]) == (("inverse_speed", "step_closure") if other else
+                                                             ("linear_in_cycle", "linear_in_cycle"))
+        assert prof.laws.form_names() == {r: row[f"{r}_form"] for r in ("stride", "support", "flight")}
+        assert (row["support_k"] is not None, row["c1"] is not None, row["d1"] is not None) == (other, not other, not other)
+        if other:
+            assert row["support_k_lo"] <= row["support_k"] == pytest.approx(float(prof.laws.support.k)) <= row["support_k_hi"]
         t = truth[name]
-        true_laws = GaitLaws.from_coefficients({k: t["laws"][k] for k in ("a", "b", "c1", "c0", "d1", "d0")}, normalization="leg")
+        true_laws = laws_from_truth(t["laws"])
         body = BodySize(t["leg_length_m"], t["skeleton_height_m"])
         for v in t["speeds_mps"]:         # the fitted laws give the true cycle time at the trial speeds
             fitted = float(gait_timing(prof.laws, v, prof.body).cycle_time_s)

@@ -72,20 +72,48 @@ def test_one_trial_shrinkage_beats_own_fit_and_defaults_beat_the_paper(sim_cohor
     assert loo["defaults"]["median"] < 0.05 and loo["paper"]["median"] > 4 * loo["defaults"]["median"]
 
 
-def test_defaults_command_on_batch_results(batch_run, tmp_path, capsys):
+def test_defaults_command_on_batch_results(batch_run, other_form_runners, tmp_path, capsys):
     from gaitfit.io.profile_file import load_profile
     from gaitfit.laws import gait_timing
     work, _, _ = batch_run
     out = tmp_path / "default.json"
+    # the batch fitted three runners with another eq 3-4 form: refused, naming the runners of each form
+    assert main(["defaults", str(work / "out"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "different law forms" in err and "--timing-form" in err and not out.exists()
+    assert f"inverse_speed ({', '.join(other_form_runners)})" in err and "linear_in_cycle (r0004, r0005, r0006)" in err
     assert main(["defaults", str(work / "out"), "--out", str(out), "--height", "1.80", "--sex", "F",
-                 "--report", str(tmp_path / "rep")]) == 0
+                 "--timing-form", "linear_in_cycle", "--report", str(tmp_path / "rep")]) == 0
     printed = capsys.readouterr().out
     assert "6 runners" in printed and "runner(s) of sex F" in printed        # one woman in this cohort: said so
     prof = load_profile(out)                                         # the runtime's loader
     assert prof.fit["kind"] == "population defaults" and prof.fit["population"]["n_runners"] == 6
+    assert prof.laws.form_names() == prof.fit["population"]["forms"] == {
+        "stride": "power", "support": "linear_in_cycle", "flight": "linear_in_cycle"}
     assert float(prof.skeleton.height_m) == pytest.approx(1.80, rel=0.02)
     t = float(gait_timing(prof.laws, 3.5, prof.body).cycle_time_s)
     assert 0.6 < t < 0.8                                             # the cohort's runners, not the paper's ~1.1 s
     assert (tmp_path / "rep" / "population.png").stat().st_size > 10_000
     loo = prof.fit["leave_one_out"]
     assert loo["paper"]["median"] > loo["defaults"]["median"]
+
+
+def test_defaults_in_another_form_store_it_by_name(batch_run, tmp_path):
+    from gaitfit.io.profile_file import load_profile
+    from gaitfit.laws import gait_timing
+    from gaitfit.population import PopulationModel
+    work, _, _ = batch_run
+    paper, other = tmp_path / "paper.json", tmp_path / "other.json"
+    for path, form in ((paper, "linear_in_cycle"), (other, "inverse_speed+step_closure")):
+        assert main(["defaults", str(work / "out"), "--out", str(path), "--timing-form", form, "--height", "1.75",
+                     "--no-validation"]) == 0
+    p, q = load_profile(paper), load_profile(other)
+    assert q.laws.form_names() == {"stride": "power", "support": "inverse_speed", "flight": "step_closure"}
+    model = PopulationModel.from_dict(q.fit["population"])
+    assert model.forms == q.laws.form_names() and model.laws(model.theta(1.75)).form_names() == model.forms
+    assert q.fit["population"]["theta"] == ["log_a", "b", "support_k", "support_t0"]
+    # eq 1-2 come from the same durations whatever eq 3-4's form: the same stride laws
+    assert float(q.laws.stride.b) == pytest.approx(float(p.laws.stride.b), abs=1e-9)
+    tp, tq = gait_timing(p.laws, 3.5, p.body), gait_timing(q.laws, 3.5, q.body)
+    assert float(tq.closure_error_s) == pytest.approx(0.0, abs=1e-12)               # step_closure: exact
+    assert float(tq.support_time_s) == pytest.approx(float(tp.support_time_s), abs=0.01)   # both fit the same data
