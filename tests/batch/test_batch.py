@@ -57,7 +57,8 @@ def test_results_match_the_truth_and_tables_agree(batch_run, other_form_runners)
         assert prof.laws.form_names() == {r: row[f"{r}_form"] for r in ("stride", "support", "flight")}
         assert (row["support_k"] is not None, row["c1"] is not None, row["d1"] is not None) == (other, not other, not other)
         if other:
-            assert row["support_k_lo"] <= row["support_k"] == pytest.approx(float(prof.laws.support.k)) <= row["support_k_hi"]
+            assert row["support_k_lo"] <= row["support_k"] <= row["support_k_hi"]
+            assert row["support_k"] == pytest.approx(float(prof.laws.support.k), rel=1e-12)
         t = truth[name]
         true_laws = laws_from_truth(t["laws"])
         body = BodySize(t["leg_length_m"], t["skeleton_height_m"])
