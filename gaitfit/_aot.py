@@ -21,6 +21,7 @@ call inside another transformation) and functions that are not defined at a modu
 level (a closure's captured values are not in the key). A program with a host callback is
 kept in memory only (the callback's address is baked into it). An entry that cannot be read, belongs to another
 key, or fails to load is compiled afresh and replaced; nothing here raises for the cache.
+Past its size cap the cache drops the entries used longest ago (gaitfit._aot_prune).
 """
 from __future__ import annotations
 
@@ -43,20 +44,23 @@ _CALLBACK = re.compile(r"custom_call @\S*callback")
 _PACKAGE = Path(__file__).resolve().parent
 
 _folder: Path | None = None          # set by gaitfit.compile_cache.enable_compile_cache
+_max_bytes: int | None = None        # the entries' size cap (None: no cap)
 _fixed_key: str | None = None
 _kernels_ready = False
-stats = {"hits": 0, "misses": 0, "uncacheable": 0, "load_failures": 0, "store_failures": 0, "prefetched": 0}
+stats = {"hits": 0, "misses": 0, "uncacheable": 0, "load_failures": 0, "store_failures": 0, "prefetched": 0,
+         "pruned": 0}
 
 
 class Uncacheable(Exception):
     """A call whose signature has no stable key (it runs through eqx.filter_jit instead)."""
 
 
-def set_folder(folder) -> None:
-    """Turn the executable cache on in `folder` (None: off); starts reading back, in a background
-    thread, the executables the last process of this environment used (see `start_prefetch`)."""
-    global _folder
-    _folder = None if folder is None else Path(folder)
+def set_folder(folder, max_bytes: int | None = None) -> None:
+    """Turn the executable cache on in `folder` (None: off), its entries capped at max_bytes (None:
+    no cap); starts reading back, in a background thread, the executables the last process of this
+    environment used (see `start_prefetch`)."""
+    global _folder, _max_bytes
+    _folder, _max_bytes = (None if folder is None else Path(folder)), max_bytes
     if _folder is not None:
         start_prefetch(_folder)
 
@@ -365,6 +369,9 @@ class CachedJit:
             _note_used(path)
         except Exception:                  # not serialisable, or the folder is not writable: memory only
             stats["store_failures"] += 1
+        if _max_bytes is not None:
+            from gaitfit._aot_prune import prune
+            stats["pruned"] += len(prune(entry_path(self._fun, key).parent, _max_bytes, keep=_used))
         _span(STORE_EVENT, t0)
 
     def _load(self, key) -> _Entry | None:
@@ -387,6 +394,8 @@ class CachedJit:
             jax.monitoring.record_event(HIT_EVENT)
             stats["hits"] += 1
             _note_used(path)
+            from gaitfit._aot_prune import touch
+            touch(path)                     # its last use, for pruning
         return entry
 
 

@@ -8,6 +8,10 @@ compiling it again. The folder is
     $XDG_CACHE_HOME/gaitfit/jax     else
     ~/.cache/gaitfit/jax            else
 
+    $GAITFIT_COMPILE_CACHE_MAX_MB   size cap of the executable cache in MB (default
+                                    DEFAULT_MAX_MB = 1024, "0": no cap): past it, the
+                                    entries used longest ago are removed (gaitfit._aot_prune)
+
 and every command that compiles has `--no-compile-cache`. Two caches share the folder:
 JAX's persistent cache (XLA's compiled programs; a new process still traces and lowers
 each function to find its key) and, in `executables/`, gaitfit's executable cache for the
@@ -23,6 +27,8 @@ from pathlib import Path
 
 ENV_VAR = "GAITFIT_COMPILE_CACHE"
 EXECUTABLE_ENV_VAR = "GAITFIT_EXECUTABLE_CACHE"
+MAX_MB_ENV_VAR = "GAITFIT_COMPILE_CACHE_MAX_MB"
+DEFAULT_MAX_MB = 1024         # about 150-200 of the fit's signatures (5-7 MB each)
 OFF_VALUES = ("", "0", "off", "false", "no", "none")
 
 
@@ -34,6 +40,20 @@ def cache_dir(environ=None) -> Path | None:
         return None if value.lower() in OFF_VALUES else Path(value).expanduser()
     base = env.get("XDG_CACHE_HOME") or str(Path("~").expanduser() / ".cache")
     return Path(base) / "gaitfit" / "jax"
+
+
+def max_cache_bytes(environ=None) -> int | None:
+    """The executable cache's size cap in bytes (None: no cap), from MAX_MB_ENV_VAR or DEFAULT_MAX_MB."""
+    env = os.environ if environ is None else environ
+    text = env.get(MAX_MB_ENV_VAR, "").strip()
+    try:
+        mb = float(text) if text else float(DEFAULT_MAX_MB)
+    except ValueError:
+        mb = float("nan")
+    if not mb >= 0 or mb == float("inf"):
+        from gaitfit.errors import InputError
+        raise InputError(f"{MAX_MB_ENV_VAR}={text!r}: expected a size in MB >= 0 (0: no cap)")
+    return None if mb == 0 else int(mb * 1e6)
 
 
 def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool = True) -> Path | None:
@@ -48,7 +68,7 @@ def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool
     from gaitfit import _aot
     folder = (Path(path) if path is not None else cache_dir()) if enabled else None
     executables = os.environ.get(EXECUTABLE_ENV_VAR, "on").strip().lower() not in OFF_VALUES
-    _aot.set_folder(folder if executables else None)
+    _aot.set_folder(folder if executables else None, max_bytes=max_cache_bytes())
     if folder is None:
         jax.config.update("jax_enable_compilation_cache", False)
         return None
