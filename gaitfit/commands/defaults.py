@@ -54,7 +54,7 @@ def load_runner_data(results: str):
     from gaitfit.io.profile_file import load_profile
     from gaitfit.population import RunnerData
     table = _table_path(results)
-    runners, norms, forms = [], set(), {}
+    runners, norms, forms = [], {}, {}
     for row in read_table(table):
         if row.get("status") not in ("ok", "max_steps") or not row.get("profile"):
             continue
@@ -65,13 +65,17 @@ def load_runner_data(results: str):
         height = row.get("height_m") or body.get("height_m")
         runners.append(RunnerData(row["runner"], float(height), body.get("leg_length_m"), row.get("sex") or None,
                                   g("speed_mps"), g("cycle_time_s"), g("support_time_s"), g("flight_time_s")))
-        norms.add(prof.laws.normalization)
+        norms.setdefault(prof.laws.normalization, []).append(row["runner"])
         forms[row["runner"]] = prof.laws.form_names()
     if len(runners) < 3:
         raise InputError(f"{table}: {len(runners)} finished runners; population defaults need at least 3")
     if len(norms) != 1:
-        raise InputError(f"{table}: runners were fitted in different normalisations {sorted(norms)}; use one")
-    return runners, norms.pop(), table, forms
+        raise InputError(f"{table}: runners were fitted in different normalisations ({_groups(norms)}); use one")
+    return runners, next(iter(norms)), table, forms
+
+
+def _groups(groups: dict) -> str:
+    return "; ".join(f"{k} ({', '.join(v)})" for k, v in groups.items())
 
 
 def _form_list(forms: dict) -> str:
@@ -103,10 +107,17 @@ def population_forms(runner_forms: dict, chosen: dict, table) -> dict:
         if role in chosen or len(groups) == 1:
             out[role] = chosen.get(role) or next(iter(groups))
         else:
-            mixed.append(f"{role}: " + "; ".join(f"{form} ({', '.join(names)})" for form, names in groups.items()))
+            mixed.append(f"{role}: {_groups(groups)}")
     if mixed:
         raise InputError(f"{table}: runners were fitted with different law forms ({' | '.join(mixed)}); fit them "
                          f"with one set of forms, or name the population's with --law-form / --timing-form")
+    from gaitfit.population._design import check_linear_forms
+    for role in out:
+        try:
+            check_linear_forms({role: out[role]})
+        except InputError as exc:
+            whose = "named by the option" if role in chosen else f"all {len(runner_forms)} runners were fitted with it"
+            raise InputError(f"{table}: {exc} ({whose})") from None
     return out
 
 

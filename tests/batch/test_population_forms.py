@@ -117,3 +117,21 @@ def test_law_only_fit_takes_the_forms():
     np.testing.assert_allclose(np.asarray(th), truth, atol=2e-3)         # the simulator's 0.2 ms phase grid
     with pytest.raises(ValueError, match="theta0 has 6 coefficients"):
         fit_laws_batch(jnp.zeros((5, 6)), data, jnp.zeros(6), jnp.zeros(6), "leg", OTHER)
+
+
+def test_the_defaults_forms_are_the_runners_or_named():
+    from gaitfit.commands.defaults import chosen_forms, population_forms
+    paper = {"stride": "power", "support": "linear_in_cycle", "flight": "linear_in_cycle"}
+    other = {"stride": "power", **OTHER}
+    runs = {"r1": paper, "r2": other, "r3": paper}
+    with pytest.raises(InputError, match=r"support: linear_in_cycle \(r1, r3\); inverse_speed \(r2\) \| "
+                                         r"flight: linear_in_cycle \(r1, r3\); step_closure \(r2\)"):
+        population_forms(runs, {}, "t.csv")
+    assert population_forms(runs, chosen_forms(None, "inverse_speed+step_closure"), "t.csv") == other
+    assert population_forms({"r1": other, "r2": other}, {}, "t.csv") == other
+    sat = {**paper, "stride": "saturating"}
+    with pytest.raises(InputError, match="'saturating' is not linear.*all 2 runners were fitted with it"):
+        population_forms({"r1": sat, "r2": sat}, {}, "t.csv")
+    assert population_forms({"r1": sat, "r2": sat}, chosen_forms("power", None), "t.csv") == paper
+    with pytest.raises(InputError, match="--law-form 'cubic'"):
+        chosen_forms("cubic", None)
