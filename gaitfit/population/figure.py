@@ -45,7 +45,8 @@ def write_population_figure(path, model, runners, *, height_m: float, sex=None) 
         ax.plot([], [], ".", color="C1", label=f"runners' trials (n = {len(runners)})")
         ax.set_xlabel("belt speed [m/s]"), ax.set_ylabel(label), ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle(f"population defaults ({model.normalization} normalisation, {model.n_runners} runners)")
+    forms = ", ".join(f"{r} {n}" for r, n in model.forms.items())
+    fig.suptitle(f"population defaults ({model.normalization} normalisation, {model.n_runners} runners; {forms})")
     fig.tight_layout()
     from gaitfit.io.atomic import save_figure
     try:
