@@ -14,10 +14,14 @@ AUTO_KEYS = ("law_form", "timing_form")
 
 def runner_settings(row):
     """(FitSettings, the keys of AUTO_KEYS set to "auto") of a manifest row."""
+    from gaitfit.errors import InputError
     from gaitfit.fit import settings_from_dict
-    opts = dict(row.options)
+    opts, where = dict(row.options), f"runner {row.name}: options"
     auto = tuple(k for k in AUTO_KEYS if opts.get(k) == AUTO)
-    settings = settings_from_dict({k: v for k, v in opts.items() if k not in auto}, where=f"runner {row.name}: options")
+    try:
+        settings = settings_from_dict({k: v for k, v in opts.items() if k not in auto}, where=where)
+    except InputError as exc:                 # a bad value: say whose
+        raise InputError(str(exc) if str(exc).startswith(where) else f"{where}: {exc}") from None
     return settings, auto
 
 

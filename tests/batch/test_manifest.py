@@ -48,3 +48,22 @@ def test_csv_without_trials_column(tmp_path):
     (tmp_path / "m.csv").write_text("name,height_m\nr1,1.8\n")
     with pytest.raises(InputError, match=r"m.csv, line 1: .*lacks \['trials'\]"):
         load_manifest(tmp_path / "m.csv")
+
+
+def test_auto_forms_are_left_to_each_runner(tmp_path):
+    from gaitfit.batch import input_hash
+    from gaitfit.batch._options import runner_settings
+    from gaitfit.fit import FitSettings
+    rows = [{"name": n, "trials": [SPEC], "options": o} for n, o in
+            (("a", {"timing_form": "auto"}), ("b", {"timing_form": "linear_in_cycle"}),
+             ("c", {"law_form": "auto", "timing_form": "inverse_speed+step_closure"}), ("d", {"timing_form": "cubic"}))]
+    (tmp_path / "m.toml").write_text(manifest_toml(rows, {}))
+    a, b, c, d = load_manifest(tmp_path / "m.toml")
+    sa, auto_a = runner_settings(a)
+    assert auto_a == ("timing_form",) and sa == FitSettings()              # the rest as given; the form chosen later
+    sc, auto_c = runner_settings(c)
+    assert auto_c == ("law_form",) and sc.timing_form == "inverse_speed+step_closure"
+    b_as_a = type(b)(**{**b.__dict__, "name": "a"})
+    assert input_hash(a) != input_hash(b_as_a)                            # "auto" is not the default form: refit
+    with pytest.raises(InputError, match="runner d: options.*timing_form = 'cubic'"):
+        runner_settings(d)
