@@ -9,9 +9,10 @@ from gaitfit.cli import main
 
 N_RUNNERS = 6
 FAST_OPTIONS = "[options]\nouter_iterations = 1\nn_harmonics = 2\n"
-# the batch below fits these runners with another eq 3-4 form (the simulated flight is the closure)
+# the batch below fits these runners with another eq 3-4 form (the simulated flight is the closure);
+# one runner, so one worker compiles that form's solver while the other goes on (each form is a compile)
 OTHER_FORM = "inverse_speed+step_closure"
-OTHER_FORM_RUNNERS = ("r0001", "r0002", "r0003")
+OTHER_FORM_RUNNERS = ("r0001",)
 
 
 def simulate_cohort(out, n=N_RUNNERS, seed=3):

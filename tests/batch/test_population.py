@@ -81,7 +81,8 @@ def test_defaults_command_on_batch_results(batch_run, other_form_runners, tmp_pa
     assert main(["defaults", str(work / "out"), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "different law forms" in err and "--timing-form" in err and not out.exists()
-    assert f"inverse_speed ({', '.join(other_form_runners)})" in err and "linear_in_cycle (r0004, r0005, r0006)" in err
+    paper = [f"r000{i}" for i in range(1, 7) if f"r000{i}" not in other_form_runners]
+    assert f"inverse_speed ({', '.join(other_form_runners)})" in err and f"linear_in_cycle ({', '.join(paper)})" in err
     assert main(["defaults", str(work / "out"), "--out", str(out), "--height", "1.80", "--sex", "F",
                  "--timing-form", "linear_in_cycle", "--report", str(tmp_path / "rep")]) == 0
     printed = capsys.readouterr().out
