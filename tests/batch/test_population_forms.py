@@ -135,3 +135,22 @@ def test_the_defaults_forms_are_the_runners_or_named():
     assert population_forms({"r1": sat, "r2": sat}, chosen_forms("power", None), "t.csv") == paper
     with pytest.raises(InputError, match="--law-form 'cubic'"):
         chosen_forms("cubic", None)
+
+
+def test_stacked_blocks_in_froude_units_match_the_hand_written_design():
+    from gaitfit.laws import GRAVITY_MPS2
+    from gaitfit.population import RunnerData
+    from gaitfit.population._design import stack_blocks
+    r = RunnerData("r", 1.8, 0.95, "M", np.array([3.0, 4.0]), np.array([0.70, 0.62]), np.array([0.25, 0.21]),
+                   np.array([0.10, np.nan]))                                   # a missing flight: weight 0
+    blocks = stack_blocks([r], None, "froude", 0.53)
+    tau = np.sqrt(0.95 / GRAVITY_MPS2)
+    v_r, tc = r.speed_mps * tau / 0.95, r.cycle_s / tau
+    X, y, w = blocks["stride"]
+    np.testing.assert_allclose(X[0], np.stack([np.ones(2), np.log(v_r)], 1), rtol=1e-12)
+    np.testing.assert_allclose(y[0], np.log(tc) + np.log(v_r), rtol=1e-12)
+    X, y, w = blocks["support"]
+    np.testing.assert_allclose(X[0], np.stack([tc, np.ones(2)], 1), rtol=1e-12)
+    np.testing.assert_allclose(y[0], r.support_s / tau, rtol=1e-12)
+    X, y, w = blocks["flight"]
+    assert w[0].tolist() == [1.0, 0.0] and y[0, 0] == pytest.approx(0.10 / tau, rel=1e-12)
