@@ -17,7 +17,7 @@ def population_bands(model, height_m: float, sex, speeds, *, seed: int = 0) -> d
     """Median and 2.5/97.5 % of each duration over runners of this body size drawn from the model."""
     leg = model.leg_ratio * height_m
     draws = np.random.default_rng(seed).multivariate_normal(model.theta(height_m, sex), model.omega, N_DRAWS)
-    sims = [predict_timing(th, model.normalization, speeds, leg, height_m) for th in draws[:200]]
+    sims = [predict_timing(th, model.normalization, speeds, leg, height_m, model.forms) for th in draws[:200]]
     out = {}
     for key, _, _ in PANELS:
         arr = np.stack([s[key] for s in sims])
@@ -45,7 +45,8 @@ def write_population_figure(path, model, runners, *, height_m: float, sex=None) 
         ax.plot([], [], ".", color="C1", label=f"runners' trials (n = {len(runners)})")
         ax.set_xlabel("belt speed [m/s]"), ax.set_ylabel(label), ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle(f"population defaults ({model.normalization} normalisation, {model.n_runners} runners)")
+    forms = ", ".join(f"{r} {n}" for r, n in model.forms.items())
+    fig.suptitle(f"population defaults ({model.normalization} normalisation, {model.n_runners} runners; {forms})")
     fig.tight_layout()
     from gaitfit.io.atomic import save_figure
     try:
