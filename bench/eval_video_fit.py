@@ -53,7 +53,7 @@ def data_dir(seconds: float) -> Path:
 def render_and_track(data: Path, trial: str, fps: float, seconds: float, out: Path, reuse: bool = False,
                      reuse_tracks: bool = False) -> dict:
     from gaitfit.cli import main
-    from gaitfit.commands.track import track_to_tracks
+    from gaitfit.io.video_tracks import track_to_tracks
     from gaitfit.io.calibration import load_calibration
     from gaitfit.io.pulselog import save_pulse_log
     from gaitfit.io.video_tracks import load_video_markerset, load_video_tracks, save_video_tracks

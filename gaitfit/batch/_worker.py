@@ -54,7 +54,7 @@ def finished_row(out_dir, name: str, digest: str) -> dict | None:
 
 
 def _fit(row, out: Path, name: str):
-    from gaitfit.commands.fit import provenance_inputs
+    from gaitfit.io.provenance import provenance_inputs
     from gaitfit.batch._options import fit_with_auto_forms, runner_settings
     from gaitfit.fit._profile import result_to_profile
     from gaitfit.io.trials import load_trial

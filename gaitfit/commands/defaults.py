@@ -152,7 +152,7 @@ def run(args) -> int:
 
     import numpy as np
 
-    from gaitfit.commands.fit import provenance_inputs
+    from gaitfit.io.provenance import provenance_inputs
     from gaitfit.fit._profile import json_safe
     from gaitfit.io.atomic import write_atomic
     from gaitfit.io.profile_file import save_profile

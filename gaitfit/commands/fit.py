@@ -15,7 +15,6 @@ names T252/T352/T452 give it).
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from gaitfit.io.trials import (  # noqa: F401  (moved to io; names kept here for callers)
     TRIAL_KEYS, VIDEO_SUFFIXES, check_given_speed, load_fit_config, load_trial, parse_trial)
@@ -59,16 +58,6 @@ def add_arguments(p):
                         "alternation, force file vs markers); the profile records that and why")
 
 
-def provenance_inputs(paths) -> list[dict]:
-    """Each input file with its size and SHA-256."""
-    import hashlib
-    out = []
-    for p in paths:
-        data = Path(p).read_bytes()
-        out.append({"path": str(p), "bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()})
-    return out
-
-
 def clock_offsets(result) -> dict:
     """Per trial with a fitted clock offset: the pulses' clock minus the video's (s), with its 95 % interval."""
     import numpy as np
@@ -100,6 +89,7 @@ def run(args) -> int:
     from gaitfit.fit._profile import fit_json, result_to_profile
     from gaitfit.io.markers import load_markers
     from gaitfit.io.profile_file import save_profile
+    from gaitfit.io.provenance import provenance_inputs
     from gaitfit.timing import CompileTimer
 
     from gaitfit.io.atomic import FOLDER, check_outputs

@@ -13,9 +13,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from gaitfit.errors import InputError
+from gaitfit.io.video_trial import VIDEO_SUFFIXES
 
 TRIAL_KEYS = ("pulses", "belt_speed", "forces", "events", "markerset", "calibration")
-VIDEO_SUFFIXES = (".avi", ".mp4", ".mov", ".mkv", ".m4v")
 
 
 def parse_trial(spec: str) -> tuple[str, dict]:
@@ -103,7 +103,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     from gaitfit.io.markers import detect_markerset, load_markerset
     path, opts = parse_trial(spec)
     if _is_video_trial(path):
-        from gaitfit.commands._fit_video import load_video_trial
+        from gaitfit.io.video_trial import load_video_trial
         return load_video_trial(path, opts, spec=spec, static=static, allowed_problems=allowed_problems)
     raw, fmt = _load_tracks(path)
     ms = load_markerset(markerset_name) if markerset_name else detect_markerset(raw)[0]

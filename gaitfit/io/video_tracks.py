@@ -152,3 +152,32 @@ def load_video_markerset(name_or_path):
     from gaitfit.vision.markerset import video_markerset_from_dict
     p, data = read_named_toml("markersets", name_or_path, what="video marker set", pattern="video_*.toml")
     return video_markerset_from_dict(p, data)
+
+
+def track_to_tracks(video, ms, calib, *, labels_path=None, max_gap_frames=0, progress=None, frame_times=None):
+    """(VideoTrackResult, MarkerTracks) of a video: labels (file or automatic), tracking, plane metres.
+
+    frame_times: a frame-time CSV (gaitfit record --camera) giving each frame's time."""
+    from gaitfit.vision.detect import DetectSettings
+    from gaitfit.vision.pipeline import to_marker_tracks, track_video
+    if labels_path:
+        labels = load_labels(labels_path, ms["names"])
+    else:
+        from gaitfit.vision.autolabel import labels_from_template
+        labels = labels_from_template(video, ms)
+    try:
+        detect = DetectSettings(**ms["detection"])
+    except TypeError as exc:
+        raise InputError(f"{ms['path']}: [detection] has an unknown key: {exc}") from None
+    res = track_video(video, ms["names"], ms["groups"], labels, detect=detect,
+                      max_gap_frames=max_gap_frames, progress=progress)
+    tracks = to_marker_tracks(res, calib, ms.depths())
+    if frame_times:
+        from dataclasses import replace
+
+        from gaitfit.vision.capture import load_frame_times
+        t = load_frame_times(frame_times)
+        if t.size < tracks.n_frames:
+            raise InputError(f"{frame_times}: {t.size} frame times for {tracks.n_frames} frames of {video}")
+        tracks = replace(tracks, times_s=t[:tracks.n_frames])
+    return res, tracks

@@ -73,16 +73,9 @@ def test_the_cycle_finder_finds_a_planted_loop():
     assert _cycles(g) == [["a", "b", "c"]]
 
 
-# Known, stated exception: a video trial is still tracked through the track command's helpers
-# (gaitfit.commands._fit_video -> commands.track); moving track_to_tracks into gaitfit.vision drops it.
-# gaitfit.batch._worker takes provenance_inputs from the fit command (issue 15's code; move it to io).
-KNOWN_COMMAND_IMPORTS = {"gaitfit.io.trials": ["gaitfit.commands._fit_video"],
-                         "gaitfit.batch._worker": ["gaitfit.commands.fit"]}
-
-
 def test_no_library_module_imports_a_command():
     graph = import_graph()
-    bad = {m: sorted(d for d in deps if d.startswith("gaitfit.commands") and d not in KNOWN_COMMAND_IMPORTS.get(m, []))
+    bad = {m: sorted(d for d in deps if d.startswith("gaitfit.commands"))
            for m, deps in graph.items()
            if not (m.startswith("gaitfit.commands") or m in ("gaitfit.cli", "gaitfit.__main__"))}
     assert {m: d for m, d in bad.items() if d} == {}
@@ -93,5 +86,4 @@ def test_bench_scripts_import_no_command():
     modules = set(import_graph())
     found = {p.name: sorted(m for m in _imports(p, modules) if m.startswith("gaitfit.commands"))
              for p in sorted(bench.glob("*.py"))} if bench.is_dir() else {}
-    known = {"eval_video_fit.py": ["gaitfit.commands.track"]}    # track_to_tracks: the same move as above
-    assert {k: v for k, v in found.items() if v and v != known.get(k)} == {}
+    assert {k: v for k, v in found.items() if v} == {}

@@ -71,7 +71,7 @@ def tracked(rendered):
 
 
 def _feet(tracks_path):
-    from gaitfit.commands._fit_video import event_markerset, with_toe_tips
+    from gaitfit.io.video_trial import event_markerset, with_toe_tips
     from gaitfit.events import detect_events
     from gaitfit.io.video_tracks import load_video_markerset, load_video_tracks
     ms = load_video_markerset("video_sagittal")
@@ -83,7 +83,7 @@ def test_video_events_pass_the_gates_with_the_far_foot_hidden_in_swing(tracked):
     """The far foot hides behind the near leg in every stride: the lab gates would drop every stride
     for a marker gap; the video gates keep those whose own contacts are seen."""
     from gaitfit.checks import gait_event_problems
-    from gaitfit.commands._fit_video import video_event_problems
+    from gaitfit.io.video_trial import video_event_problems
     from gaitfit.io.trials import load_trial
     d, tracks = tracked
     feet, ems, ge = _feet(tracks)

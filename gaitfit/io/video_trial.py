@@ -20,6 +20,7 @@ import numpy as np
 from gaitfit.errors import InputError
 
 DEFAULT_VIDEO_MARKERSET = "video_sagittal"
+VIDEO_SUFFIXES = (".avi", ".mp4", ".mov", ".mkv", ".m4v")   # a --trial file with one of these is a video
 # gaitfit.events' marker method for video. Against the force plate on the full 2.5 m/s trial
 # (30 s landmark videos, near / far foot): threshold strikes +4.4 / -2.5 ms at 60 fps and
 # +3.0 / -2.6 ms at 150 fps, the belt method's +14.7 / +7.4 ms and +7.0 / +0.6 ms (its
@@ -79,12 +80,11 @@ def with_toe_tips(tracks, ms):
 
 def landmark_tracks(path: str, opts: dict, ms, *, spec: str):
     """Plane-metre landmark tracks of a trial: read from a tracks CSV, or tracked from a video."""
-    video_suffixes = (".avi", ".mp4", ".mov", ".mkv", ".m4v")   # gaitfit.io.trials.VIDEO_SUFFIXES (no import loop)
-    if Path(path).suffix.lower() in video_suffixes:
+    if Path(path).suffix.lower() in VIDEO_SUFFIXES:
         if "calibration" not in opts:
             raise InputError(f"--trial {spec!r}: a video needs calibration=CAL.toml (gaitfit calibrate, or the "
                              "renderer's VIDEO.camera.toml) to give plane metres")
-        from gaitfit.commands.track import track_to_tracks
+        from gaitfit.io.video_tracks import track_to_tracks
         from gaitfit.io.calibration import load_calibration
         _, tracks = track_to_tracks(path, ms, load_calibration(opts["calibration"]))
         return tracks
