@@ -89,6 +89,7 @@ def test_planted_at_the_laws_stride_where_the_trials_cadence_leaves_it(held_fit)
     law_m = float(gait_timing(res.laws, SPEED_MPS, res.body).stride_length_m)
     assert law_m == pytest.approx(SHORT * true_m, rel=0.01)
     # the trial's phase runs 3 % slower than eq 1-2's: held at the trial's own rate, the profile replayed
-    # at eq 1's stride would move its stance foot back 3 % faster than the belt (-0.09 m/s)
+    # at eq 1's stride would move its stance foot back 3 % faster than the belt (-0.09 m/s; when written
+    # -0.078 m/s with a term held at the trial's rate, -0.018 m/s with this one)
     assert abs(float(np.asarray(res.params.cadence_eps)[0]) - (SHORT - 1)) < 0.005
     assert abs(creep_mps) < 0.03, creep_mps
