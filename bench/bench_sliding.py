@@ -116,7 +116,16 @@ def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None)
     res = fit([trials[k] for k in (fit_on or SPEEDS)], s)
     print(f"fit: {res.status}, {[q.summary()['steps'] for q in res.passes]} LM steps per pass, "
           f"marker RMSE per trial {[round(1000 * t['marker_rmse_all_m'], 2) for t in res.trials]} mm")
+    print("eq 1-2 cycle time error (fit - measured mean) per trial: " + ", ".join(
+        f"{t['measured']['speed_mps']:.2f} m/s {100 * cycle_error(res, t):+.2f} %" for t in res.trials))
     return result_to_profile(res, name="shared runner")
+
+
+def cycle_error(res, trial) -> float:
+    """Eq 1-2's cycle time at the trial's speed minus its measured mean, as a fraction of the
+    measured (the accuracy table's cycle column, bench/eval_rbds.py)."""
+    m = trial["measured"]
+    return (res.predict(m["speed_mps"])["cycle_time_s"] - m["cycle_time_s"]) / m["cycle_time_s"]
 
 
 def main():

@@ -40,8 +40,9 @@ import optimistix as optx
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit._aot import cached_jit
-from gaitfit.fit._residuals import data_residuals, params_of, residuals
-from gaitfit.fit._terms import reweight_terms
+from gaitfit.fit._params import laws_of
+from gaitfit.fit._residuals import body_of_params, data_residuals, params_of, residuals
+from gaitfit.fit._terms import pass_terms, reweight_terms
 from gaitfit.fit._settings import FitSettings
 
 CONDITIONINGS = ("fisher", "none")
@@ -117,6 +118,13 @@ def reweight(pb, raw, settings: FitSettings):
     return reweight_terms(pb.trials, pb.terms, raw, settings)
 
 
+def at_pass_start(pb, theta):
+    """The problem with its terms' per-pass constants taken from theta's laws (the stance term's
+    eq 1 stride length: gaitfit.fit._terms.StanceTerm), fixed for the pass that starts at theta."""
+    p = params_of(theta, pb)
+    return eqx.tree_at(lambda q: q.terms, pb, pass_terms(pb.trials, pb.terms, laws_of(p), body_of_params(p)))
+
+
 @dataclass(frozen=True)
 class Pass:
     """One IRLS pass: the solver's result code, whether it converged, its steps and seconds."""
@@ -139,6 +147,7 @@ def run_passes(pb, theta, settings: FitSettings):
     passes, bread = [], None
     for k in range(settings.outer_iterations):
         t0 = time.perf_counter()
+        pb = at_pass_start(pb, theta)
         theta, result, steps = solve_pass(theta, pb, settings, last=k + 1 == settings.outer_iterations)
         theta = jax.block_until_ready(theta)
         passes.append(Pass(result, int(steps), time.perf_counter() - t0))
@@ -149,5 +158,5 @@ def run_passes(pb, theta, settings: FitSettings):
     return pb, theta, passes, bread
 
 
-__all__ = ["solve_lm", "solve_lm_whitened", "solve_pass", "whitening", "raw_residuals", "reweight", "run_passes",
+__all__ = ["solve_lm", "solve_lm_whitened", "solve_pass", "whitening", "raw_residuals", "reweight", "run_passes", "at_pass_start",
            "Pass", "CONDITIONINGS"]

@@ -28,6 +28,13 @@ while the trial's phase runs at (1 + cadence_eps) times that plus drift, so the 
 motion per unit of the trial's phase times eq 1's phase rate. Held at the trial's own rate, the
 profile was geared to the measured stride length, 1.4-1.5 % off eq 1 on the shared runner, and
 the replayed contact point crept 0.6-1 cm per stance.
+Eq 1's stride length inside the term is a constant of the pass (StanceTerm.stride_m, like its
+scale): the fit takes it from the laws at the start of every pass (for_pass, pass_terms), so
+within a pass the term cannot pull eq 1 toward whatever stride plants the profile best (taken
+live from the laws, it moved the shared runner's 3.5 m/s cycle error from -1.5 % to -2.5 %),
+and its Jacobian is the residual's own (a stop_gradient on eq 1 left the solver a Jacobian
+that missed a dependence, and it stalled at its step limit). Across passes the stride follows
+eq 1 as the events fit it.
 
 An event term's SD is its scatter about its mean (a law that misses one speed by a constant
 must not make that trial's events count less, nor look like outliers); a duration is the
@@ -123,6 +130,11 @@ class AbstractTerm(eqx.Module):
     @abc.abstractmethod
     def reweighted(self, d, raw, settings):
         """(term with the SD re-estimated from `raw` and robust weights, bread factors per residual)."""
+
+    def for_pass(self, d, laws: GaitLaws, body: BodySize):
+        """The term as the next pass holds it, given the laws at the pass's start (the same term
+        unless it holds constants taken from the laws: StanceTerm)."""
+        return self
 
     def whitened(self, raw) -> Array:
         return (raw * self.scale).ravel()
@@ -253,8 +265,10 @@ class StanceTerm(AbstractTerm):
     velocity at eq 1's phase rate, stance_velocity, plus the belt's, x forward) of each
     STANCE_POINTS entry's contact point over each frame interval, [interval, STANCE_POINTS, 2]
     m/s, held where TrialData.stance_point has that point on the belt (both axes). One stated SD (FitSettings.stance_sd_mps) for every row,
-    robust weights about it."""
+    robust weights about it. stride_m: eq 1's stride length per frame, frozen at the start of each
+    pass (for_pass); None (not yet frozen: outside a fit) takes it from the state's laws."""
 
+    stride_m: Float[Array, " time"] | None = None
     name: ClassVar[str] = "stance"
     data_term: ClassVar[bool] = False
 
@@ -263,8 +277,11 @@ class StanceTerm(AbstractTerm):
         return settings.stance_sd_mps > 0
 
     def raw(self, d, state):
-        stride = gait_timing(state.laws, d.v_mps, state.body, validate=False).stride_length_m
+        stride = eq1_stride_m(d, state.laws, state.body) if self.stride_m is None else self.stride_m
         return stance_velocity(d, state.model_points_m, state.phase, stride)
+
+    def for_pass(self, d, laws, body):
+        return StanceTerm(self.scale, eq1_stride_m(d, laws, body))
 
     @staticmethod
     def valid(d):
@@ -278,8 +295,13 @@ class StanceTerm(AbstractTerm):
         z = np.abs(np.asarray(raw)) / settings.stance_sd_mps
         kind, c = settings.robust_loss, settings.robust_scale
         valid = np.asarray(self.valid(d))
-        return StanceTerm(jnp.asarray(valid * np.sqrt(robust_weight(z, kind, c)) / settings.stance_sd_mps)), \
-            bread_factor(z, kind, c)
+        return StanceTerm(jnp.asarray(valid * np.sqrt(robust_weight(z, kind, c)) / settings.stance_sd_mps),
+                          self.stride_m), bread_factor(z, kind, c)
+
+
+def eq1_stride_m(d, laws: GaitLaws, body: BodySize):
+    """[time] eq 1's stride length at the trial's belt speed per frame, m: the replay's phase rate."""
+    return gait_timing(laws, d.v_mps, body, validate=False).stride_length_m
 
 
 def stance_contact_points(d, model_points_m):
@@ -314,6 +336,11 @@ EVENT_TERMS = tuple(t.name for t in TRIAL_TERMS if issubclass(t, AbstractEventTe
 
 def start_terms(d, settings, kinds=TRIAL_TERMS) -> tuple:
     return tuple(k.start(d, settings) for k in kinds if k.included(settings))
+
+
+def pass_terms(trials, terms, laws: GaitLaws, body: BodySize) -> tuple:
+    """Every trial's terms as the next pass holds them (AbstractTerm.for_pass), from the laws at its start."""
+    return tuple(tuple(t.for_pass(d, laws, body) for t in ts) for d, ts in zip(trials, terms))
 
 
 def reweight_terms(trials, terms, raw, settings):

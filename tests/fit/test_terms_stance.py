@@ -95,6 +95,29 @@ def test_held_at_the_laws_phase_rate_not_the_trials_cadence():
     np.testing.assert_allclose(raw[heel, 0, 0], (0.1 - BELT_MPS) / 1.02 + BELT_MPS, rtol=1e-6)
 
 
+def test_eq1_stride_frozen_for_a_pass():
+    """Frozen at a pass's start (for_pass) the term keeps that stride length whatever eq 1 does within
+    the pass: with eq 1 moved from 2.4 to 2.0 m a foot planted at 2.4 m stays at 0 m/s,
+    where the live term replays it 2.4 / 2.0 times faster backward than the belt (-0.6 m/s), and its
+    derivative in eq 1 is 0."""
+    import jax
+    d, state = _case()
+    term = StanceTerm.start(d, FitSettings(stance_sd_mps=0.05)).for_pass(d, state.laws, state.body)
+    np.testing.assert_allclose(np.asarray(term.stride_m), STRIDE_M, rtol=1e-12)
+    held = np.asarray(StanceTerm.valid(d))[..., 0] > 0
+
+    def raw_at(a, t):
+        moved = SimpleNamespace(**{**vars(state), "laws": GaitLaws(PowerLaw(a, 0.0), normalization="si")})
+        return t.raw(d, moved)
+
+    np.testing.assert_allclose(np.asarray(raw_at(2.0, term))[held], 0.0, atol=1e-9)
+    live = np.asarray(raw_at(2.0, StanceTerm(term.scale)))[held]
+    np.testing.assert_allclose(live[:, 0], -BELT_MPS * (STRIDE_M / 2.0 - 1.0), rtol=1e-9)
+    np.testing.assert_allclose(np.asarray(jax.jacfwd(raw_at)(2.0, term)), 0.0, atol=0.0)
+    new, _ = term.reweighted(d, term.raw(d, state), FitSettings(stance_sd_mps=0.05))
+    assert new.stride_m is term.stride_m                              # reweighting keeps the pass's stride
+
+
 def test_which_point_is_held_when():
     """Heel while it is the lower contact point, the toe from the interval where the heel rises; an
     interval with a missing frame holds neither; outside the contact nothing."""
