@@ -10,14 +10,14 @@ import numpy as np
 from gaitfit._aot import cached_jit
 from gaitfit.laws import BodySize, GaitLaws, gait_timing
 from gaitfit.motion import JointProfiles
-from gaitfit.skeleton import Skeleton
+from gaitfit.skeleton import MODEL_POINTS, Skeleton
 from gaitfit.fit._init import stride_points
 from gaitfit.fit._params import FitParams, constrain_jacobian, law_vector, laws_of, profile_of, skeleton_of
 from gaitfit.fit._problem import law_prior_sd
 from gaitfit.fit._residuals import Problem, body_of_params, n_data_residuals, params_of
 from gaitfit.fit._settings import FitSettings
 from gaitfit.fit._solve import Pass, raw_residuals
-from gaitfit.fit._status import FitStatus
+from gaitfit.fit._status import FitStatus, cycle_residual, lack_of_fit, pose_misfit, strike_wander
 from gaitfit.fit._terms import EVENT_TERMS
 from gaitfit.fit._uncertainty import Z95, bread_rows, covariance, jacobian_and_residuals, law_identifiability, predict_with_ci
 
@@ -163,6 +163,30 @@ def _marker_rmse(pb: Problem, raw) -> dict:
     return rmse
 
 
+def _strike_wander(d, raw_k) -> dict:
+    v = np.asarray(d.strike_valid) > 0
+    return strike_wander(np.asarray(d.strike_t_s)[v], np.asarray(d.strike_offset)[v], np.asarray(raw_k["strike"])[v])
+
+
+def _cycle_residual(d, raw_k) -> np.ndarray:
+    """[bin, MODEL_POINTS, 2] the trial's repeating marker residual (NaN for points it does not have)."""
+    right = (np.asarray(d.strike_valid) > 0) & (np.asarray(d.strike_offset) == 0)
+    c = cycle_residual(np.asarray(d.t_s), np.asarray(raw_k["markers"]), d.valid, np.asarray(d.strike_t_s)[right])
+    out = np.full((c.shape[0], len(MODEL_POINTS), 2), np.nan)
+    out[:, np.asarray(d.point_idx)] = c
+    return out
+
+
+def _checked(summaries, pb, raw, status, message, settings):
+    """The summaries with each trial's lack-of-fit measures, and the status and message they give."""
+    pose = pose_misfit([_cycle_residual(d, rk) for d, rk in zip(pb.trials, raw)])
+    summaries = tuple({**t, "strike_wander": _strike_wander(d, rk), "pose_misfit_m": x}
+                      for t, d, rk, x in zip(summaries, pb.trials, raw, pose))
+    checks = {k: [t[k] for t in summaries] for k in ("strike_wander", "pose_misfit_m", "marker_rmse_all_m")}
+    checks["marker_rmse_m"] = checks.pop("marker_rmse_all_m")
+    return (summaries, *lack_of_fit(status, message, [t["name"] for t in summaries], checks, settings))
+
+
 def make_result(pb, theta, names, settings, status, message, passes, solve_s, bread=None) -> FitResult:
     speeds = jax.device_put(np.asarray([_measured(d)["speed_mps"] for d in pb.trials]))
     p, G, laws, _, timing = _solution(theta, pb, speeds)
@@ -172,6 +196,7 @@ def make_result(pb, theta, names, settings, status, message, passes, solve_s, br
     law_cov, ident = _law_uncertainty(p, laws, G, pb, J, cov, s2, free, settings)
     raw = raw_residuals(theta, pb)
     summaries = tuple(_trial_summary(d, rk, timing, k) for k, (d, rk) in enumerate(zip(pb.trials, raw)))
+    summaries, status, message = _checked(summaries, pb, raw, status, message, settings)
     if status == FitStatus.OK and ident["not_determined"]:
         message += ("; the data do not determine " + ", ".join(ident["not_determined"]) +
                     " individually (their values lean on the priors; fit trials at several speeds)")

@@ -1,4 +1,41 @@
-"""FitStatus: how a fit ended, with what to do about it (the result never hides a failure)."""
+"""FitStatus: how a fit ended, with what to do about it (the result never hides a failure).
+
+A converged solve is not yet a good fit. The strikes place the phase (a right strike at
+phase n, a left at n + 1/2), and a measured event time has independent errors from stride
+to stride (each strike is found from its own contact). So when the model follows the
+runner, a trial's strike residuals in time order are exchangeable noise. When the runner's
+cadence wanders over the trial (real runners' does: each stride time varies, so the strike
+times are a random walk about any constant cadence) or the laws miss a trial's cadence, the
+fitted phase drifts away from the strikes and the residuals form a slow, serially correlated
+curve: on the shared runner's 10 s sample fitted without drift terms, 10-62 ms RMS, with
+marker RMSE 64-163 mm instead of 18-21 mm.
+
+`strike_wander` measures that per trial: after each foot's mean (a left/right asymmetry is
+a constant, not a wander), the mean square successive difference (von Neumann) d2 gives the
+strike-to-strike scatter sqrt(d2 / 2), and what the total variance s2 holds beyond it is the
+slow part, sqrt(s2 - d2 / 2). The serial correlation is tested by permuting the residuals'
+order (distribution free: no normality of heavy-tailed event errors assumed; fitting the
+phase removes slow components, so the test is conservative). A trial lacks fit when both:
+- the correlation is significant at WANDER_ALPHA for the whole fit (Bonferroni over its
+  trials): it is not chance;
+- its slow part exceeds the stated SD of an event time (FitSettings.event_sd_s): the
+  model's phase misses the strikes by more than they are measured to.
+
+A second lack of fit shows in the markers of fits over several trials. The pose that
+repeats every stride (each trial's marker residuals averaged in POSE_BINS bins of the
+measured strides' phase: right strike to right strike, the model's own phase not used) is
+what one profile for all trials must share; where it differs between the trials, the
+runner's kinematics change with speed and the profile does not follow. Its part that differs
+between trials (each trial's cycle minus the trials' mean, RMS per coordinate) is judged
+against the stated SD of a marker coordinate (FitSettings.marker_sd_m): the fitted pose at
+one speed is then off by more than the fit assumes the markers scatter. On the shared
+runner's 10 s sample: 54 / 9 / 47 mm with one profile for all speeds, 5 / 8 / 6 mm with
+configs/fit.toml's profile linear in speed. (The residual averages cut the stride-to-stride
+scatter by sqrt(strides per bin), so noise alone is far below marker_sd_m.)
+
+Then the status is LACK_OF_FIT (exit 1) and the message says which setting follows the
+runner (drift_per_s, trial_cadence_sd, speed_dependent_profile: configs/fit.toml's lab settings).
+"""
 from __future__ import annotations
 
 import enum
@@ -13,6 +50,7 @@ class FitStatus(enum.StrEnum):
     OK = "ok"
     MAX_STEPS = "max_steps"
     FAILED = "failed"
+    LACK_OF_FIT = "lack_of_fit"
 
 
 MAX_STEPS_ADVICE = ("the last pass stopped at max_steps before converging: raise max_steps or check the start "
@@ -21,6 +59,10 @@ MAX_STEPS_ADVICE = ("the last pass stopped at max_steps before converging: raise
 # plain max_steps_reached is the inner (linear) solvers' code. Both mean "raise max_steps".
 STEP_LIMITS = (optx.RESULTS.nonlinear_max_steps_reached, optx.RESULTS.max_steps_reached)
 NON_FINITE_ADVICE = "the solver produced non-finite parameters: check the inputs (units, marker names, events)"
+WANDER_ALPHA = 0.001           # false-alarm rate of the strike-wander test over one fit's trials
+WANDER_PERMUTATIONS = 19999    # orderings drawn for the permutation test (p resolution 5e-5)
+POSE_BINS = 20                 # phase bins of the repeating pose (5 per cycle of the 4th harmonic)
+WANDER_SEED = 0                # the test is reproducible: the same residuals give the same p
 
 
 def status_of(passes, theta) -> tuple[FitStatus, str]:
@@ -34,3 +76,109 @@ def status_of(passes, theta) -> tuple[FitStatus, str]:
     if last in STEP_LIMITS:
         return FitStatus.MAX_STEPS, MAX_STEPS_ADVICE
     return FitStatus.FAILED, f"the solver stopped: {optx.RESULTS[last]!s}"
+
+
+def strike_wander(t_s, foot_offset, residual_s) -> dict:
+    """Serial structure of one trial's strike residuals (s; any order, NaN-free): n, the
+    strike-to-strike scatter, the slow part (both s) and the permutation p of the correlation."""
+    order = np.argsort(t_s)
+    r, foot = np.asarray(residual_s, float)[order], np.asarray(foot_offset)[order]
+    z = r.copy()
+    for f in np.unique(foot):
+        z[foot == f] -= z[foot == f].mean()
+    n = z.size
+    if n < 3 or not np.any(z):
+        return {"n": n, "scatter_s": 0.0, "slow_s": 0.0, "p": 1.0}
+    d2 = np.mean(np.diff(z) ** 2)
+    rng, below = np.random.default_rng(WANDER_SEED), 0
+    for m in np.diff(np.r_[0:WANDER_PERMUTATIONS:1000, WANDER_PERMUTATIONS]):     # 1000 orderings at a time
+        perm = rng.permuted(np.tile(z, (m, 1)), axis=1)
+        below += np.count_nonzero(np.mean(np.diff(perm, axis=1) ** 2, axis=1) <= d2)
+    p = (1 + below) / (1 + WANDER_PERMUTATIONS)
+    s2 = np.mean(z ** 2)
+    return {"n": n, "scatter_s": float(np.sqrt(d2 / 2)), "slow_s": float(np.sqrt(max(s2 - d2 / 2, 0.0))),
+            "p": float(p)}
+
+
+def wandering(stats: dict, n_trials: int, event_sd_s: float) -> bool:
+    """Whether one trial's strike_wander shows a lack of fit (see the module docstring)."""
+    return stats["p"] < WANDER_ALPHA / max(n_trials, 1) and stats["slow_s"] > event_sd_s
+
+
+def cycle_residual(t_s, residual_m, valid, right_strikes_s, bins: int = POSE_BINS) -> np.ndarray:
+    """[bin, point, 2] mean marker residual per phase bin of the measured strides (phase 0 at each
+    right strike, linear between them; frames outside the first and last strike left out; NaN
+    where a bin has no sample of a point)."""
+    strikes = np.sort(np.asarray(right_strikes_s, float))
+    out = np.full((bins,) + np.shape(residual_m)[1:], np.nan)
+    if strikes.size < 2:
+        return out
+    phase = np.interp(t_s, strikes, np.arange(strikes.size), left=np.nan, right=np.nan)
+    inside = np.isfinite(phase)
+    b = np.floor(np.mod(phase[inside], 1.0) * bins).astype(int)
+    r, v = np.asarray(residual_m)[inside], np.asarray(valid)[inside] > 0
+    for k in range(bins):
+        n = np.sum(v[b == k], axis=0)
+        total = np.sum(np.where(v[b == k][..., None], r[b == k], 0.0), axis=0)
+        out[k] = np.where((n > 0)[:, None], total / np.maximum(n, 1)[:, None], np.nan)
+    return out
+
+
+def pose_misfit(cycles) -> list[float]:
+    """Per trial, the RMS (per coordinate) of its cycle_residual minus the trials' mean, over the
+    bins and points every trial has (m); 0 with one trial."""
+    c = np.stack(cycles)
+    seen = np.all(np.isfinite(c), axis=0)
+    if len(cycles) < 2 or not seen.any():
+        return [0.0] * len(cycles)
+    dev = c[:, seen] - c[:, seen].mean(axis=0)
+    return [float(np.sqrt(np.mean(x ** 2))) for x in dev]
+
+
+def _advice(settings, n_trials: int) -> str:
+    if settings.drift_per_s == 0:
+        return ("fit with slow phase-drift terms and free trial cadences (drift_per_s, trial_cadence_sd; "
+                "for lab trials --config configs/fit.toml)")
+    if settings.trial_cadence_sd == 0 and n_trials > 1:
+        return "free each trial's cadence from eq 1-2 (trial_cadence_sd > 0, as in configs/fit.toml)"
+    return f"raise drift_per_s (now {settings.drift_per_s:g} terms per second) or check the strike events"
+
+
+def _pose_advice(settings) -> str:
+    if not settings.speed_dependent_profile:
+        return "fit joint profiles that change with speed (speed_dependent_profile = true, as in configs/fit.toml)"
+    return "the profile's linear change with speed does not follow it: fit fewer speeds at a time"
+
+
+def _wander_problem(names, wander, rmse, settings) -> str:
+    bad = [k for k, w in enumerate(wander) if wandering(w, len(wander), settings.event_sd_s)]
+    if not bad:
+        return ""
+    each = "; ".join(f"{names[k]}: {1e3 * wander[k]['slow_s']:.1f} ms (strike-to-strike scatter "
+                     f"{1e3 * wander[k]['scatter_s']:.1f} ms, p = {wander[k]['p']:.1g}), marker RMSE "
+                     f"{1e3 * rmse[k]:.0f} mm" for k in bad)
+    return (f"the strike times wander slowly from the fitted phase by more than an event time's stated SD "
+            f"(event_sd_s = {1e3 * settings.event_sd_s:g} ms), so the cadence changed over the trial or the laws "
+            f"miss it and the fitted poses are out of step: {each}; {_advice(settings, len(names))}")
+
+
+def _pose_problem(names, pose, rmse, settings) -> str:
+    bad = [k for k, x in enumerate(pose) if x > settings.marker_sd_m]
+    if not bad:
+        return ""
+    each = "; ".join(f"{names[k]}: {1e3 * pose[k]:.0f} mm (marker RMSE {1e3 * rmse[k]:.0f} mm)" for k in bad)
+    return (f"the pose that repeats every stride differs between the trials by more than a marker coordinate's "
+            f"stated SD (marker_sd_m = {1e3 * settings.marker_sd_m:g} mm), so one profile does not fit every "
+            f"speed: {each}; {_pose_advice(settings)}")
+
+
+def lack_of_fit(status, message, names, checks: dict, settings) -> tuple[FitStatus, str]:
+    """(status, message): LACK_OF_FIT where a converged fit's strikes wander from its phase or its
+    trials' repeating poses differ. checks: per trial lists "strike_wander" (strike_wander's
+    dicts), "pose_misfit_m" and "marker_rmse_m"; names the trials'."""
+    rmse = checks["marker_rmse_m"]
+    problems = [p for p in (_wander_problem(names, checks["strike_wander"], rmse, settings),
+                            _pose_problem(names, checks["pose_misfit_m"], rmse, settings)) if p]
+    if status != FitStatus.OK or not problems:
+        return status, message
+    return FitStatus.LACK_OF_FIT, f"lack of fit ({message}): " + ". And ".join(problems)
