@@ -36,6 +36,17 @@ def cache_dir(environ=None) -> Path | None:
     return Path(base) / "gaitfit" / "jax"
 
 
+def _make_folder(folder: Path, *, named_by_env: bool):
+    """The cache folder made (with its parents), or InputError naming where it was asked for."""
+    from gaitfit.errors import InputError
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        where = f"${ENV_VAR} = {os.environ[ENV_VAR]!r}" if named_by_env else f"compile cache folder {str(folder)!r}"
+        raise InputError(f"{where}: cannot make the cache folder ({exc.strerror or exc}); name a folder, or "
+                         f"'off' (or --no-compile-cache) to compile without the cache") from None
+
+
 def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool = True) -> Path | None:
     """Point JAX's persistent cache and the executable cache at `path` (default: `cache_dir()`);
     returns the folder in use (None: both off).
@@ -52,7 +63,7 @@ def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool
     if folder is None:
         jax.config.update("jax_enable_compilation_cache", False)
         return None
-    folder.mkdir(parents=True, exist_ok=True)
+    _make_folder(folder, named_by_env=path is None and ENV_VAR in os.environ)
     jax.config.update("jax_enable_compilation_cache", True)
     jax.config.update("jax_compilation_cache_dir", str(folder))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)

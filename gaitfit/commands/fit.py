@@ -83,13 +83,18 @@ def clock_offsets(result) -> dict:
 
 
 def load_settings(args):
-    from gaitfit.fit import FitSettings, settings_from_dict
-    base = load_fit_config(args.config)
+    """FitSettings: the defaults, the --config file's [fit] table over them, the options over both;
+    a bad value's error names the file or the option."""
+    from gaitfit.fit import settings_from_dict
+    settings = settings_from_dict(load_fit_config(args.config), where=f"{args.config}: [fit]")
     form = None if getattr(args, "law_form", None) in (None, AUTO_FORM) else args.law_form
     timing = None if getattr(args, "timing_form", None) in (None, AUTO_FORM) else args.timing_form
-    over = {k: v for k, v in (("normalization", args.normalization), ("n_harmonics", args.harmonics),
-                              ("law_form", form), ("timing_form", timing)) if v is not None}
-    return settings_from_dict({**base, **over}) if (base or over) else FitSettings()
+    for key, option, value in (("normalization", "--normalization", args.normalization),
+                               ("n_harmonics", "--harmonics", args.harmonics), ("law_form", "--law-form", form),
+                               ("timing_form", "--timing-form", timing)):
+        if value is not None:
+            settings = settings_from_dict({**settings.to_dict(), key: value}, where=option)
+    return settings
 
 
 def run(args) -> int:
@@ -157,4 +162,6 @@ def run(args) -> int:
                   f"(95% {1000 * c['ci95'][0]:+.1f} to {1000 * c['ci95'][1]:+.1f} ms)")
     for p in allowed or ():
         print(f"warning: implausible events fitted (--allow-implausible): {p}", file=sys.stderr)
+    if result.status != "ok":       # exit 1: what went wrong and what to do, where errors go
+        print(f"gaitfit fit: {result.status}: {result.message} (the profile is written: {out})", file=sys.stderr)
     return 0 if result.status == "ok" and not allowed else 1

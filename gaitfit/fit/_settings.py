@@ -1,7 +1,9 @@
 """FitSettings: every default of the fit, defined once (the CLI and configs/fit.toml override)."""
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+import math
+import numbers
+from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 
 from gaitfit.errors import InputError
 
@@ -50,6 +52,7 @@ class FitSettings:
 
     def __post_init__(self):
         from gaitfit.laws import NORMALIZATIONS
+        _check_types(self)
         if self.normalization not in NORMALIZATIONS:
             raise InputError(f"fit settings: normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
         if self.law_form not in stride_forms():
@@ -57,16 +60,10 @@ class FitSettings:
         timing_form_classes(self.timing_form)
         if self.robust_loss not in ("cauchy", "huber", "none"):
             raise InputError(f"fit settings: robust_loss = {self.robust_loss!r}; expected cauchy, huber or none")
-        if self.n_harmonics < 1 or self.outer_iterations < 1 or self.max_steps < 1:
-            raise InputError(f"fit settings: n_harmonics, outer_iterations and max_steps must be >= 1, got "
-                             f"{self.n_harmonics}, {self.outer_iterations}, {self.max_steps}")
         if self.conditioning not in ("fisher", "none"):
             raise InputError(f"fit settings: conditioning = {self.conditioning!r}; expected fisher or none")
-        if not self.stance_sd_mps >= 0:
-            raise InputError(f"fit settings: stance_sd_mps must be >= 0 (0 = no stance term), got {self.stance_sd_mps}")
-        for name in ("fit_rate_hz", "marker_sd_m", "event_sd_s", "robust_scale", "step_tol_se"):
-            if not getattr(self, name) > 0:
-                raise InputError(f"fit settings: {name} must be > 0, got {getattr(self, name)}")
+        _check_ranges(self)
+        _check_law_prior_sd(self.law_prior_sd)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -75,6 +72,66 @@ class FitSettings:
         """role -> law form class: eq 1 by law_form, eq 3-4 by timing_form."""
         support, flight = timing_form_classes(self.timing_form)
         return {"stride": stride_forms()[self.law_form], "support": support, "flight": flight}
+
+
+# every numeric setting's allowed range: (low, high, whether low itself is allowed); the bounds
+# are what the quantity can be (an SD, a rate, a count), not tuned values
+AT_LEAST_1 = (1, None, True)
+POSITIVE = (0, None, False)
+NOT_NEGATIVE = (0, None, True)
+RANGES = {"n_harmonics": AT_LEAST_1, "outer_iterations": AT_LEAST_1, "max_steps": AT_LEAST_1,
+          "table1_prior_phases": AT_LEAST_1, "fit_rate_hz": POSITIVE, "marker_sd_m": POSITIVE,
+          "event_sd_s": POSITIVE, "robust_scale": POSITIVE, "step_tol_se": POSITIVE, "rtol": POSITIVE,
+          "atol": POSITIVE, "table1_prior_sd_deg": POSITIVE, "drift_prior_sd": POSITIVE,
+          "position_drift_prior_sd_m": POSITIVE, "clock_prior_sd_s": POSITIVE, "slope_prior_sd_deg": POSITIVE,
+          "pulse_speed_window_s": POSITIVE, "drift_per_s": NOT_NEGATIVE, "trial_cadence_sd": (0, 1, True),
+          "stance_sd_mps": NOT_NEGATIVE}
+OFF_WHEN_ZERO = {"drift_per_s": "0 = no drift terms", "trial_cadence_sd": "0 = cadence from eq 1-2",
+                 "stance_sd_mps": "0 = no stance term"}
+
+
+def _is(value, want: type) -> bool:
+    """Whether a setting's value is of its field's kind: a number for a float field (an int too,
+    NumPy's too), an integer for an int field; a bool is neither (True is not a rate)."""
+    if want in (float, int):
+        return isinstance(value, numbers.Real if want is float else numbers.Integral) and not isinstance(value, bool)
+    return isinstance(value, want)
+
+
+def _check_types(s: FitSettings):
+    """Each setting of its field's kind, so a config's `fit_rate_hz = "25"` is an error naming the key."""
+    for f in fields(s):
+        value, want = getattr(s, f.name), type(f.default) if f.default is not MISSING else dict
+        if not _is(value, want):
+            raise InputError(f"fit settings: {f.name} = {value!r:.60}; expected {want.__name__}")
+
+
+def _range_text(lo, hi, closed) -> str:
+    return f"{'[' if closed else '('}{lo:g}, {'inf)' if hi is None else f'{hi:g}]'}"
+
+
+def _check_ranges(s: FitSettings):
+    for name, (lo, hi, closed) in RANGES.items():
+        v = getattr(s, name)
+        if not (math.isfinite(v) and (v >= lo if closed else v > lo) and (hi is None or v <= hi)):
+            note = f" ({OFF_WHEN_ZERO[name]})" if name in OFF_WHEN_ZERO else ""
+            raise InputError(f"fit settings: {name} = {v!r}; expected a number in {_range_text(lo, hi, closed)}{note}")
+
+
+def known_coefficients() -> list[str]:
+    """Every coefficient name a law_prior_sd key may have (a, b, c1, ..., support_k, ...)."""
+    from gaitfit.laws import coefficient_name
+    roles = {"stride": stride_forms(), "support": timing_forms(), "flight": timing_forms()}
+    return sorted({coefficient_name(r, k) for r, forms in roles.items() for c in forms.values() for k in c.field_names()})
+
+
+def _check_law_prior_sd(d: dict):
+    known = known_coefficients()
+    for k, v in d.items():
+        if k not in known:
+            raise InputError(f"fit settings: law_prior_sd.{k}: not a law coefficient; expected one of {known}")
+        if not _is(v, float) or not (math.isfinite(v) and v > 0):
+            raise InputError(f"fit settings: law_prior_sd.{k} = {v!r:.60}; expected a number in (0, inf)")
 
 
 def _forms_of(base: str) -> dict:
@@ -114,4 +171,7 @@ def settings_from_dict(d: dict, *, where: str = "fit settings") -> FitSettings:
     unknown = set(d) - known
     if unknown:
         raise InputError(f"{where}: unknown keys {sorted(unknown)}; known: {sorted(known)}")
-    return replace(FitSettings(), **d)
+    try:
+        return replace(FitSettings(), **d)
+    except InputError as exc:      # the checks speak of "fit settings": say where the values came from
+        raise InputError(str(exc).replace("fit settings", where, 1)) from None

@@ -98,7 +98,11 @@ def _laws(d, path, version: int) -> GaitLaws:
     if version == 1:    # the paper's forms, flat coefficients
         return GaitLaws.from_coefficients({k: _get(laws, k, float, path, "laws.") for k in LAW_COEFFICIENTS},
                                           normalization=norm)
-    return GaitLaws(**{r: _form(_get(laws, r, dict, path, "laws."), r, path) for r in LAW_ROLES}, normalization=norm)
+    forms = {r: _form(_get(laws, r, dict, path, "laws."), r, path) for r in LAW_ROLES}
+    try:
+        return GaitLaws(**forms, normalization=norm)
+    except ValueError as exc:       # a flight-only form (step_closure) as eq 3
+        raise InputError(f"{path}: laws: {exc}") from None
 
 
 def _form(d: dict, role: str, path):
@@ -107,6 +111,10 @@ def _form(d: dict, role: str, path):
     if cls is None or issubclass(cls, AbstractStrideLaw) != (role == "stride"):
         known = sorted(k for k, c in LAW_FORMS.items() if issubclass(c, AbstractStrideLaw) == (role == "stride"))
         raise InputError(f"{path}: laws.{role}.form = {name!r}; expected one of {known}")
+    extra = sorted(set(d) - {"form", *cls.field_names()})
+    if extra:      # e.g. a form renamed by hand with the old form's coefficients left behind
+        raise InputError(f"{path}: laws.{role}: {extra} are not coefficients of the {name!r} form "
+                         f"(its coefficients: {list(cls.field_names()) or 'none'})")
     return cls.from_coefficients({k: _get(d, k, float, path, f"laws.{role}.") for k in cls.field_names()})
 
 

@@ -151,6 +151,9 @@ def load_fit_config(path) -> dict:
         raise InputError(f"{p}: no such fit settings file")
     try:
         from gaitfit.io.text import read_text
-        return dict(tomllib.loads(read_text(p)).get("fit", {}))
+        table = tomllib.loads(read_text(p)).get("fit", {})
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{p}: not valid TOML: {exc}") from None
+    if not isinstance(table, dict):
+        raise InputError(f"{p}: 'fit' should be a table ([fit] with FitSettings keys), found {type(table).__name__}")
+    return dict(table)
