@@ -30,6 +30,30 @@ def run_cli(argv, capsys):
     return code, cap.out, cap.err
 
 
+# profiles with the law forms that landed after the issue (gaitfit.laws: InverseSpeed, StepClosure, the
+# saturating eq 1): each form's outputs are checked over the profile's speeds (2-6 m/s without fitted trials)
+FORM_PROFILES = {
+    # support = leg x (k / V_R + t0) falls below 0 as the speed rises
+    "speed_form_negative_support": {"support": {"form": "inverse_speed", "k": 0.5, "t0": -0.2}},
+    # flight = T_c / 2 - support: a support longer than half the cycle is a double support beyond the margin
+    "closure_negative_flight": {"support": {"form": "inverse_speed", "k": 2.5, "t0": 0.2},
+                                "flight": {"form": "step_closure"}},
+    "saturating_negative_v_sat": {"stride": {"form": "saturating", "a": 2.0, "b": 0.8, "v_sat": -1.0}},
+    "unknown_form": {"support": {"form": "inverse_sped", "k": 0.9, "t0": 0.0}},
+    "flight_only_form_as_support": {"support": {"form": "step_closure"}},
+    "timing_form_as_stride": {"stride": {"form": "inverse_speed", "k": 1.0, "t0": 0.1}},
+    "missing_coefficient": {"support": {"form": "inverse_speed", "k": 0.9}},
+    "coefficient_of_another_form": {"support": {"form": "inverse_speed", "k": 0.9, "t0": 0.0, "per_cycle": 0.04}},
+    "coefficient_not_a_number": {"support": {"form": "inverse_speed", "k": "0.9", "t0": 0.0}},
+}
+# [fit] tables with values of the wrong kind or outside their range (the stance term's key included)
+CONFIGS = {"stance_negative": "stance_sd_mps = -0.03", "stance_string": 'stance_sd_mps = "0.03"',
+           "rate_string": 'fit_rate_hz = "25"', "drift_negative": "drift_per_s = -1.0",
+           "cadence_sd_negative": "trial_cadence_sd = -0.05", "harmonics_float": "n_harmonics = 2.5",
+           "timing_form_unknown": 'timing_form = "bogus"', "law_prior_unknown": "law_prior_sd = {zz = 1.0}",
+           "law_prior_zero": "law_prior_sd = {support_k = 0.0}", "flag_string": 'speed_dependent_profile = "yes"'}
+
+
 @pytest.fixture(scope="module")
 def w(tmp_path_factory):
     """A folder with a short simulated run (the paper's kinematics, whose stance foot slides: the issue's
@@ -38,15 +62,19 @@ def w(tmp_path_factory):
     assert main(["simulate", "--speed", "3", "--duration", "4", "--marker-noise-mm", "2", "--paper-kinematics",
                  "--out", str(d / "sim")]) == 0
     good = profile_to_dict(paper_default_profile())
-    variants = {"good": {}, "neg_support": {"laws": {**good["laws"], "support": {**good["laws"]["support"], "per_cycle": -5.0}}},
+    laws = good["laws"]
+    variants = {"good": {}, "neg_support": {"laws": {**laws, "support": {**laws["support"], "per_cycle": -5.0}}},
                 "thigh": {"skeleton": {**good["skeleton"], "lengths_m": {**good["skeleton"]["lengths_m"], "r_thigh": 1e6}}},
-                "v99": {"fit": {"fit_format_version": 99}}}
+                "v99": {"fit": {"fit_format_version": 99}},
+                **{name: {"laws": {**laws, **change}} for name, change in FORM_PROFILES.items()}}
     for name, change in variants.items():
         (d / f"{name}.json").write_text(json.dumps({**good, **change}))
     (d / "latin1.json").write_bytes(json.dumps(good).encode().replace(b'"paper default"', b'"caf\xe9"'))
     (d / "latin1_events.csv").write_bytes(b"foot,event,t_s\nR,strike,0.1\xe9\n")
     (d / "latin1.toml").write_bytes(b"[fit]\n# r\xe9glages\n")
     (d / "latin1_labels.csv").write_bytes(b"marker,frame,x_px,y_px\nR.kn\xe9e,0,1,2\n")
+    for name, text in CONFIGS.items():
+        (d / f"{name}.toml").write_text(f"[fit]\n{text}\n")
     (d / "existing.txt").write_text("keep me\n")
     (d / "folder").mkdir()
     return d
@@ -141,6 +169,57 @@ CASES = [
      ["neg_support.json", "support time"]),
     ("replay-fit-format-99", lambda w: ["replay", w / "v99.json", "--pulses", sim(w, "pulses.csv"), "--out", w / "r.csv"],
      2, ["v99.json", "fit_format_version = 99"]),
+    # profiles with the new law forms: each form's outputs over the speed range, the form's name and coefficients
+    ("replay-speed-form-negative-support", lambda w: ["replay", w / "speed_form_negative_support.json", "--pulses",
+                                                      sim(w, "pulses.csv"), "--out", w / "r.csv"], 2,
+     ["speed_form_negative_support.json", "support time", "> 0 s"]),
+    ("report-closure-negative-flight", lambda w: ["report", w / "closure_negative_flight.json", "--out", w / "rep"], 2,
+     ["closure_negative_flight.json", "flight time", "[-0.05, inf] s"]),
+    ("replay-saturating-negative-v-sat", lambda w: ["replay", w / "saturating_negative_v_sat.json", "--pulses",
+                                                    sim(w, "pulses.csv"), "--out", w / "r.csv"], 2,
+     ["saturating_negative_v_sat.json", "stride length nan"]),
+    ("replay-unknown-form", lambda w: ["replay", w / "unknown_form.json", "--pulses", sim(w, "pulses.csv"),
+                                       "--out", w / "r.csv"], 2,
+     ["unknown_form.json", "laws.support.form = 'inverse_sped'", "inverse_speed", "linear_in_cycle"]),
+    ("replay-flight-only-form-as-support", lambda w: ["replay", w / "flight_only_form_as_support.json", "--pulses",
+                                                      sim(w, "pulses.csv"), "--out", w / "r.csv"], 2,
+     ["flight_only_form_as_support.json", "step_closure", "flight-only"]),
+    ("report-timing-form-as-stride", lambda w: ["report", w / "timing_form_as_stride.json", "--out", w / "rep"], 2,
+     ["timing_form_as_stride.json", "laws.stride.form", "power", "saturating"]),
+    ("replay-missing-coefficient", lambda w: ["replay", w / "missing_coefficient.json", "--pulses", sim(w, "pulses.csv"),
+                                              "--out", w / "r.csv"], 2, ["missing_coefficient.json", "laws.support.'t0'"]),
+    ("replay-coefficient-of-another-form", lambda w: ["replay", w / "coefficient_of_another_form.json", "--pulses",
+                                                      sim(w, "pulses.csv"), "--out", w / "r.csv"], 2,
+     ["coefficient_of_another_form.json", "per_cycle", "inverse_speed", "'k', 't0'"]),
+    ("replay-coefficient-not-a-number", lambda w: ["replay", w / "coefficient_not_a_number.json", "--pulses",
+                                                   sim(w, "pulses.csv"), "--out", w / "r.csv"], 2,
+     ["coefficient_not_a_number.json", "laws.support.'k'", "float"]),
+    # the fit's form options and settings: the option or the config file named, with what is allowed
+    *[(f"fit-{opt.lstrip('-')}-{val or 'empty'}", lambda w, opt=opt, val=val: [
+        "fit", "--trial", f"{sim(w, 'markers2d.csv')},belt_speed=3,events={sim(w, 'events.csv')}", opt, val,
+        "--out", w / "p.json"], 2, [opt, repr(val), *allowed]) for opt, val, allowed in [
+        ("--timing-form", "bogus", ["linear_in_cycle", "inverse_speed+step_closure"]),
+        ("--timing-form", "step_closure", ["(both roles)", "SUPPORT+FLIGHT"]),     # flight-only, not for eq 3
+        ("--timing-form", "step_closure+inverse_speed", ["inverse_speed+step_closure"]),
+        ("--timing-form", "inverse_speed+bogus", ["inverse_speed+step_closure"]),
+        ("--timing-form", "", ["linear_in_cycle"]),
+        ("--law-form", "bogus", ["power", "saturating"]),
+        ("--law-form", "inverse_speed", ["power", "saturating"]),                  # a timing form is not eq 1
+    ]],
+    *[(f"fit-config-{name}", lambda w, name=name: [
+        "fit", "--trial", f"{sim(w, 'markers2d.csv')},belt_speed=3,events={sim(w, 'events.csv')}",
+        "--config", w / f"{name}.toml", "--out", w / "p.json"], 2, [f"{name}.toml", *needles]) for name, needles in [
+        ("stance_negative", ["stance_sd_mps = -0.03", "[0, inf)", "0 = no stance term"]),
+        ("stance_string", ["stance_sd_mps = '0.03'", "expected float"]),
+        ("rate_string", ["fit_rate_hz = '25'", "expected float"]),
+        ("drift_negative", ["drift_per_s = -1.0", "[0, inf)"]),
+        ("cadence_sd_negative", ["trial_cadence_sd = -0.05", "[0, 1]"]),
+        ("harmonics_float", ["n_harmonics = 2.5", "expected int"]),
+        ("timing_form_unknown", ["timing_form = 'bogus'", "inverse_speed+step_closure"]),
+        ("law_prior_unknown", ["law_prior_sd.zz", "support_k"]),
+        ("law_prior_zero", ["law_prior_sd.support_k = 0.0", "(0, inf)"]),
+        ("flag_string", ["speed_dependent_profile = 'yes'", "expected bool"]),
+    ]],
     # calibrate, live, record, defaults, batch: output paths before the work (no video, device or results needed)
     ("calibrate-out-wrong-extension", lambda w: ["calibrate", "intrinsics", w / "no-video.avi", "--out", w / "c.txt"], 2,
      ["--out", ".toml"]),
@@ -317,3 +396,27 @@ def test_replay_mp4_is_60_fps_by_default_and_names_its_codec(tmp_path, capsys):
     assert "at 60 fps" in out
     said = {"h264": "avc1", "avc1": "avc1", "fmp4": "mp4v", "mp4v": "mp4v"}[tag]     # FFmpeg's names for the two
     assert f"({said})" in out, (tag, out)
+
+
+@pytest.mark.parametrize("value, needles", [("{file}", ["File exists"]), ("{file}/cache", ["Not a directory"])],
+                         ids=["a-file", "under-a-file"])
+def test_compile_cache_that_cannot_be_a_folder_is_named(w, value, needles, capsys, monkeypatch):
+    """$GAITFIT_COMPILE_CACHE naming a file (or a folder under one) was a FileExistsError traceback."""
+    monkeypatch.setenv("GAITFIT_COMPILE_CACHE", value.format(file=w / "existing.txt"))
+    code, _, err = run_cli(["fit", "--trial", f"{sim(w, 'markers2d.csv')},belt_speed=3", "--out", w / "p.json"], capsys)
+    assert code == 2 and "Traceback" not in err
+    for n in ["$GAITFIT_COMPILE_CACHE", "existing.txt", "'off'", "--no-compile-cache", *needles]:
+        assert n in err, (n, err)
+    assert (w / "existing.txt").read_text() == "keep me\n"
+
+
+def test_a_profile_with_the_closure_and_the_speed_form_in_range_replays(w, capsys, tmp_path):
+    """The checks are not tuned to refuse the new forms: support = 0.9 leg lengths / speed and flight = T_c / 2 -
+    support with the paper's eq 1 over 2-6 m/s are a runner's (support 0.40-0.13 s, flight 0.31-0.27 s for the
+    default profile's 0.88 m leg), and replay."""
+    good = json.loads((w / "good.json").read_text())
+    good["laws"] |= {"support": {"form": "inverse_speed", "k": 0.9, "t0": 0.0}, "flight": {"form": "step_closure"}}
+    (tmp_path / "closure.json").write_text(json.dumps(good))
+    code, _, err = run_cli(["replay", tmp_path / "closure.json", "--pulses", sim(w, "pulses.csv"),
+                            "--out", tmp_path / "r.csv"], capsys)
+    assert code == 0, err
