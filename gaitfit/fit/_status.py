@@ -26,12 +26,18 @@ repeats every stride (each trial's marker residuals averaged in POSE_BINS bins o
 measured strides' phase: right strike to right strike, the model's own phase not used) is
 what one profile for all trials must share; where it differs between the trials, the
 runner's kinematics change with speed and the profile does not follow. Its part that differs
-between trials (each trial's cycle minus the trials' mean, RMS per coordinate) is judged
-against the stated SD of a marker coordinate (FitSettings.marker_sd_m): the fitted pose at
-one speed is then off by more than the fit assumes the markers scatter. On the shared
-runner's 10 s sample: 54 / 9 / 47 mm with one profile for all speeds, 5 / 8 / 6 mm with
-configs/fit.toml's profile linear in speed. (The residual averages cut the stride-to-stride
-scatter by sqrt(strides per bin), so noise alone is far below marker_sd_m.)
+between trials (each trial's cycle minus the trials' mean, RMS per coordinate: the pose
+misfit) is a lack of fit when both:
+- it exceeds the stated SD of a marker coordinate (FitSettings.marker_sd_m): the fitted pose
+  at one speed is off by more than the fit assumes the markers scatter;
+- it is most of the trial's misfit (more than POSE_SHARE of the marker residuals' variance
+  per coordinate): the main error is the one profile, not stride-to-stride variation, noise
+  or the planar chain's limits, which every trial shares.
+(The bin averages cut the stride-to-stride scatter by sqrt(strides per bin), so noise alone
+stays far below marker_sd_m.) On the shared runner's 10 s sample with drift terms but one
+profile for all speeds: 54 / 9 / 47 mm, 72 / 46 / 122 % of the misfit variance (marker RMSE
+89 / 18 / 60 mm); with configs/fit.toml's profile linear in speed 5 / 8 / 6 mm, 15-27 %; the
+demo's video-only fit of the same sample, 6 / 9 / 7 mm, 9-19 %.
 
 Then the status is LACK_OF_FIT (exit 1) and the message says which setting follows the
 runner (drift_per_s, trial_cadence_sd, speed_dependent_profile: configs/fit.toml's lab settings).
@@ -61,6 +67,7 @@ STEP_LIMITS = (optx.RESULTS.nonlinear_max_steps_reached, optx.RESULTS.max_steps_
 NON_FINITE_ADVICE = "the solver produced non-finite parameters: check the inputs (units, marker names, events)"
 WANDER_ALPHA = 0.001           # false-alarm rate of the strike-wander test over one fit's trials
 WANDER_PERMUTATIONS = 19999    # orderings drawn for the permutation test (p resolution 5e-5)
+POSE_SHARE = 0.5               # "most of the misfit": the pose misfit's share of the residual variance
 POSE_BINS = 20                 # phase bins of the repeating pose (5 per cycle of the 4th harmonic)
 WANDER_SEED = 0                # the test is reproducible: the same residuals give the same p
 
@@ -162,14 +169,21 @@ def _wander_problem(names, wander, rmse, settings) -> str:
             f"miss it and the fitted poses are out of step: {each}; {_advice(settings, len(names))}")
 
 
+def pose_share(pose_m: float, marker_rmse_m: float) -> float:
+    """The pose misfit's share of a trial's marker residual variance per coordinate (RMSE of the
+    point distance / sqrt 2); above 1 where the trials' mean cycle residual has the other sign."""
+    return pose_m ** 2 / max(marker_rmse_m ** 2 / 2, 1e-30)
+
+
 def _pose_problem(names, pose, rmse, settings) -> str:
-    bad = [k for k, x in enumerate(pose) if x > settings.marker_sd_m]
+    bad = [k for k, x in enumerate(pose) if x > settings.marker_sd_m and pose_share(x, rmse[k]) > POSE_SHARE]
     if not bad:
         return ""
-    each = "; ".join(f"{names[k]}: {1e3 * pose[k]:.0f} mm (marker RMSE {1e3 * rmse[k]:.0f} mm)" for k in bad)
+    each = "; ".join(f"{names[k]}: {1e3 * pose[k]:.0f} mm, {100 * pose_share(pose[k], rmse[k]):.0f} % of the misfit "
+                     f"variance (marker RMSE {1e3 * rmse[k]:.0f} mm)" for k in bad)
     return (f"the pose that repeats every stride differs between the trials by more than a marker coordinate's "
-            f"stated SD (marker_sd_m = {1e3 * settings.marker_sd_m:g} mm), so one profile does not fit every "
-            f"speed: {each}; {_pose_advice(settings)}")
+            f"stated SD (marker_sd_m = {1e3 * settings.marker_sd_m:g} mm) and makes most of the misfit, so one "
+            f"profile does not fit every speed: {each}; {_pose_advice(settings)}")
 
 
 def lack_of_fit(status, message, names, checks: dict, settings) -> tuple[FitStatus, str]:

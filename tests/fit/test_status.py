@@ -106,7 +106,11 @@ def test_lack_of_fit_turns_a_converged_fit_into_a_failed_status_with_the_setting
     assert status is FitStatus.LACK_OF_FIT and "T252: 10.0 ms" in msg and "T352" not in msg
     assert "drift_per_s" in msg and "configs/fit.toml" in msg and "marker RMSE 90 mm" in msg
     status, msg = lack_of_fit(FitStatus.OK, "converged", names, _checks(pose_m=0.05), s)
-    assert status is FitStatus.LACK_OF_FIT and "T252: 50 mm" in msg and "speed_dependent_profile" in msg
+    assert status is FitStatus.LACK_OF_FIT and "T252: 50 mm, 62 % of the misfit" in msg
+    assert "speed_dependent_profile" in msg
+    # a pose misfit above marker_sd_m that is not most of the misfit (noisy markers): still ok
+    assert lack_of_fit(FitStatus.OK, "converged", names, {**_checks(pose_m=0.05), "marker_rmse_m": [0.15, 0.15]},
+                       s)[0] is FitStatus.OK
     # significant but smaller than an event's stated SD, or large but chance: still ok
     assert lack_of_fit(FitStatus.OK, "converged", names, _checks(slow_s=0.003, p=5e-5), s)[0] is FitStatus.OK
     assert lack_of_fit(FitStatus.OK, "converged", names, _checks(slow_s=0.01, p=0.01), s)[0] is FitStatus.OK
