@@ -179,8 +179,8 @@ def _pose_problem(names, pose, rmse, settings) -> str:
     bad = [k for k, x in enumerate(pose) if x > settings.marker_sd_m and pose_share(x, rmse[k]) > POSE_SHARE]
     if not bad:
         return ""
-    each = "; ".join(f"{names[k]}: {1e3 * pose[k]:.0f} mm, {100 * pose_share(pose[k], rmse[k]):.0f} % of the misfit "
-                     f"variance (marker RMSE {1e3 * rmse[k]:.0f} mm)" for k in bad)
+    each = "; ".join(f"{names[k]}: {1e3 * pose[k]:.0f} mm against a misfit of {1e3 * rmse[k] / np.sqrt(2):.0f} mm "
+                     f"per coordinate (marker RMSE {1e3 * rmse[k]:.0f} mm)" for k in bad)
     return (f"the pose that repeats every stride differs between the trials by more than a marker coordinate's "
             f"stated SD (marker_sd_m = {1e3 * settings.marker_sd_m:g} mm) and makes most of the misfit, so one "
             f"profile does not fit every speed: {each}; {_pose_advice(settings)}")

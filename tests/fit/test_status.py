@@ -106,7 +106,7 @@ def test_lack_of_fit_turns_a_converged_fit_into_a_failed_status_with_the_setting
     assert status is FitStatus.LACK_OF_FIT and "T252: 10.0 ms" in msg and "T352" not in msg
     assert "drift_per_s" in msg and "configs/fit.toml" in msg and "marker RMSE 90 mm" in msg
     status, msg = lack_of_fit(FitStatus.OK, "converged", names, _checks(pose_m=0.05), s)
-    assert status is FitStatus.LACK_OF_FIT and "T252: 50 mm, 62 % of the misfit" in msg
+    assert status is FitStatus.LACK_OF_FIT and "T252: 50 mm against a misfit of 64 mm per coordinate" in msg
     assert "speed_dependent_profile" in msg
     # a pose misfit above marker_sd_m that is not most of the misfit (noisy markers): still ok
     assert lack_of_fit(FitStatus.OK, "converged", names, {**_checks(pose_m=0.05), "marker_rmse_m": [0.15, 0.15]},
