@@ -143,11 +143,11 @@ def pose_misfit(cycles) -> list[float]:
 
 
 def _advice(settings, n_trials: int) -> str:
-    if settings.drift_per_s == 0:
-        return ("fit with slow phase-drift terms and free trial cadences (drift_per_s, trial_cadence_sd; "
-                "for lab trials --config configs/fit.toml)")
-    if settings.trial_cadence_sd == 0 and n_trials > 1:
-        return "free each trial's cadence from eq 1-2 (trial_cadence_sd > 0, as in configs/fit.toml)"
+    missing = [k for k, off in (("drift_per_s", settings.drift_per_s == 0),
+                                ("trial_cadence_sd", settings.trial_cadence_sd == 0 and n_trials > 1)) if off]
+    if missing:
+        return (f"fit with slow phase-drift terms and free trial cadences ({' and '.join(missing)} > 0; "
+                f"for lab trials --config configs/fit.toml)")
     return f"raise drift_per_s (now {settings.drift_per_s:g} terms per second) or check the strike events"
 
 

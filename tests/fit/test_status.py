@@ -104,7 +104,13 @@ def test_lack_of_fit_turns_a_converged_fit_into_a_failed_status_with_the_setting
     names, s = ["T252", "T352"], FitSettings()
     status, msg = lack_of_fit(FitStatus.OK, "converged", names, _checks(slow_s=0.01, p=5e-5), s)
     assert status is FitStatus.LACK_OF_FIT and "T252: 10.0 ms" in msg and "T352" not in msg
-    assert "drift_per_s" in msg and "configs/fit.toml" in msg and "marker RMSE 90 mm" in msg
+    assert "drift_per_s and trial_cadence_sd > 0" in msg and "configs/fit.toml" in msg and "marker RMSE 90 mm" in msg
+    with_drift = FitSettings(drift_per_s=1.0)
+    msg = lack_of_fit(FitStatus.OK, "converged", names, _checks(slow_s=0.01, p=5e-5), with_drift)[1]
+    assert "(trial_cadence_sd > 0" in msg and "drift_per_s" not in msg
+    msg = lack_of_fit(FitStatus.OK, "converged", names, _checks(slow_s=0.01, p=5e-5),
+                      FitSettings(drift_per_s=1.0, trial_cadence_sd=0.05))[1]
+    assert "raise drift_per_s (now 1 terms per second)" in msg
     status, msg = lack_of_fit(FitStatus.OK, "converged", names, _checks(pose_m=0.05), s)
     assert status is FitStatus.LACK_OF_FIT and "T252: 50 mm against a misfit of 64 mm per coordinate" in msg
     assert "speed_dependent_profile" in msg
