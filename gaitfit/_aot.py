@@ -240,13 +240,14 @@ def start_prefetch(folder: Path) -> None:
     except OSError:
         return
     _prepare_kernels()
-    jobs = [(n, folder / "executables" / n) for n in names if n not in _prefetch]
-    for n, _ in jobs:
-        _prefetch[n] = (threading.Event(), [])
+    # each job holds its own event and box: a call may pop its entry from _prefetch before the thread
+    # reaches it (then waits on the event), so the thread must not look the entry up there
+    jobs = [(folder / "executables" / n, threading.Event(), []) for n in names if n not in _prefetch]
+    for path, event, box in jobs:
+        _prefetch[path.name] = (event, box)
 
     def work():
-        for n, path in jobs:
-            event, box = _prefetch[n]
+        for path, event, box in jobs:
             try:
                 box.append(read_entry(path))
             except Exception as exc:       # the call reads it again and handles the failure
