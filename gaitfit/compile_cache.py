@@ -42,6 +42,17 @@ def cache_dir(environ=None) -> Path | None:
     return Path(base) / "gaitfit" / "jax"
 
 
+def _make_folder(folder: Path, *, named_by_env: bool):
+    """The cache folder made (with its parents), or InputError naming where it was asked for."""
+    from gaitfit.errors import InputError
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        where = f"${ENV_VAR} = {os.environ[ENV_VAR]!r}" if named_by_env else f"compile cache folder {str(folder)!r}"
+        raise InputError(f"{where}: cannot make the cache folder ({exc.strerror or exc}); name a folder, or "
+                         f"'off' (or --no-compile-cache) to compile without the cache") from None
+
+
 def max_cache_bytes(environ=None) -> int | None:
     """The executable cache's size cap in bytes (None: no cap), from MAX_MB_ENV_VAR or DEFAULT_MAX_MB."""
     env = os.environ if environ is None else environ
@@ -68,11 +79,12 @@ def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool
     from gaitfit import _aot
     folder = (Path(path) if path is not None else cache_dir()) if enabled else None
     executables = os.environ.get(EXECUTABLE_ENV_VAR, "on").strip().lower() not in OFF_VALUES
+    if folder is not None:          # before the executable cache starts reading it
+        _make_folder(folder, named_by_env=path is None and ENV_VAR in os.environ)
     _aot.set_folder(folder if executables else None, max_bytes=max_cache_bytes())
     if folder is None:
         jax.config.update("jax_enable_compilation_cache", False)
         return None
-    folder.mkdir(parents=True, exist_ok=True)
     jax.config.update("jax_enable_compilation_cache", True)
     jax.config.update("jax_compilation_cache_dir", str(folder))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
