@@ -186,3 +186,31 @@ def test_fit_in_a_second_process_loads_its_solver(tmp_path, cohort):
     assert second["timings"]["compile_s"] < first["timings"]["compile_s"] / 3
     strip = lambda r: {k: v for k, v in r.items() if k not in ("timings", "solve_s")}
     assert strip(second) == strip(first)
+
+
+def test_a_call_that_takes_its_entry_before_the_prefetch_thread_still_returns(tmp_path, monkeypatch):
+    """The thread reads the recent entries in order; a call for a later one pops it and waits. The
+    thread must still finish that entry (it once looked the popped entry up again, died with a
+    KeyError and left the call waiting forever: `gaitfit demo` hung in its first fit)."""
+    import threading
+    (tmp_path / "executables").mkdir()
+    _aot._recent_path(tmp_path).write_text("first\nsecond\n", encoding="utf-8")
+    gate = threading.Event()
+
+    def slow_read(path):
+        if path.name == "first":
+            gate.wait(10)
+        raise OSError(f"{path.name}: not an entry")
+
+    monkeypatch.setattr(_aot, "read_entry", slow_read)
+    monkeypatch.setattr(_aot, "_prepare_kernels", lambda: None)
+    monkeypatch.setattr(_aot, "_prefetch", {})
+    monkeypatch.setattr(_aot, "_prefetch_folder", None)
+    _aot.start_prefetch(tmp_path)
+    got = []
+    caller = threading.Thread(target=lambda: got.append(_aot._prefetched(tmp_path / "executables" / "second")))
+    caller.start()
+    caller.join(0.2)                 # the call has popped "second" and waits; the thread is still on "first"
+    gate.set()
+    caller.join(10)
+    assert not caller.is_alive() and got == [None]      # a failed read: the call compiles afresh
