@@ -4,6 +4,8 @@ Each pass solves the whitened least squares; between passes every fit term re-es
 its SD from its residuals (its own rule: per model point for markers, scatter about the
 mean for events) and applies a robust weight (Cauchy or Huber, through square-root
 reweighting). Shapes stay fixed across passes, so one compiled solver serves them all.
+At the start of every pass the terms take their per-pass constants from the current laws
+(at_pass_start: the stance term's eq 1 stride length), constant within the pass.
 
 Conditioning (FitSettings.conditioning = "fisher", the default). The residuals are
 whitened, so J^T J at the start of a pass is the Gauss-Newton (Fisher) information of the
