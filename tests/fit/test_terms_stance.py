@@ -145,5 +145,5 @@ def test_left_out_without_its_sd_and_a_negative_sd_is_refused():
     assert start_terms(d, FitSettings(), kinds) == ()
     assert len(start_terms(d, FitSettings(stance_sd_mps=0.1), kinds)) == 1
     assert StanceTerm in TRIAL_TERMS and not StanceTerm.data_term
-    with pytest.raises(InputError, match="stance_sd_mps must be >= 0"):
+    with pytest.raises(InputError, match=r"stance_sd_mps = -0.1; expected a number in \[0, inf\)"):
         FitSettings(stance_sd_mps=-0.1)
