@@ -4,6 +4,8 @@ Each pass solves the whitened least squares; between passes every fit term re-es
 its SD from its residuals (its own rule: per model point for markers, scatter about the
 mean for events) and applies a robust weight (Cauchy or Huber, through square-root
 reweighting). Shapes stay fixed across passes, so one compiled solver serves them all.
+At the start of every pass the terms take their per-pass constants from the current laws
+(at_pass_start: the stance term's eq 1 stride length), constant within the pass.
 
 Conditioning (FitSettings.conditioning = "fisher", the default). The residuals are
 whitened, so J^T J at the start of a pass is the Gauss-Newton (Fisher) information of the
@@ -40,8 +42,9 @@ import optimistix as optx
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit._aot import cached_jit
-from gaitfit.fit._residuals import data_residuals, params_of, residuals
-from gaitfit.fit._terms import reweight_terms
+from gaitfit.fit._params import laws_of
+from gaitfit.fit._residuals import body_of_params, data_residuals, params_of, residuals
+from gaitfit.fit._terms import pass_terms, reweight_terms
 from gaitfit.fit._settings import FitSettings
 
 CONDITIONINGS = ("fisher", "none")
@@ -117,6 +120,13 @@ def reweight(pb, raw, settings: FitSettings):
     return reweight_terms(pb.trials, pb.terms, raw, settings)
 
 
+def at_pass_start(pb, theta):
+    """The problem with its terms' per-pass constants taken from theta's laws (the stance term's
+    eq 1 stride length: gaitfit.fit._terms.StanceTerm), fixed for the pass that starts at theta."""
+    p = params_of(theta, pb)
+    return eqx.tree_at(lambda q: q.terms, pb, pass_terms(pb.trials, pb.terms, laws_of(p), body_of_params(p)))
+
+
 @dataclass(frozen=True)
 class Pass:
     """One IRLS pass: the solver's result code, whether it converged, its steps and seconds."""
@@ -139,6 +149,7 @@ def run_passes(pb, theta, settings: FitSettings):
     passes, bread = [], None
     for k in range(settings.outer_iterations):
         t0 = time.perf_counter()
+        pb = at_pass_start(pb, theta)
         theta, result, steps = solve_pass(theta, pb, settings, last=k + 1 == settings.outer_iterations)
         theta = jax.block_until_ready(theta)
         passes.append(Pass(result, int(steps), time.perf_counter() - t0))
@@ -149,5 +160,5 @@ def run_passes(pb, theta, settings: FitSettings):
     return pb, theta, passes, bread
 
 
-__all__ = ["solve_lm", "solve_lm_whitened", "solve_pass", "whitening", "raw_residuals", "reweight", "run_passes",
+__all__ = ["solve_lm", "solve_lm_whitened", "solve_pass", "whitening", "raw_residuals", "reweight", "run_passes", "at_pass_start",
            "Pass", "CONDITIONINGS"]
