@@ -62,10 +62,28 @@ def planted_profile(skeleton, n_harmonics: int = DEFAULT_HARMONICS) -> JointProf
     return JointProfiles(jnp.deg2rad(jnp.asarray(ang)), jnp.asarray(root))
 
 
-def scale_swing(profile: JointProfiles, k) -> JointProfiles:
-    """The leg joints' excursions about their means (hip, knee, ankle) scaled by k: a longer or shorter stride."""
-    scale = jnp.ones(profile.angle_coef_rad.shape).at[_ROWS, 1:].set(k)
+def scale_swing(profile: JointProfiles, k, ankle_k=None) -> JointProfiles:
+    """The leg joints' excursions about their means (hip, knee, ankle) scaled by k: a longer or shorter stride;
+    ankle_k (default k) scales the ankle's instead."""
+    ks = jnp.stack([jnp.asarray(k, float), jnp.asarray(k, float), jnp.asarray(k if ankle_k is None else ankle_k, float)])
+    scale = jnp.ones(profile.angle_coef_rad.shape).at[_ROWS, 1:].set(ks[:, None])
     return JointProfiles(profile.angle_coef_rad * scale, profile.root_coef_m)
+
+
+def scale_stride(profile: JointProfiles, k, toe_off_rad) -> JointProfiles:
+    """The leg joints' excursions scaled by k (scale_swing), with the push-off of a longer stride (k > 1) kept:
+    the knee's excursion scaled about its toe-off angle instead of its mean (the knee at toe-off kept), and
+    the ankle's about its toe-off angle less the hip's extra extension there (the foot's pitch at toe-off
+    kept). toe_off_rad: (hip, knee, ankle) of `profile` at toe-off (`_toe_off_angles`). A shorter stride
+    (k <= 1) is scale_swing's."""
+    ang = scale_swing(profile, k).angle_coef_rad
+    hip, knee, ankle = (PROFILE_JOINTS.index(j) for j in SWING_JOINTS)
+    mean = profile.angle_coef_rad[:, 0]
+    longer = jnp.maximum(k, 1.0) - 1.0
+    extra_ext = longer * (toe_off_rad[0] - mean[hip])
+    ang = ang.at[knee, 0].add(longer * (mean[knee] - toe_off_rad[1]))
+    ang = ang.at[ankle, 0].add(longer * (mean[ankle] - toe_off_rad[2]) - extra_ext)
+    return JointProfiles(ang, profile.root_coef_m)
 
 
 # The duty factor PLANTED_PROFILE_DEG was solved at (the typical runner at 3 m/s): its foot leaves the belt there.
@@ -97,11 +115,18 @@ def planted_at(skeleton, profile, stride_length_m: float, duty: float) -> tuple[
     """The runner's profile at one speed: retimed to its duty factor, leg excursions scaled so the
     stance sweep equals the belt's travel; returns (profile, scale)."""
     timed = retime(profile, duty)
-    k = swing_scale(skeleton, timed, stride_length_m, duty)
-    return scale_swing(timed, k), k
+    k = swing_scale(skeleton, timed, stride_length_m, duty, stride=True)
+    return scale_stride(timed, k, _toe_off_angles(timed, duty)), k
+
+
+def _toe_off_angles(profile: JointProfiles, duty: float):
+    """The profile's (hip, knee, ankle) angles (rad) at its toe-off, phase duty."""
+    return fourier_basis(jnp.asarray(duty), profile.n_harmonics) @ profile.angle_coef_rad[_ROWS].T
 
 
 _pose_2d = jax.jit(jax.vmap(lambda sk, pr, k, p: pose_points_2d(sk, scale_swing(pr, k), p), in_axes=(None, None, 0, 0)))
+_pose_2d_stride = jax.jit(jax.vmap(lambda sk, pr, k, p, q: pose_points_2d(sk, scale_stride(pr, k, q), p),
+                                   in_axes=(None, None, 0, 0, None)))
 _pose_2d_each = jax.jit(jax.vmap(lambda sk, a, r, p: pose_points_2d(sk, JointProfiles(a, r), p),
                                  in_axes=(None, 0, 0, 0)))
 
@@ -115,9 +140,12 @@ def pivot_steps(heel: np.ndarray, toe: np.ndarray, xp=np):
     return dx, xp.minimum(heel[:, 1], toe[:, 1])
 
 
-def stance_sweep_m(skeleton, profile, duty: float, k: float = 1.0, n: int = 100) -> float:
-    """How far back the right foot's contact point moves relative to the pelvis over phases [0, duty]."""
-    pts = np.asarray(_pose_2d(skeleton, profile, jnp.full(n, k), jnp.linspace(0.0, duty, n)))
+def stance_sweep_m(skeleton, profile, duty: float, k: float = 1.0, n: int = 100, stride: bool = False) -> float:
+    """How far back the right foot's contact point moves relative to the pelvis over phases [0, duty], the
+    excursions scaled by k (scale_stride's way where stride, else scale_swing's)."""
+    ks, phase = jnp.full(n, k), jnp.linspace(0.0, duty, n)
+    pts = np.asarray(_pose_2d_stride(skeleton, profile, ks, phase, _toe_off_angles(profile, duty)) if stride
+                     else _pose_2d(skeleton, profile, ks, phase))
     dx, _ = pivot_steps(pts[:, _IDX["R.heel"]], pts[:, _IDX["R.toe"]])
     return float(-dx.sum())
 
@@ -133,13 +161,14 @@ def stance_slip_m(skeleton, profile, stride_length_m: float, duty: float, n: int
     return float(np.ptp(against_belt)), float(np.ptp(height))
 
 
-def swing_scale(skeleton, profile, stride_length_m: float, duty: float) -> float:
-    """The k of scale_swing whose stance sweep equals the belt's travel, stride_length x duty (bisection)."""
+def swing_scale(skeleton, profile, stride_length_m: float, duty: float, stride: bool = False) -> float:
+    """The k of scale_swing (scale_stride where stride) whose stance sweep equals the belt's travel,
+    stride_length x duty (bisection)."""
     lo, hi = 0.3, 2.5
     target = stride_length_m * duty
     for _ in range(25):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if stance_sweep_m(skeleton, profile, duty, mid) < target else (lo, mid)
+        lo, hi = (mid, hi) if stance_sweep_m(skeleton, profile, duty, mid, stride=stride) < target else (lo, mid)
     return 0.5 * (lo + hi)
 
 
@@ -361,10 +390,12 @@ def _land(pts, foot, t_s, t1, speed):
     if last <= first:
         return
     s = np.linspace(0.0, 1.0, 21)
-    slowest = [(_hermite(x_belt[i], v_belt[i], x_r, u_r, t1 - LANDING_RAMP_S - t_s[i], s)[1].min(), i)
-               for i in range(first, last)]
-    fast = [i for m, i in slowest if m >= MIN_APPROACH_VX_BELT * speed]
-    ka = max(fast) if fast else max(slowest)[1]
+    other = toe if point is heel else heel
+    turn_v = np.gradient(other[:, 0] - point[:, 0], t_s)      # the other end of the foot against the point
+    margin = [(_approach_margin(x_belt[i], v_belt[i], x_r, u_r, t_s[i], t1 - LANDING_RAMP_S - t_s[i], s, t_s, turn_v,
+                                speed), i) for i in range(first, last)]
+    fast = [i for m, i in margin if m >= 0.0]
+    ka = max(fast) if fast else max(margin)[1]
     w = t1 - LANDING_RAMP_S - t_s[ka]
     k = np.arange(ka + 1, k1)
     tau = t1 - t_s[k]
@@ -372,6 +403,16 @@ def _land(pts, foot, t_s, t1, speed):
     want = np.where(tau <= LANDING_RAMP_S, ramp(tau), early)
     up = np.where(tau <= CLEAR_AWAY_S, np.clip(LANDING_DESCENT_MPS * tau - point[k, 1], 0.0, None), 0.0)
     _move_foot(pts, foot, k, np.stack([want - x_belt[k], up], axis=-1))
+
+
+def _approach_margin(x0, v0, x1, v1, t0, w, s, t_s, turn_v, speed):
+    """How far the cubic from (x0, v0) at t0 to (x1, v1) w later stays above the approach's slowest: the landing
+    point above MIN_APPROACH_VX_BELT belt speeds, and the foot's other end (moved with it as one piece, adding
+    its own motion against the point, turn_v) above LANDING_VX_BELT, the speed it meets the belt at (a foot
+    slowing into the strike is never slower before it); m/s, >= 0 where both hold."""
+    v = _hermite(x0, v0, x1, v1, w, s)[1]
+    other = v + np.interp(t0 + s * w, t_s, turn_v)
+    return min(v.min() - MIN_APPROACH_VX_BELT * speed, other.min() - LANDING_VX_BELT * speed)
 
 
 def _hermite(x0, v0, x1, v1, w, s):

@@ -50,16 +50,14 @@ def test_planted_stance_foot_slides_at_most_1_cm(tmp_path):
 
 
 # (seed, belt speed): runners of 1.60-1.90 m with duty factors 0.31-0.37 at 2.5-4 m/s
-# (bench/eval_planted_events.py measures 20 seeds at 3 m/s and 7 at 2.5 and 4 m/s: 32 of 34 within 5 ms).
-# The two xfails are the measured misses. Seed 4 at 3 m/s: marker toe-offs on a toe that rises as slowly as the
+# (bench/eval_planted_events.py --speeds 3,2.5,4 --seeds 20,20,20 is the full measure).
+# The xfail is a measured miss. Seed 4 at 3 m/s: marker toe-offs on a toe that rises as slowly as the
 # real one come +5.2 ms late (median) with 2 mm marker noise (without noise: toe-off +0.3, support -0.1 ms).
-# Seed 1 at 4 m/s: the drawn profile scaled to 4 m/s (excursions x1.52) points the departing foot almost
-# straight down with the leg straight, so the left toe cannot be held to the real toe's 0.3 m/s (it leaves at
-# 0.4-0.53 m/s).
+# Seeds 1 and 19 at 4 m/s (excursions x1.57 and x1.28) missed (-6.2, -6.1 ms) while every joint's excursion
+# was scaled about its mean: the knee straightened and the foot pointed down at toe-off (planting.scale_stride).
 CASES = [(1, 3.0), (5, 3.0), (6, 3.0), (10, 3.0), (11, 3.0), (17, 3.0), (18, 3.0), (1, 2.5), (4, 2.5), (7, 2.5),
-         (3, 4.0), (5, 4.0), (7, 4.0),
-         pytest.param(4, 3.0, marks=pytest.mark.xfail(strict=True, reason="toe-off +5 ms with 2 mm noise: +6.7 ms")),
-         pytest.param(1, 4.0, marks=pytest.mark.xfail(strict=True, reason="left toe leaves at 0.5 m/s: -6.2 ms"))]
+         (3, 4.0), (5, 4.0), (7, 4.0), (1, 4.0), (19, 4.0),
+         pytest.param(4, 3.0, marks=pytest.mark.xfail(strict=True, reason="toe-off +5 ms with 2 mm noise: +6.7 ms"))]
 
 
 @pytest.mark.parametrize(("seed", "speed"), CASES)
