@@ -5,8 +5,9 @@ its contact point travels v t_s = L duty, and the leg joints must sweep the foot
 behind the hip. With one joint-angle profile over phase, the foot moves back at a fixed
 distance per phase, so only one stride length L plants it; real runners lengthen the
 stride by larger joint excursions. The simulator therefore scales the leg joints'
-excursions (hip, knee, ankle about their means; `scale_swing`) at each speed until the
-stance sweep equals the belt's travel (`swing_scale`), starting from a profile designed
+excursions (hip, knee, ankle; `scale_stride`: a longer stride keeps the knee angle and the
+foot's pitch at toe-off) at each speed until the stance sweep equals the belt's travel
+(`swing_scale`), starting from a profile designed
 to plant the foot (`planted_profile`). `plant_offsets` removes what is left: during each
 stance the pelvis is shifted so the lower of heel and toe stays on the belt at y = 0 and
 moves with it (rolling from heel to toe, no sliding); through each flight the pelvis flies a
@@ -62,11 +63,9 @@ def planted_profile(skeleton, n_harmonics: int = DEFAULT_HARMONICS) -> JointProf
     return JointProfiles(jnp.deg2rad(jnp.asarray(ang)), jnp.asarray(root))
 
 
-def scale_swing(profile: JointProfiles, k, ankle_k=None) -> JointProfiles:
-    """The leg joints' excursions about their means (hip, knee, ankle) scaled by k: a longer or shorter stride;
-    ankle_k (default k) scales the ankle's instead."""
-    ks = jnp.stack([jnp.asarray(k, float), jnp.asarray(k, float), jnp.asarray(k if ankle_k is None else ankle_k, float)])
-    scale = jnp.ones(profile.angle_coef_rad.shape).at[_ROWS, 1:].set(ks[:, None])
+def scale_swing(profile: JointProfiles, k) -> JointProfiles:
+    """The leg joints' excursions about their means (hip, knee, ankle) scaled by k: a longer or shorter stride."""
+    scale = jnp.ones(profile.angle_coef_rad.shape).at[_ROWS, 1:].set(k)
     return JointProfiles(profile.angle_coef_rad * scale, profile.root_coef_m)
 
 
@@ -112,8 +111,8 @@ def retime(profile: JointProfiles, duty: float, from_duty: float = DESIGN_DUTY_F
 
 
 def planted_at(skeleton, profile, stride_length_m: float, duty: float) -> tuple[JointProfiles, float]:
-    """The runner's profile at one speed: retimed to its duty factor, leg excursions scaled so the
-    stance sweep equals the belt's travel; returns (profile, scale)."""
+    """The runner's profile at one speed: retimed to its duty factor, leg excursions scaled (scale_stride) so
+    the stance sweep equals the belt's travel; returns (profile, scale)."""
     timed = retime(profile, duty)
     k = swing_scale(skeleton, timed, stride_length_m, duty, stride=True)
     return scale_stride(timed, k, _toe_off_angles(timed, duty)), k
@@ -372,7 +371,8 @@ def _land(pts, foot, t_s, t1, speed):
     """The landing point's fore-aft path against the belt before the strike: the real heel's linear slowing
     over the last LANDING_RAMP_S, joined to the profile's own path by a cubic (`_hermite`) from the latest
     moment (LANDING_RAMP_S + BLEND_S to LANDING_MAX_S before the strike) from which the cubic stays faster than
-    MIN_APPROACH_VX_BELT belt speeds (else the one that keeps its slowest velocity highest): the foot never
+    MIN_APPROACH_VX_BELT belt speeds, and the foot's other end faster than LANDING_VX_BELT (`_approach_margin`;
+    else the one nearest to both): the foot never
     moves with the belt before it touches, and leaves the profile's path as late as it can. Within
     CLEAR_AWAY_S of the strike it comes down onto the belt no slower than LANDING_DESCENT_MPS (never from
     below it)."""
