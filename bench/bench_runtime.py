@@ -47,12 +47,13 @@ class JaxPoseModel:
         import jax
         import jax.numpy as jnp
 
-        from gaitfit.motion import pose_angles, root_position
+        from gaitfit.motion import speed_pose
         from gaitfit.skeleton import planar_points
 
         self._m, self.name = numpy_model, numpy_model.name + " (JAX per frame)"
-        self._angles = jax.jit(lambda p: pose_angles(profile.profile, p))
-        self._root = jax.jit(lambda p: root_position(profile.profile, p))
+        slope = profile.speed_slope
+        self._reference_mps = 0.0 if slope is None else float(slope.reference_speed_mps)
+        self._pose = jax.jit(lambda p, v: speed_pose(profile.profile, slope, p, v))
         self._points = jax.jit(lambda a, r: planar_points(profile.skeleton, a, r))
         self._jnp = jnp
         self.points_m(self.angles_rad(0.1), self.root_xy_m(0.1))       # compile outside the timings
@@ -60,11 +61,14 @@ class JaxPoseModel:
     def __getattr__(self, name):
         return getattr(self._m, name)
 
-    def angles_rad(self, phase):
-        return np.asarray(self._angles(phase))
+    def _speed(self, speed_mps):
+        return self._reference_mps if speed_mps is None else speed_mps
 
-    def root_xy_m(self, phase):
-        return np.asarray(self._root(phase))
+    def angles_rad(self, phase, speed_mps=None):
+        return np.asarray(self._pose(phase, self._speed(speed_mps))[0])
+
+    def root_xy_m(self, phase, speed_mps=None):
+        return np.asarray(self._pose(phase, self._speed(speed_mps))[1])
 
     def points_m(self, angles, root):
         return np.array(self._points(self._jnp.asarray(angles), self._jnp.asarray(root)))
