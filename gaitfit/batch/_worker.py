@@ -55,7 +55,8 @@ def finished_row(out_dir, name: str, digest: str) -> dict | None:
 
 def _fit(row, out: Path, name: str):
     from gaitfit.io.provenance import provenance_inputs
-    from gaitfit.batch._options import fit_with_auto_forms, runner_settings
+    from gaitfit.batch._options import runner_settings
+    from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit._profile import result_to_profile
     from gaitfit.io.trials import load_trial
     from gaitfit.io.markers import load_markers
@@ -69,12 +70,13 @@ def _fit(row, out: Path, name: str):
     load_s = time.perf_counter() - t0
     trials = [t for t, _ in loaded]
     with CompileTimer() as timer:
-        result, choices = fit_with_auto_forms(trials, settings, auto)
+        result, comparison, timing_test = fit_choosing_forms(trials, settings, auto)
     files = [p for t in trials for p in t.sources.values()] + ([row.static] if row.static else [])
     profile = result_to_profile(result, name=name, inputs=provenance_inputs(files),
                                 event_methods=[m for _, m in loaded],
-                                law_form_comparison=choices.pop("law_form_comparison", None))
-    profile.fit.update(choices)
+                                law_form_comparison=comparison)
+    if timing_test is not None:
+        profile.fit["timing_form_choice"] = timing_test.to_dict()
     save_profile(out / PROFILE_FILE, profile)
     return result, profile, load_s, timer
 

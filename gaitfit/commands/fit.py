@@ -19,7 +19,6 @@ import sys
 from gaitfit.io.trials import (  # noqa: F401  (moved to io; names kept here for callers)
     TRIAL_KEYS, VIDEO_SUFFIXES, check_given_speed, load_fit_config, load_trial, parse_trial)
 
-AUTO_FORM = "auto"
 HELP = "fit a runner's gait laws (eq 1-4), skeleton and joint profiles to marker tracks, events and pulses"
 
 
@@ -75,6 +74,7 @@ def load_settings(args):
     """FitSettings: the defaults, the --config file's [fit] table over them, the options over both;
     a bad value's error names the file or the option."""
     from gaitfit.fit import settings_from_dict
+    from gaitfit.fit._select import AUTO_FORM
     settings = settings_from_dict(load_fit_config(args.config), where=f"{args.config}: [fit]")
     form = None if getattr(args, "law_form", None) in (None, AUTO_FORM) else args.law_form
     timing = None if getattr(args, "timing_form", None) in (None, AUTO_FORM) else args.timing_form
@@ -90,7 +90,7 @@ def run(args) -> int:
     import json
 
     from gaitfit.compile_cache import enable_compile_cache
-    from gaitfit.fit import fit
+    from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit._profile import fit_json, result_to_profile
     from gaitfit.io.markers import load_markers
     from gaitfit.io.profile_file import save_profile
@@ -106,22 +106,14 @@ def run(args) -> int:
     loaded = [load_trial(s, markerset_name=args.markerset, static=static, trust_belt_speed=args.trust_belt_speed,
                          allowed_problems=allowed) for s in args.trial]
     trials = [t for t, _ in loaded]
-    comparison, timing_test = None, None
-    if getattr(args, "timing_form", None) == AUTO_FORM:
-        from dataclasses import replace
-
-        from gaitfit.fit._lack_of_fit import timing_form_by_lack_of_fit
-        form, timing_test = timing_form_by_lack_of_fit(trials)
-        settings = replace(settings, timing_form=form)
+    from gaitfit.fit._select import AUTO_FORM, AUTO_FORM_KEYS
+    auto = tuple(k for k in AUTO_FORM_KEYS if getattr(args, k, None) == AUTO_FORM)
     with CompileTimer() as timer:
-        if getattr(args, "law_form", None) == AUTO_FORM:
-            from gaitfit.fit import fit_law_forms
-            result, comparison = fit_law_forms(trials, settings)
-        else:
-            result = fit(trials, settings)
+        result, comparison, timing_test = fit_choosing_forms(trials, settings, auto)
     files = [p for t in trials for p in t.sources.values()] + ([args.static] if args.static else [])
     profile = result_to_profile(result, name=args.name, inputs=provenance_inputs(files),
-                                event_methods=[m for _, m in loaded], law_form_comparison=comparison)
+                                event_methods=[m for _, m in loaded],
+                                law_form_comparison=comparison)
     if timing_test is not None:
         profile.fit["timing_form_choice"] = timing_test.to_dict()
     if allowed:

@@ -9,6 +9,7 @@ from gaitfit.fit._data import events_from_gait_events as events_from_gait_events
 from gaitfit.fit._data import trial_data as trial_data
 from gaitfit.fit._fit import fit as fit
 from gaitfit.fit._result import FitResult as FitResult
+from gaitfit.fit._select import fit_choosing_forms as fit_choosing_forms
 from gaitfit.fit._select import fit_law_forms as fit_law_forms
 from gaitfit.fit._select import information_criteria as information_criteria
 from gaitfit.fit._settings import FitSettings as FitSettings

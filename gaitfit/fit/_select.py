@@ -19,6 +19,8 @@ import numpy as np
 from gaitfit.fit._settings import FitSettings, stride_forms
 
 CRITERIA = ("aic", "bic")
+AUTO_FORM = "auto"                       # law_form / timing_form chosen from the data
+AUTO_FORM_KEYS = ("law_form", "timing_form")
 MIN_GROUP_VARIANCE = 1e-12     # a group fitted exactly does not give an infinite likelihood
 
 
@@ -67,3 +69,20 @@ def fit_law_forms(trials, settings: FitSettings, names=None, *, criterion: str =
     for k in names:
         table[k]["delta_" + criterion] = table[k][criterion] - table[best][criterion]
     return results[best], {"criterion": criterion, "chosen": best, "forms": table}
+
+
+def fit_choosing_forms(trials, settings: FitSettings, auto=()):
+    """(FitResult, eq 1's form comparison or None, eq 3-4's lack-of-fit test or None) with the
+    AUTO_FORM_KEYS in `auto` chosen from the data: eq 3-4's form by the lack-of-fit test of the
+    trials' means (gaitfit.fit._lack_of_fit), then eq 1's by fit_law_forms. What `gaitfit fit
+    --law-form/--timing-form auto` and a manifest's "auto" options do."""
+    timing_test = None
+    if "timing_form" in auto:
+        from gaitfit.fit._lack_of_fit import timing_form_by_lack_of_fit
+        form, timing_test = timing_form_by_lack_of_fit(trials)
+        settings = dataclasses.replace(settings, timing_form=form)
+    if "law_form" not in auto:
+        from gaitfit.fit._fit import fit
+        return fit(trials, settings), None, timing_test
+    result, comparison = fit_law_forms(trials, settings)
+    return result, comparison, timing_test
