@@ -15,8 +15,8 @@ contacts: the reference a real, non-sliding foot gives.
 
 The runtime replays a profile's speed slope (RunnerProfile.speed_slope, gaitfit.motion.speed_pose),
 as the fit defines it. --fit-rbds fits the shared runner first (configs/fit.toml; the first S
-seconds of each trial at a fit rate; optionally with the stance term) and prints the fit's
-marker RMSE with the sliding; --save keeps that profile.
+seconds of each trial; --fit-rate, --stance-sd and --harmonics replace the config's keys) and
+prints the fit's marker RMSE with the sliding; --save keeps that profile.
 Run: .venv/bin/python bench/bench_sliding.py PROFILE.json [...]
      .venv/bin/python bench/bench_sliding.py --fit-rbds --seconds 8 --fit-rate 25 [--stance-sd 0.03 --harmonics 6]
          [--fit-on 252,452] [--save P.json]
@@ -109,12 +109,14 @@ def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None)
     from gaitfit.fit import fit
     from gaitfit.fit._profile import result_to_profile
     warnings.filterwarnings("ignore", category=RuntimeWarning)
-    s = dataclasses.replace(settings(), fit_rate_hz=fit_rate_hz, stance_sd_mps=stance_sd_mps)
-    if n_harmonics:
-        s = dataclasses.replace(s, n_harmonics=n_harmonics)
+    s = settings()                   # configs/fit.toml; an argument given replaces its key
+    s = dataclasses.replace(s, fit_rate_hz=s.fit_rate_hz if fit_rate_hz is None else fit_rate_hz,
+                            stance_sd_mps=s.stance_sd_mps if stance_sd_mps is None else stance_sd_mps,
+                            n_harmonics=n_harmonics or s.n_harmonics)
     trials = load(RBDS, seconds or None)
     res = fit([trials[k] for k in (fit_on or SPEEDS)], s)
-    print(f"fit: {res.status}, {[q.summary()['steps'] for q in res.passes]} LM steps per pass, "
+    print(f"fit ({s.n_harmonics} harmonics, stance_sd_mps {s.stance_sd_mps:g}, {s.fit_rate_hz:g} Hz): {res.status}, "
+          f"{[q.summary()['steps'] for q in res.passes]} LM steps per pass, "
           f"marker RMSE per trial {[round(1000 * t['marker_rmse_all_m'], 2) for t in res.trials]} mm")
     print("eq 1-2 cycle time error (fit - measured mean) per trial: " + ", ".join(
         f"{t['measured']['speed_mps']:.2f} m/s {100 * cycle_error(res, t):+.2f} %" for t in res.trials))
@@ -133,8 +135,10 @@ def main():
     ap.add_argument("profiles", nargs="*")
     ap.add_argument("--fit-rbds", action="store_true", help="fit the shared runner first")
     ap.add_argument("--seconds", type=float, default=0.0, help="with --fit-rbds: the first S s of each trial (0: all)")
-    ap.add_argument("--fit-rate", type=float, default=50.0, help="with --fit-rbds: marker frames at this rate (Hz)")
-    ap.add_argument("--stance-sd", type=float, default=0.0, help="with --fit-rbds: stance_sd_mps (0: no stance term)")
+    ap.add_argument("--fit-rate", type=float, help="with --fit-rbds: marker frames at this rate (Hz; default "
+                    "configs/fit.toml's)")
+    ap.add_argument("--stance-sd", type=float, help="with --fit-rbds: stance_sd_mps (0: no stance term; default "
+                    "configs/fit.toml's)")
     ap.add_argument("--harmonics", type=int, default=0, help="with --fit-rbds: n_harmonics (0: configs/fit.toml's)")
     ap.add_argument("--save", help="with --fit-rbds: write the fitted profile here")
     ap.add_argument("--fit-on", help="with --fit-rbds: the trials to fit, e.g. 252,452 (the replay at 3.5 m/s is then "
@@ -152,7 +156,8 @@ def main():
         prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd, args.harmonics, fit_on)
         if args.save:
             save_profile(args.save, prof)
-        label = f"shared runner, stance SD {args.stance_sd:g}" + (f", {args.harmonics} harmonics" if args.harmonics else "")
+        label = "shared runner" + (f", stance SD {args.stance_sd:g}" if args.stance_sd is not None else ", configs/fit.toml") + \
+            (f", {args.harmonics} harmonics" if args.harmonics else "")
         print_sliding(label + (f", fit on {args.fit_on}" if args.fit_on else ""), prof)
     for path in map(Path, args.profiles):
         print_sliding(path.name, load_profile(path))
