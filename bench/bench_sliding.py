@@ -156,8 +156,8 @@ def main():
         prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd, args.harmonics, fit_on)
         if args.save:
             save_profile(args.save, prof)
-        label = "shared runner" + (f", stance SD {args.stance_sd:g}" if args.stance_sd is not None else ", configs/fit.toml") + \
-            (f", {args.harmonics} harmonics" if args.harmonics else "")
+        label = "shared runner, configs/fit.toml" + (f", stance SD {args.stance_sd:g}" if args.stance_sd is not None else "") + \
+            (f", {args.harmonics} harmonics" if args.harmonics else "") + (f", {args.fit_rate:g} Hz" if args.fit_rate else "")
         print_sliding(label + (f", fit on {args.fit_on}" if args.fit_on else ""), prof)
     for path in map(Path, args.profiles):
         print_sliding(path.name, load_profile(path))
