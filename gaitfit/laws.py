@@ -46,6 +46,7 @@ from gaitfit import _jax  # noqa: F401
 from gaitfit.checks import MAX_SPEED_MPS, check_positive, check_range
 
 NORMALIZATIONS = ("si", "leg", "height", "froude")
+MIN_LAW_SPEED_MPS = 0.05   # where a replay evaluates eq 1-4 at a stop: no slower speed than this
 DEFAULT_NORMALIZATION = "leg"
 GRAVITY_MPS2 = 9.81
 LAW_ROLES = ("stride", "support", "flight")

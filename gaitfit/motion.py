@@ -17,6 +17,7 @@ from jaxtyping import Array, ArrayLike, Float
 from gaitfit import _jax  # noqa: F401
 from gaitfit.angles import POSE_ANGLES, PROFILE_JOINTS
 from gaitfit.checks import check_positive
+from gaitfit.laws import MIN_LAW_SPEED_MPS, BodySize, GaitLaws, gait_timing
 from gaitfit.skeleton import AnyArray, Skeleton, planar_points
 from gaitfit.dh import dh_points
 
@@ -103,27 +104,64 @@ class JointProfiles(eqx.Module):
         return (self.angle_coef_rad.shape[-1] - 1) // 2
 
 
+SLOPE_GEARINGS = ("stride_length", "speed")   # what a speed slope's offset follows (SpeedSlope)
+
+
+class StrideGearing(eqx.Module):
+    """Gears a speed slope by eq 1's stride length (the profile's own laws and body)."""
+
+    laws: GaitLaws
+    body: BodySize
+
+    def stride_length_m(self, speed_mps: ArrayLike) -> Float[Array, "*speed"]:
+        """Eq 1 in metres at MIN_LAW_SPEED_MPS or faster (as the runtime evaluates it)."""
+        v = jnp.maximum(jnp.asarray(speed_mps, dtype=jnp.float64), MIN_LAW_SPEED_MPS)
+        return gait_timing(self.laws, v, self.body, validate=False).stride_length_m
+
+
 class SpeedSlope(eqx.Module):
     """The profiles' change per m/s of belt speed about a reference speed: at speed v the joint
-    angles and pelvis are those of `profile` plus (v - reference_speed_mps) times those of `slope`
+    angles and pelvis are those of `profile` plus an offset dv(v) times those of `slope`
     (the fit's speed-dependent profile; the runtime and keyframes replay it the same way).
+
+    The offset (speed_offset_mps):
+      gearing None:          dv = v - v_ref
+      gearing StrideGearing: dv = (L_c(v) - L_c(v_ref)) / L_c(v_ref) * v_ref, eq 1's stride length
+                             at v against the reference's, in m/s at the reference cadence.
+    A stance foot sweeps one stride length L_c(v) back per cycle of phase, so the pose that plants
+    it changes with L_c, not with v: eq 1 is not linear in v (the shared runner's local exponent
+    0.89, then 0.72), and a slope geared by v that plants a foot at two speeds leaves it sliding
+    between them. Both offsets agree to first order at v_ref.
     Outside [speed_min_mps, speed_max_mps] (a fitted profile: the speeds it was fitted at) the
     pose is held at the nearest end: a line fitted over 2.5-4.5 m/s says nothing about 0 m/s,
     where a stopping avatar would otherwise extrapolate it."""
 
-    slope: JointProfiles                          # coefficients per m/s (angles rad, pelvis m)
+    slope: JointProfiles                          # coefficients per m/s of dv (angles rad, pelvis m)
     reference_speed_mps: Float[AnyArray, ""] = eqx.field(converter=jnp.asarray)
     speed_min_mps: Float[AnyArray, ""] = eqx.field(default=-np.inf, converter=jnp.asarray)
     speed_max_mps: Float[AnyArray, ""] = eqx.field(default=np.inf, converter=jnp.asarray)
+    gearing: StrideGearing | None = None
+
+    @property
+    def gearing_name(self) -> str:
+        return "speed" if self.gearing is None else "stride_length"
 
 
-def speed_offset_mps(slope: SpeedSlope | None, speed_mps: ArrayLike, *, xp=jnp):
-    """clip(v, speed_min, speed_max) - v_ref (0 without a slope): the factor of the slope's profile at speed v."""
+def speed_offset_mps(slope: SpeedSlope | None, speed_mps: ArrayLike):
+    """dv(v) (SpeedSlope), at v clipped to the slope's speed range (0 without a slope): the factor
+    of the slope's profile at speed v."""
     if slope is None:
-        return xp.zeros_like(xp.asarray(speed_mps, dtype=xp.float64))
-    v = xp.clip(xp.asarray(speed_mps, dtype=xp.float64), xp.asarray(slope.speed_min_mps, dtype=xp.float64),
-                xp.asarray(slope.speed_max_mps, dtype=xp.float64))
-    return v - xp.asarray(slope.reference_speed_mps, dtype=xp.float64)
+        return jnp.zeros_like(jnp.asarray(speed_mps, dtype=jnp.float64))
+    v = jnp.clip(jnp.asarray(speed_mps, dtype=jnp.float64), slope.speed_min_mps, slope.speed_max_mps)
+    v_ref = jnp.asarray(slope.reference_speed_mps, dtype=jnp.float64)
+    return v - v_ref if slope.gearing is None else stride_geared_offset(v, v_ref, slope.gearing.stride_length_m)
+
+
+def stride_geared_offset(speed_mps, reference_speed_mps, stride_length_m):
+    """(L_c(v) - L_c(v_ref)) / L_c(v_ref) * v_ref: a stride-geared slope's offset in m/s, with
+    stride_length_m(v) eq 1 in metres (any array library: the runtime calls it on floats)."""
+    l_ref = stride_length_m(reference_speed_mps)
+    return (stride_length_m(speed_mps) - l_ref) / l_ref * reference_speed_mps
 
 
 def speed_pose(profile: JointProfiles, slope: SpeedSlope | None, phase: ArrayLike, speed_mps: ArrayLike):

@@ -120,5 +120,5 @@ def build_problem(data, settings, has_pulses):
     base, free_idx, v_ref, laws_like = jax.device_put((flatten_np(start), free_idx, np.float64(v_ref),
                                                        jax.tree.map(lambda x: np.zeros(np.shape(x)), start.laws)))
     pb = Problem(base, free_idx, tuple(data), tuple(start_terms(d, settings) for d in data), body,
-                 (GaussianPrior(mean, scale), hinge), v_ref, laws_like, shape)
+                 (GaussianPrior(mean, scale), hinge), v_ref, laws_like, shape, settings.speed_slope_gearing)
     return pb, start, free, param_names(start, [d.name for d in data])

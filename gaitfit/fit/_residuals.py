@@ -20,7 +20,7 @@ from jaxtyping import Array
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit.laws import BodySize, GaitLaws, gait_timing
-from gaitfit.motion import SpeedSlope, speed_pose
+from gaitfit.motion import SpeedSlope, StrideGearing, speed_pose
 from gaitfit.skeleton import planar_points
 from gaitfit.fit._terms import TrialState
 from gaitfit.fit._params import FitParams, laws_of, profile_of, skeleton_of, slope_of, template, unflatten
@@ -38,6 +38,8 @@ class Problem(eqx.Module):
     v_ref_mps: Array
     laws_like: GaitLaws          # the law forms (zeros): how the flat vector's law entries unflatten
     shape: tuple = eqx.field(static=True)   # (n_harmonics, n_trials, n_drift)
+    slope_gearing: str = eqx.field(static=True, default="stride_length")   # FitSettings.speed_slope_gearing
+    gearing: StrideGearing | None = None   # by stride length: eq 1 at the pass's start (gaitfit.fit._solve.at_pass_start)
 
 
 def params_of(theta, pb: Problem) -> FitParams:
@@ -78,6 +80,21 @@ def drift_basis(d, n_drift: int):
     return jnp.sin(jnp.pi * u[:, None] * jnp.arange(1, n_drift + 1, dtype=u.dtype))
 
 
+def speed_slope_of(p: FitParams, pb: Problem) -> SpeedSlope:
+    """The profile's speed slope at parameters p, geared by pb.slope_gearing (gaitfit.motion.SpeedSlope).
+    By stride length: eq 1 as the pass started (pb.gearing), constant within the pass, so that the
+    markers do not pull eq 1 through the gearing (eq 1 is fitted to the strides); before any pass,
+    eq 1 of p's laws and skeleton."""
+    if pb.slope_gearing != "stride_length":
+        return SpeedSlope(slope_of(p), pb.v_ref_mps)
+    return SpeedSlope(slope_of(p), pb.v_ref_mps, gearing=gearing_of(p) if pb.gearing is None else pb.gearing)
+
+
+def gearing_of(p: FitParams) -> StrideGearing:
+    """Eq 1 of p's laws and skeleton, the gear of a speed slope geared by stride length."""
+    return StrideGearing(laws_of(p), body_of_params(p))
+
+
 def predict_points(p: FitParams, k: int, d, pb: Problem, phase):
     """[time, point, 2] predicted sagittal positions of trial k's observed model points."""
     return predict_model_points(p, k, d, pb, phase)[:, d.point_idx, :]
@@ -85,7 +102,7 @@ def predict_points(p: FitParams, k: int, d, pb: Problem, phase):
 
 def predict_model_points(p: FitParams, k: int, d, pb: Problem, phase):
     """[time, point, 2] predicted sagittal positions of every model point (MODEL_POINTS) in trial k."""
-    angles, root = speed_pose(profile_of(p), SpeedSlope(slope_of(p), pb.v_ref_mps), phase, d.v_mps)
+    angles, root = speed_pose(profile_of(p), speed_slope_of(p, pb), phase, d.v_mps)
     root = root + p.offset_m[k]
     if p.position_drift_m.shape[1]:
         wander = drift_basis(d, p.position_drift_m.shape[1]) @ p.position_drift_m[k]

@@ -45,6 +45,9 @@ class FitSettings:
     clock_prior_sd_s: float = 0.1
     speed_dependent_profile: bool = False  # joint profiles linear in speed (several speeds only)
     slope_prior_sd_deg: float = 10.0     # per m/s, for the speed-dependent profile
+    speed_slope_gearing: str = "stride_length"  # what the speed-dependent profile follows: eq 1's stride
+                                         # length ("stride_length") or the belt speed ("speed");
+                                         # gaitfit.motion.SpeedSlope
     pulse_speed_window_s: float = 0.2    # centred window of the belt speed from pulses
     trial_cadence_sd: float = 0.0        # >0: each trial's cadence may leave eq 1-2 by this relative SD
     stance_sd_mps: float = 0.0           # >0: a stance foot's contact point moves with the belt, SD of its
@@ -52,6 +55,7 @@ class FitSettings:
 
     def __post_init__(self):
         from gaitfit.laws import NORMALIZATIONS
+        from gaitfit.motion import SLOPE_GEARINGS
         _check_types(self)
         if self.normalization not in NORMALIZATIONS:
             raise InputError(f"fit settings: normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
@@ -60,6 +64,9 @@ class FitSettings:
         timing_form_classes(self.timing_form)
         if self.robust_loss not in ("cauchy", "huber", "none"):
             raise InputError(f"fit settings: robust_loss = {self.robust_loss!r}; expected cauchy, huber or none")
+        if self.speed_slope_gearing not in SLOPE_GEARINGS:
+            raise InputError(f"fit settings: speed_slope_gearing = {self.speed_slope_gearing!r}; "
+                             f"expected one of {SLOPE_GEARINGS}")
         if self.conditioning not in ("fisher", "none"):
             raise InputError(f"fit settings: conditioning = {self.conditioning!r}; expected fisher or none")
         _check_ranges(self)

@@ -5,7 +5,7 @@ its SD from its residuals (its own rule: per model point for markers, scatter ab
 mean for events) and applies a robust weight (Cauchy or Huber, through square-root
 reweighting). Shapes stay fixed across passes, so one compiled solver serves them all.
 At the start of every pass the terms take their per-pass constants from the current laws
-(at_pass_start: the stance term's eq 1 stride length), constant within the pass.
+(at_pass_start: the stance term's eq 1 stride length, the speed slope's gear), constant within the pass.
 
 Conditioning (FitSettings.conditioning = "fisher", the default). The residuals are
 whitened, so J^T J at the start of a pass is the Gauss-Newton (Fisher) information of the
@@ -43,7 +43,7 @@ import optimistix as optx
 from gaitfit import _jax  # noqa: F401
 from gaitfit._aot import cached_jit
 from gaitfit.fit._params import laws_of
-from gaitfit.fit._residuals import body_of_params, data_residuals, params_of, residuals
+from gaitfit.fit._residuals import body_of_params, data_residuals, gearing_of, params_of, residuals
 from gaitfit.fit._terms import pass_terms, reweight_terms
 from gaitfit.fit._settings import FitSettings
 
@@ -121,10 +121,14 @@ def reweight(pb, raw, settings: FitSettings):
 
 
 def at_pass_start(pb, theta):
-    """The problem with its terms' per-pass constants taken from theta's laws (the stance term's
-    eq 1 stride length: gaitfit.fit._terms.StanceTerm), fixed for the pass that starts at theta."""
+    """The problem with its per-pass constants taken from theta's laws (the stance term's eq 1
+    stride length: gaitfit.fit._terms.StanceTerm; the speed slope's gear:
+    gaitfit.fit._residuals.speed_slope_of), fixed for the pass that starts at theta."""
     p = params_of(theta, pb)
-    return eqx.tree_at(lambda q: q.terms, pb, pass_terms(pb.trials, pb.terms, laws_of(p), body_of_params(p)))
+    pb = eqx.tree_at(lambda q: q.terms, pb, pass_terms(pb.trials, pb.terms, laws_of(p), body_of_params(p)))
+    if pb.slope_gearing != "stride_length":
+        return pb
+    return eqx.tree_at(lambda q: q.gearing, pb, gearing_of(p), is_leaf=lambda x: x is None)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Profile files: a RunnerProfile as versioned JSON, validated on load, written atomically.
 
-    {"format": "gaitfit-profile", "format_version": 2, "gaitfit_version": "0.1.0", "name": ...,
+    {"format": "gaitfit-profile", "format_version": 3, "gaitfit_version": "0.1.0", "name": ...,
      "laws": {"normalization": "leg",
               "stride": {"form": "power", "a":.., "b":..},
               "support": {"form": "linear_in_cycle", "per_cycle":.., "offset":..},
@@ -8,15 +8,18 @@
      "skeleton": {"lengths_m": {segment: m, ...}, "hip_half_width_m":.., "shoulder_half_width_m":..,
                   "heel_back_m":.., "heel_down_m":..},
      "profile": {"angle_coef_deg": {joint: [c0, a1, b1, ...], ...}, "root_coef_m": [[x...], [y...]],
-                 "speed_slope": {"reference_speed_mps":.., "angle_coef_deg_per_mps": {joint: [...]},
+                 "speed_slope": {"reference_speed_mps":.., "gearing": "stride_length" | "speed",
+                                 "angle_coef_deg_per_mps": {joint: [...]},
                                  "root_coef_m_per_mps": [[...], [...]]}},   (optional)
      "fit": {...}, "provenance": {...}}
 
 Each law is stored as its form's name (gaitfit.laws.LAW_FORMS) and the form's coefficients.
 Version 1 files (laws as the flat a, b, c1, c0, d1, d0 of the paper's forms) are still read.
 The optional speed slope (gaitfit.motion.SpeedSlope: the profile at speed v is the profile plus
-(v - reference) x the slope) is replayed by the runtime; files written before it kept the slope
-in fit.profile_slope_per_mps, which is read as the same.
+dv(v) x the slope) is replayed by the runtime. Its "gearing" says what dv follows: "stride_length"
+(eq 1 of the file's own laws and skeleton) or "speed" (v - reference). Version 3 added it; older
+files (and files without it) are geared by speed, as they were written; files written before the
+speed slope had its own place kept it in fit.profile_slope_per_mps, which is read as the same.
 """
 from __future__ import annotations
 
@@ -32,14 +35,14 @@ from gaitfit.errors import InputError
 from gaitfit.io.profile_checks import speed_range_mps, validate_profile
 from gaitfit.io.text import read_text
 from gaitfit.io.atomic import write_atomic
-from gaitfit.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, GaitLaws
-from gaitfit.motion import JointProfiles, SpeedSlope
+from gaitfit.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, BodySize, GaitLaws
+from gaitfit.motion import SLOPE_GEARINGS, JointProfiles, SpeedSlope, StrideGearing
 from gaitfit.profile import RunnerProfile
 from gaitfit.skeleton import SEGMENTS, skeleton_from_lengths
 
 FORMAT = "gaitfit-profile"
-FORMAT_VERSION = 2
-READABLE_VERSIONS = (1, 2)
+FORMAT_VERSION = 3
+READABLE_VERSIONS = (1, 2, 3)
 SLOPE_SUFFIX = "_per_mps"
 SKELETON_EXTRAS = ("hip_half_width_m", "shoulder_half_width_m", "heel_back_m", "heel_down_m")
 
@@ -67,7 +70,7 @@ def _slope_to_dict(slope: SpeedSlope | None) -> dict:
     lo, hi = float(slope.speed_min_mps), float(slope.speed_max_mps)
     held = {"speed_range_mps": [lo, hi]} if np.isfinite(lo) and np.isfinite(hi) else {}
     return {"speed_slope": {"reference_speed_mps": float(slope.reference_speed_mps), **held,
-                            **_series_to_dict(slope.slope, SLOPE_SUFFIX)}}
+                            "gearing": slope.gearing_name, **_series_to_dict(slope.slope, SLOPE_SUFFIX)}}
 
 
 def laws_to_dict(laws: GaitLaws) -> dict:
@@ -132,8 +135,9 @@ def _profile(d, path) -> JointProfiles:
     return _series(_get(d, "profile", dict, path, ""), path, "profile.", "")
 
 
-def _speed_slope(d, path, base: JointProfiles) -> SpeedSlope | None:
-    """profile.speed_slope, or (files written before it) the fit's profile_slope_per_mps; None without."""
+def _speed_slope(d, path, base: JointProfiles, laws: GaitLaws, body: BodySize) -> SpeedSlope | None:
+    """profile.speed_slope, or (files written before it) the fit's profile_slope_per_mps; None without.
+    Geared by stride length: eq 1 of the file's laws and body (its skeleton's)."""
     pr, fit = d["profile"], d.get("fit") or {}
     if "speed_slope" in pr:
         sl = _get(pr, "speed_slope", dict, path, "profile.")
@@ -149,7 +153,10 @@ def _speed_slope(d, path, base: JointProfiles) -> SpeedSlope | None:
                          f"{tuple(base.angle_coef_rad.shape)} and a reference speed > 0; found "
                          f"{tuple(slope.angle_coef_rad.shape)} and {v_ref!r}")
     lo, hi = _slope_range(pr.get("speed_slope", {}), fit, path)
-    return SpeedSlope(slope, v_ref, lo, hi)
+    gearing = pr.get("speed_slope", {}).get("gearing", "speed")
+    if gearing not in SLOPE_GEARINGS:
+        raise InputError(f"{path}: profile.speed_slope.gearing = {gearing!r:.60}; expected one of {SLOPE_GEARINGS}")
+    return SpeedSlope(slope, v_ref, lo, hi, StrideGearing(laws, body) if gearing == "stride_length" else None)
 
 
 def _slope_range(sl: dict, fit: dict, path) -> tuple[float, float]:
@@ -187,10 +194,11 @@ def profile_from_dict(d: dict, path="<profile>") -> RunnerProfile:
     version = d.get("format_version")
     if version not in READABLE_VERSIONS:
         raise InputError(f"{path}: format_version = {version!r}; this gaitfit reads {READABLE_VERSIONS}")
-    profile = _profile(d, path)
-    return RunnerProfile(_laws(d, path, version), _skeleton(d, path), profile, name=str(d.get("name", "runner")),
+    profile, laws, skeleton = _profile(d, path), _laws(d, path, version), _skeleton(d, path)
+    body = BodySize(skeleton.leg_length_m, skeleton.height_m)
+    return RunnerProfile(laws, skeleton, profile, name=str(d.get("name", "runner")),
                          fit=d.get("fit", {}) or {}, provenance=d.get("provenance", {}) or {},
-                         speed_slope=_speed_slope(d, path, profile))
+                         speed_slope=_speed_slope(d, path, profile, laws, body))
 
 
 def load_profile(path) -> RunnerProfile:

@@ -13,12 +13,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from gaitfit.laws import GaitLaws, evaluate_laws, normalization_units
+from gaitfit.laws import MIN_LAW_SPEED_MPS, GaitLaws, evaluate_laws, normalization_units
 from gaitfit.profile import RunnerProfile
-from gaitfit.motion import angles_from_series, fourier_basis
+from gaitfit.motion import angles_from_series, fourier_basis, stride_geared_offset
 from gaitfit.skeleton import SEGMENTS, chain_points, link_lengths
-
-MIN_LAW_SPEED_MPS = 0.05   # stride length and duty are evaluated at no slower speed than this
 
 
 class _PlainForm:
@@ -41,10 +39,14 @@ def plain_laws(laws: GaitLaws) -> SimpleNamespace:
 def _slope_fields(slope) -> dict:
     if slope is None:
         return {}
+    gear = None
+    if slope.gearing is not None:
+        lu, tu = normalization_units(slope.gearing.laws.normalization, slope.gearing.body)
+        gear = (plain_laws(slope.gearing.laws), float(lu), float(tu))
     return dict(angle_slope_rad=np.asarray(slope.slope.angle_coef_rad, dtype=float),
                 root_slope_m=np.asarray(slope.slope.root_coef_m, dtype=float),
                 reference_speed_mps=float(slope.reference_speed_mps),
-                speed_range_mps=(float(slope.speed_min_mps), float(slope.speed_max_mps)))
+                speed_range_mps=(float(slope.speed_min_mps), float(slope.speed_max_mps)), slope_gearing=gear)
 
 
 @dataclass(frozen=True)
@@ -64,10 +66,11 @@ class RuntimeModel:
     hip_half_width_m: float
     shoulder_half_width_m: float
     link_lengths_m: np.ndarray   # gaitfit.skeleton.LINKS order
-    angle_slope_rad: np.ndarray | None = None   # per m/s about reference_speed_mps (RunnerProfile.speed_slope)
+    angle_slope_rad: np.ndarray | None = None   # per m/s of dv about reference_speed_mps (RunnerProfile.speed_slope)
     root_slope_m: np.ndarray | None = None
     reference_speed_mps: float = 0.0
     speed_range_mps: tuple[float, float] = (-math.inf, math.inf)   # the slope is held outside it
+    slope_gearing: tuple | None = None   # SpeedSlope.gearing: (its laws on plain floats, length unit, time unit)
     _coef_cache: list = field(default_factory=lambda: [None, None, None], repr=False, compare=False)
 
     @classmethod
@@ -102,16 +105,25 @@ class RuntimeModel:
 
     def coef_at(self, speed_mps: float | None) -> tuple[np.ndarray, np.ndarray]:
         """(angle, root) coefficients at a belt speed: gaitfit.motion.speed_pose's profile plus
-        (v - v_ref) x slope, here on the coefficients (the series are linear in them), kept for
-        the last speed asked. None, or a profile without a slope: the profile itself."""
+        dv(v) x slope (gaitfit.motion.speed_offset_mps), here on the coefficients (the series are
+        linear in them), kept for the last speed asked. None, or a profile without a slope: the
+        profile itself."""
         if self.angle_slope_rad is None or speed_mps is None:
             return self.angle_coef_rad, self.root_coef_m
         cache = self._coef_cache
         if cache[0] != speed_mps:
             lo, hi = self.speed_range_mps
-            dv = min(max(float(speed_mps), lo), hi) - self.reference_speed_mps
+            dv = self._speed_offset_mps(min(max(float(speed_mps), lo), hi))
             cache[:] = speed_mps, self.angle_coef_rad + dv * self.angle_slope_rad, self.root_coef_m + dv * self.root_slope_m
         return cache[1], cache[2]
+
+    def _speed_offset_mps(self, v: float) -> float:
+        """gaitfit.motion.speed_offset_mps at a speed already clipped to the slope's range."""
+        v_ref = self.reference_speed_mps
+        if self.slope_gearing is None:
+            return v - v_ref
+        laws, lu, tu = self.slope_gearing
+        return stride_geared_offset(v, v_ref, lambda u: evaluate_laws(laws, max(u, MIN_LAW_SPEED_MPS), lu, tu)[0])
 
     def angles_rad(self, phase: float, speed_mps: float | None = None) -> np.ndarray:
         """POSE_ANGLES (radians) at one phase (and belt speed, for a profile with a speed slope)."""

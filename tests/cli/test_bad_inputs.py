@@ -51,7 +51,8 @@ CONFIGS = {"stance_negative": "stance_sd_mps = -0.03", "stance_string": 'stance_
            "rate_string": 'fit_rate_hz = "25"', "drift_negative": "drift_per_s = -1.0",
            "cadence_sd_negative": "trial_cadence_sd = -0.05", "harmonics_float": "n_harmonics = 2.5",
            "timing_form_unknown": 'timing_form = "bogus"', "law_prior_unknown": "law_prior_sd = {zz = 1.0}",
-           "law_prior_zero": "law_prior_sd = {support_k = 0.0}", "flag_string": 'speed_dependent_profile = "yes"'}
+           "law_prior_zero": "law_prior_sd = {support_k = 0.0}", "flag_string": 'speed_dependent_profile = "yes"',
+           "gearing_unknown": 'speed_slope_gearing = "cadence"'}
 
 
 @pytest.fixture(scope="module")
@@ -219,6 +220,7 @@ CASES = [
         ("law_prior_unknown", ["law_prior_sd.zz", "support_k"]),
         ("law_prior_zero", ["law_prior_sd.support_k = 0.0", "(0, inf)"]),
         ("flag_string", ["speed_dependent_profile = 'yes'", "expected bool"]),
+        ("gearing_unknown", ["speed_slope_gearing = 'cadence'", "stride_length", "speed"]),
     ]],
     # calibrate, live, record, defaults, batch: output paths before the work (no video, device or results needed)
     ("calibrate-out-wrong-extension", lambda w: ["calibrate", "intrinsics", w / "no-video.avi", "--out", w / "c.txt"], 2,

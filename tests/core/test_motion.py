@@ -140,3 +140,22 @@ def test_fourier_series_jvp_equals_autodiff_of_the_basis_product():
     h = jax.jacfwd(jax.grad(lambda ph: jnp.sum(fourier_series(ph, coef) ** 2)))(phase[:3])
     h0 = jax.jacfwd(jax.grad(lambda ph: jnp.sum(plain(ph, coef) ** 2)))(phase[:3])
     np.testing.assert_allclose(h, h0, rtol=1e-10, atol=1e-10)
+
+
+def test_stride_geared_speed_offset_by_hand():
+    """dv(v) = (L_c(v) - L_c(v_ref)) / L_c(v_ref) * v_ref: with L_c = 2 sqrt(v) (SI) and v_ref = 1,
+    dv(4) = (4 - 2) / 2 * 1 = 1 (the speed-geared offset is 3); with b = 1 both gearings agree;
+    outside the slope's range the stride is taken at the nearest end."""
+    from gaitfit.laws import GaitLaws, PowerLaw
+    from gaitfit.motion import JointProfiles, SpeedSlope, StrideGearing, speed_offset_mps
+    zero = JointProfiles(jnp.zeros_like(PROFILE.angle_coef_rad), jnp.zeros_like(PROFILE.root_coef_m))
+    sqrt_law = StrideGearing(GaitLaws(PowerLaw(2.0, 0.5), normalization="si"), BODY)
+    geared = SpeedSlope(zero, 1.0, gearing=sqrt_law)
+    assert float(speed_offset_mps(geared, 4.0)) == pytest.approx(1.0, abs=1e-12)
+    assert float(speed_offset_mps(geared, 1.0)) == pytest.approx(0.0, abs=1e-15)
+    assert float(speed_offset_mps(SpeedSlope(zero, 1.0), 4.0)) == pytest.approx(3.0, abs=1e-15)
+    linear = SpeedSlope(zero, 3.0, gearing=StrideGearing(GaitLaws(PowerLaw(0.7, 1.0), normalization="si"), BODY))
+    for v in (2.0, 3.3, 4.6):
+        assert float(speed_offset_mps(linear, v)) == pytest.approx(v - 3.0, abs=1e-12)
+    held = SpeedSlope(zero, 1.0, 0.5, 2.25, gearing=sqrt_law)
+    assert float(speed_offset_mps(held, 9.0)) == pytest.approx((3.0 - 2.0) / 2.0, abs=1e-12)

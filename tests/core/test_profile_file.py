@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gaitfit.errors import InputError
-from gaitfit.io.profile_file import load_profile, profile_to_dict, save_profile
+from gaitfit.io.profile_file import FORMAT_VERSION, load_profile, profile_to_dict, save_profile
 from gaitfit.profile import paper_default_profile
 from gaitfit.simulate import sample_runner
 from gaitfit.profile import RunnerProfile
@@ -63,7 +63,7 @@ def test_version_1_profiles_are_read_as_the_paper_forms(data_dir):
     assert p.laws.normalization == old["laws"]["normalization"]
     r = sample_runner(3)   # the file was written from this runner
     np.testing.assert_allclose(np.asarray(p.skeleton.lengths_m), np.asarray(r.skeleton.lengths_m), rtol=1e-15)
-    assert profile_to_dict(p)["format_version"] == 2
+    assert profile_to_dict(p)["format_version"] == FORMAT_VERSION
 
 
 def test_a_non_paper_form_round_trips_by_name(tmp_path):
@@ -127,4 +127,29 @@ def test_speed_slope_range_round_trip_and_bad_range_named(tmp_path):
     d["profile"]["speed_slope"]["speed_range_mps"] = [4.5, 2.5]
     (tmp_path / "bad.json").write_text(json.dumps(d))
     with pytest.raises(InputError, match=r"bad\.json.*speed_range_mps"):
+        load_profile(tmp_path / "bad.json")
+
+
+def test_stride_geared_slope_round_trips_and_older_files_read_as_geared_by_speed(tmp_path):
+    """A slope geared by eq 1's stride length is stored by name and geared by the file's own laws
+    and skeleton on load; a version-2 file (no "gearing") is geared by speed, as it was written."""
+    import dataclasses
+    from gaitfit.motion import StrideGearing, speed_offset_mps
+    p = _with_slope()
+    p = dataclasses.replace(p, speed_slope=dataclasses.replace(p.speed_slope, gearing=StrideGearing(p.laws, p.body)))
+    d = profile_to_dict(p)
+    assert d["profile"]["speed_slope"]["gearing"] == "stride_length"
+    q = load_profile(save_profile(tmp_path / "p.json", p))
+    assert q.speed_slope.gearing_name == "stride_length"
+    for v in (2.0, 3.4, 5.0):
+        assert float(speed_offset_mps(q.speed_slope, v)) == pytest.approx(float(speed_offset_mps(p.speed_slope, v)), abs=1e-12)
+    d["format_version"] = 2
+    del d["profile"]["speed_slope"]["gearing"]
+    (tmp_path / "v2.json").write_text(json.dumps(d))
+    old = load_profile(tmp_path / "v2.json")
+    assert old.speed_slope.gearing is None and float(speed_offset_mps(old.speed_slope, 4.4)) == pytest.approx(1.0)
+    d["format_version"] = FORMAT_VERSION
+    d["profile"]["speed_slope"]["gearing"] = "cadence"
+    (tmp_path / "bad.json").write_text(json.dumps(d))
+    with pytest.raises(InputError, match=r"bad\.json: profile\.speed_slope\.gearing = 'cadence'"):
         load_profile(tmp_path / "bad.json")

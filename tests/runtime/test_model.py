@@ -90,17 +90,21 @@ def test_runtime_fast_path_equals_the_core_on_random_profiles(seed):
             (float(t.cycle_time_s), float(t.support_time_s), float(t.flight_time_s)), rel=RANDOM_TOL, abs=RANDOM_TOL)
 
 
+@pytest.mark.parametrize("geared", [False, True], ids=["speed", "stride_length"])
 @pytest.mark.parametrize("seed", range(3))
-def test_runtime_speed_slope_equals_the_core(seed):
-    """With a speed slope the runtime's pose at (phase, speed) is the core's speed_pose (the fit's
-    definition), and the slope really moves it (a runtime ignoring it would fail)."""
+def test_runtime_speed_slope_equals_the_core(seed, geared):
+    """With a speed slope (geared by speed or by eq 1's stride length) the runtime's pose at
+    (phase, speed) is the core's speed_pose (the fit's definition), and the slope really moves it
+    (a runtime ignoring it would fail)."""
     import dataclasses
     from gaitfit.keyframes import keyframe_at
-    from gaitfit.motion import JointProfiles, SpeedSlope, speed_pose
-    base = _random_profile(seed, n_harmonics=2 + seed, form="power")
+    from gaitfit.laws import gait_timing
+    from gaitfit.motion import JointProfiles, SpeedSlope, StrideGearing, speed_pose
+    base = _random_profile(seed, n_harmonics=2 + seed, form="saturating" if seed == 1 else "power")
     rng = np.random.default_rng([seed, 2])
     c = base.profile.angle_coef_rad.shape[1]
-    slope = SpeedSlope(JointProfiles(np.deg2rad(rng.normal(0, 5, (6, c))), rng.normal(0, 0.01, (2, c))), 3.2)
+    slope = SpeedSlope(JointProfiles(np.deg2rad(rng.normal(0, 5, (6, c))), rng.normal(0, 0.01, (2, c))), 3.2,
+                       gearing=StrideGearing(base.laws, base.body) if geared else None)
     profile = dataclasses.replace(base, speed_slope=slope)
     m = RuntimeModel.from_profile(profile)
     for phi, v in zip(rng.uniform(-3, 9, 4), (2.5, 3.2, 4.5, 6.0)):
@@ -112,7 +116,9 @@ def test_runtime_speed_slope_equals_the_core(seed):
         if v != 3.2:
             assert np.max(np.abs(m.angles_rad(phi, v) - m.angles_rad(phi))) > 1e-3
         # hand check: the series are linear in their coefficients
-        by_hand = pose_angles(profile.profile, phi) + (v - 3.2) * pose_angles(slope.slope, phi)
+        stride = lambda u: float(gait_timing(base.laws, u, base.body).stride_length_m)   # noqa: E731
+        dv = (stride(v) - stride(3.2)) / stride(3.2) * 3.2 if geared else v - 3.2
+        by_hand = pose_angles(profile.profile, phi) + dv * pose_angles(slope.slope, phi)
         np.testing.assert_allclose(m.angles_rad(phi, v), np.asarray(by_hand), atol=RANDOM_TOL, rtol=0)
     np.testing.assert_array_equal(m.angles_rad(0.3, None), m.angles_rad(0.3, 3.2))
 
