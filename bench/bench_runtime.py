@@ -152,14 +152,16 @@ class AtSpeed:
         return self._m.points_m(a, root)
 
 
-def sloped_model(profile):
-    """The profile with a speed slope (2 degrees and 1 cm per m/s on every coefficient, about 3 m/s)."""
+def sloped_model(profile, geared: bool = False):
+    """The profile with a speed slope (2 degrees and 1 cm per m/s on every coefficient, about 3 m/s),
+    geared by speed or (geared, as a fit's) by eq 1's stride length."""
     import dataclasses
 
-    from gaitfit.motion import JointProfiles, SpeedSlope
+    from gaitfit.motion import JointProfiles, SpeedSlope, StrideGearing
     from gaitfit.runtime.model import RuntimeModel
     p = profile.profile
-    slope = SpeedSlope(JointProfiles(np.full(p.angle_coef_rad.shape, np.deg2rad(2.0)), np.full(p.root_coef_m.shape, 0.01)), 3.0)
+    slope = SpeedSlope(JointProfiles(np.full(p.angle_coef_rad.shape, np.deg2rad(2.0)), np.full(p.root_coef_m.shape, 0.01)), 3.0,
+                       gearing=StrideGearing(profile.laws, profile.body) if geared else None)
     return RuntimeModel.from_profile(dataclasses.replace(profile, speed_slope=slope))
 
 
@@ -190,7 +192,9 @@ def per_frame(profile, model, n=3000) -> dict:
     for label, m in (("gaitfit numpy", model), ("baseline JAX per frame", JaxPoseModel(profile, model)),
                      ("wave-1 NumPy copy", old), ("gaitfit numpy (again)", model),
                      ("gaitfit numpy, slope, one speed", AtSpeed(sloped, np.array([3.4]))),
-                     ("gaitfit numpy, slope, speed per frame", AtSpeed(sloped, np.linspace(2.0, 5.0, 997)))):
+                     ("gaitfit numpy, slope, speed per frame", AtSpeed(sloped, np.linspace(2.0, 5.0, 997))),
+                     ("gaitfit numpy, stride-geared slope, speed per frame",
+                      AtSpeed(sloped_model(profile, geared=True), np.linspace(2.0, 5.0, 997)))):
         t0 = time.perf_counter()
         for p in phases:
             m.points_m(m.angles_rad(p), m.root_xy_m(p))

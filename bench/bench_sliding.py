@@ -21,6 +21,7 @@ Run: .venv/bin/python bench/bench_sliding.py PROFILE.json [...]
      .venv/bin/python bench/bench_sliding.py --fit-rbds --seconds 8 --fit-rate 25 [--stance-sd 0.03 --harmonics 6]
          [--fit-on 252,452] [--save P.json]
      .venv/bin/python bench/bench_sliding.py --lab [--seconds 8]
+     .venv/bin/python bench/bench_sliding.py P.json --replay-speeds 3,4   (between the fitted speeds)
 """
 from __future__ import annotations
 
@@ -140,7 +141,12 @@ def main():
     ap.add_argument("--fit-on", help="with --fit-rbds: the trials to fit, e.g. 252,452 (the replay at 3.5 m/s is then "
                                      "out of sample); default all three")
     ap.add_argument("--lab", action="store_true", help="both measures on the shared runner's own markers")
+    ap.add_argument("--replay-speeds", help="replay at these belt speeds (m/s, e.g. 3,4: between the fitted ones); "
+                                            "default 2.5,3.5,4.5")
     args = ap.parse_args()
+    global SPEEDS_MPS
+    if args.replay_speeds:
+        SPEEDS_MPS = tuple(float(v) for v in args.replay_speeds.split(","))
     from gaitfit.io.profile_file import load_profile, save_profile
     if args.lab:
         span = f"first {args.seconds:g} s" if args.seconds else "whole trials"

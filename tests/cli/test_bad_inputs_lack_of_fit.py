@@ -73,3 +73,18 @@ def test_the_lab_config_on_the_same_runner_passes_the_checks(tmp_path, capsys):
     s = _settings(out)
     assert all(t["pose_misfit_m"] < s["marker_sd_m"] for t in fit["trials"])
     assert all(t["strike_wander"]["slow_s"] < s["event_sd_s"] for t in fit["trials"])
+    _check_stride_gearing(out)
+
+
+def _check_stride_gearing(path):
+    """The fitted speed slope is geared by eq 1 of the profile's own laws and skeleton (as the fit's
+    residuals were): dv(v) = (L_c(v) - L_c(v_ref)) / L_c(v_ref) * v_ref by gait_timing."""
+    from gaitfit.io.profile_file import load_profile
+    from gaitfit.laws import gait_timing
+    from gaitfit.motion import speed_offset_mps
+    p = load_profile(path)
+    assert json.loads(path.read_text())["profile"]["speed_slope"]["gearing"] == "stride_length"
+    v_ref = float(p.speed_slope.reference_speed_mps)
+    stride = lambda v: float(gait_timing(p.laws, v, p.body).stride_length_m)   # noqa: E731
+    for v in (2.5, 3.1, 4.5):
+        assert float(speed_offset_mps(p.speed_slope, v)) == pytest.approx((stride(v) - stride(v_ref)) / stride(v_ref) * v_ref, abs=1e-12)
