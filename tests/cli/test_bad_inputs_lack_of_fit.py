@@ -74,6 +74,27 @@ def test_the_lab_config_on_the_same_runner_passes_the_checks(tmp_path, capsys):
     assert all(t["pose_misfit_m"] < s["marker_sd_m"] for t in fit["trials"])
     assert all(t["strike_wander"]["slow_s"] < s["event_sd_s"] for t in fit["trials"])
     _check_stride_gearing(out)
+    _check_planted(out)
+
+
+def _check_planted(path):
+    """The config's stance term: the fitted profile, replayed from constant-speed pulses without
+    pinning, slides its stance foot's contact point (gaitfit.contact) under 2 cm per stance at each
+    fitted speed (1.5 cm is the target on the whole trials, bench/bench_sliding.py; this sample's fit
+    slides at most 0.63 / 1.26 / 1.49 cm; without the term 3.84 / 3.37 / 2.71 cm)."""
+    import numpy as np
+    from gaitfit.io.profile_file import load_profile
+    from gaitfit.pulses import PulseLog
+    from gaitfit.runtime.render import replay_frames
+    profile = load_profile(path)
+    for v in (2.5, 3.5, 4.5):
+        n = int(5.0 * v / 0.01)
+        stream, metrics = replay_frames([profile], PulseLog(np.arange(n), np.arange(n) * 0.01 / v, 0.01, source="constant"),
+                                        mode="lt", fps=120.0, pin_feet=False)
+        for _ in stream:
+            pass
+        slides = [s["slide_contact_m"] for s in metrics[0].slide.stances if s["t_start_s"] > 1.0]
+        assert len(slides) >= 8 and max(slides) < 0.02, (v, slides)
 
 
 def _check_stride_gearing(path):
