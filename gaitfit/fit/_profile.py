@@ -7,7 +7,7 @@ from gaitfit import __version__
 from gaitfit.motion import SpeedSlope
 from gaitfit.profile import RunnerProfile
 from gaitfit.fit._params import slope_of
-from gaitfit.fit._residuals import speed_slope_of
+from gaitfit.fit._residuals import gearing_of
 from gaitfit.fit._compare import compare_normalizations
 from gaitfit.fit._report_data import report_data
 from gaitfit.fit._select import information_criteria
@@ -100,7 +100,8 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
     prov = {"gaitfit_version": __version__, "inputs": list(inputs), "settings": s.to_dict(),
             "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
     speeds = [t["measured"]["speed_mps"] for t in result.trials]
-    slope = SpeedSlope(slope_of(p), float(result.problem.v_ref_mps), min(speeds), max(speeds),
-                       speed_slope_of(p, result.problem).gearing) if s.speed_dependent_profile else None
+    gearing = gearing_of(p) if result.problem.slope_gearing == "stride_length" else None   # the profile's own eq 1
+    slope = SpeedSlope(slope_of(p), float(result.problem.v_ref_mps), min(speeds), max(speeds), gearing) \
+        if s.speed_dependent_profile else None
     return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=json_safe(fit),
                          provenance=json_safe(prov), speed_slope=slope)
