@@ -152,6 +152,18 @@ class AtSpeed:
         return self._m.points_m(a, root)
 
 
+def with_harmonics(profile, n_harmonics: int):
+    """The profile's series padded with zero coefficients to n_harmonics (the same pose; the cost
+    of a profile fitted with that many, as configs/fit.toml's 8)."""
+    import dataclasses
+
+    from gaitfit.motion import JointProfiles
+    pad = 2 * n_harmonics + 1 - profile.profile.angle_coef_rad.shape[1]
+    p = profile.profile
+    return dataclasses.replace(profile, profile=JointProfiles(np.pad(np.asarray(p.angle_coef_rad), ((0, 0), (0, pad))),
+                                                              np.pad(np.asarray(p.root_coef_m), ((0, 0), (0, pad)))))
+
+
 def sloped_model(profile, geared: bool = False):
     """The profile with a speed slope (2 degrees and 1 cm per m/s on every coefficient, about 3 m/s),
     geared by speed or (geared, as a fit's) by eq 1's stride length."""
@@ -194,7 +206,9 @@ def per_frame(profile, model, n=3000) -> dict:
                      ("gaitfit numpy, slope, one speed", AtSpeed(sloped, np.array([3.4]))),
                      ("gaitfit numpy, slope, speed per frame", AtSpeed(sloped, np.linspace(2.0, 5.0, 997))),
                      ("gaitfit numpy, stride-geared slope, speed per frame",
-                      AtSpeed(sloped_model(profile, geared=True), np.linspace(2.0, 5.0, 997)))):
+                      AtSpeed(sloped_model(profile, geared=True), np.linspace(2.0, 5.0, 997))),
+                     ("gaitfit numpy, 8 harmonics, stride-geared slope, speed per frame",
+                      AtSpeed(sloped_model(with_harmonics(profile, 8), geared=True), np.linspace(2.0, 5.0, 997)))):
         t0 = time.perf_counter()
         for p in phases:
             m.points_m(m.angles_rad(p), m.root_xy_m(p))
