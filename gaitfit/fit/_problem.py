@@ -119,6 +119,9 @@ def build_problem(data, settings, has_pulses):
     v_ref = float(np.mean([float(np.mean(d.v_mps)) for d in data]))
     base, free_idx, v_ref, laws_like = jax.device_put((flatten_np(start), free_idx, np.float64(v_ref),
                                                        jax.tree.map(lambda x: np.zeros(np.shape(x)), start.laws)))
+    # without a speed-dependent profile the slope is frozen at 0: no gear to evaluate (the residuals
+    # are those of the fit before the gearing, bit for bit)
+    slope_gearing = settings.speed_slope_gearing if settings.speed_dependent_profile else "speed"
     pb = Problem(base, free_idx, tuple(data), tuple(start_terms(d, settings) for d in data), body,
-                 (GaussianPrior(mean, scale), hinge), v_ref, laws_like, shape, settings.speed_slope_gearing)
+                 (GaussianPrior(mean, scale), hinge), v_ref, laws_like, shape, slope_gearing)
     return pb, start, free, param_names(start, [d.name for d in data])
