@@ -19,7 +19,7 @@ seconds of each trial; --fit-rate, --stance-sd and --harmonics replace the confi
 prints the fit's marker RMSE with the sliding; --save keeps that profile.
 Run: .venv/bin/python bench/bench_sliding.py PROFILE.json [...]
      .venv/bin/python bench/bench_sliding.py --fit-rbds --seconds 8 --fit-rate 25 [--stance-sd 0.03 --harmonics 6]
-         [--fit-on 252,452] [--save P.json]
+         [--gearing speed] [--fit-on 252,452] [--save P.json]
      .venv/bin/python bench/bench_sliding.py --lab [--seconds 8]
      .venv/bin/python bench/bench_sliding.py P.json --replay-speeds 3,4   (between the fitted speeds)
 """
@@ -45,11 +45,11 @@ def constant_log(speed_mps: float):
     return PulseLog(np.arange(n), np.arange(n) * DELTA_S_M / speed_mps, DELTA_S_M, source=f"constant {speed_mps} m/s")
 
 
-def sliding(profile, mode: str) -> dict:
+def sliding(profile, mode: str, speeds=SPEEDS_MPS) -> dict:
     """Per speed and measure: stances, mean and max slide (m), first second excluded."""
     from gaitfit.runtime.render import replay_frames
     out = {}
-    for v in SPEEDS_MPS:
+    for v in speeds:
         stream, metrics = replay_frames([profile], constant_log(v), mode=mode, fps=120.0, pin_feet=False)
         for _ in stream:
             pass
@@ -92,16 +92,16 @@ def lab_sliding(seconds) -> dict:
     return out
 
 
-def print_sliding(label, profile):
+def print_sliding(label, profile, speeds=SPEEDS_MPS):
     rmse = profile.fit.get("marker_rmse_all_m")
     head = f"{label:34s}" + (f" marker RMSE {1000 * rmse:5.2f} mm" if rmse is not None else "")
     print(head)
     for mode in ("lt", "exact"):
         print(f"  {mode}:")
-        _print_measures("    ", sliding(profile, mode))
+        _print_measures("    ", sliding(profile, mode, speeds))
 
 
-def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None):
+def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None, gearing=None):
     """The shared runner's joint three-speed fit as a profile (and the fit's step counts)."""
     import dataclasses
     import warnings
@@ -113,7 +113,7 @@ def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None)
     s = settings()                   # configs/fit.toml; an argument given replaces its key
     s = dataclasses.replace(s, fit_rate_hz=s.fit_rate_hz if fit_rate_hz is None else fit_rate_hz,
                             stance_sd_mps=s.stance_sd_mps if stance_sd_mps is None else stance_sd_mps,
-                            n_harmonics=n_harmonics or s.n_harmonics)
+                            n_harmonics=n_harmonics or s.n_harmonics, speed_slope_gearing=gearing or s.speed_slope_gearing)
     trials = load(RBDS, seconds or None)
     res = fit([trials[k] for k in (fit_on or SPEEDS)], s)
     print(f"fit ({s.n_harmonics} harmonics, stance_sd_mps {s.stance_sd_mps:g}, {s.fit_rate_hz:g} Hz): {res.status}, "
@@ -132,6 +132,7 @@ def cycle_error(res, trial) -> float:
 
 
 def main():
+    from gaitfit.motion import SLOPE_GEARINGS
     ap = argparse.ArgumentParser()
     ap.add_argument("profiles", nargs="*")
     ap.add_argument("--fit-rbds", action="store_true", help="fit the shared runner first")
@@ -141,6 +142,8 @@ def main():
     ap.add_argument("--stance-sd", type=float, help="with --fit-rbds: stance_sd_mps (0: no stance term; default "
                     "configs/fit.toml's)")
     ap.add_argument("--harmonics", type=int, default=0, help="with --fit-rbds: n_harmonics (0: configs/fit.toml's)")
+    ap.add_argument("--gearing", choices=SLOPE_GEARINGS,
+                    help="with --fit-rbds: speed_slope_gearing (default configs/fit.toml's)")
     ap.add_argument("--save", help="with --fit-rbds: write the fitted profile here")
     ap.add_argument("--fit-on", help="with --fit-rbds: the trials to fit, e.g. 252,452 (the replay at 3.5 m/s is then "
                                      "out of sample); default all three")
@@ -148,9 +151,7 @@ def main():
     ap.add_argument("--replay-speeds", help="replay at these belt speeds (m/s, e.g. 3,4: between the fitted ones); "
                                             "default 2.5,3.5,4.5")
     args = ap.parse_args()
-    global SPEEDS_MPS
-    if args.replay_speeds:
-        SPEEDS_MPS = tuple(float(v) for v in args.replay_speeds.split(","))
+    speeds = tuple(float(v) for v in args.replay_speeds.split(",")) if args.replay_speeds else SPEEDS_MPS
     from gaitfit.io.profile_file import load_profile, save_profile
     if args.lab:
         span = f"first {args.seconds:g} s" if args.seconds else "whole trials"
@@ -159,14 +160,15 @@ def main():
     print(f"slide per stance, belt frame, no pinning, {DURATION_S:g} s at each speed, 120 fps:")
     if args.fit_rbds:
         fit_on = args.fit_on.split(",") if args.fit_on else None
-        prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd, args.harmonics, fit_on)
+        prof = fit_rbds(args.seconds, args.fit_rate, args.stance_sd, args.harmonics, fit_on, args.gearing)
         if args.save:
             save_profile(args.save, prof)
         label = "shared runner, configs/fit.toml" + (f", stance SD {args.stance_sd:g}" if args.stance_sd is not None else "") + \
-            (f", {args.harmonics} harmonics" if args.harmonics else "") + (f", {args.fit_rate:g} Hz" if args.fit_rate else "")
-        print_sliding(label + (f", fit on {args.fit_on}" if args.fit_on else ""), prof)
+            (f", {args.harmonics} harmonics" if args.harmonics else "") + (f", {args.fit_rate:g} Hz" if args.fit_rate else "") + \
+            (f", geared by {args.gearing}" if args.gearing else "")
+        print_sliding(label + (f", fit on {args.fit_on}" if args.fit_on else ""), prof, speeds)
     for path in map(Path, args.profiles):
-        print_sliding(path.name, load_profile(path))
+        print_sliding(path.name, load_profile(path), speeds)
         print(json.dumps({"profile": str(path)}))
 
 

@@ -21,7 +21,8 @@ from eval_rbds import settings  # noqa: E402
 from gaitfit.fit import Trial, fit  # noqa: E402
 from gaitfit.fit._profile import result_to_profile  # noqa: E402
 from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
-SPEEDS_MPS = (2.5, 3.5, 4.5)
+SPEEDS_MPS = (2.5, 3.5, 4.5)                 # fitted
+REPLAY_SPEEDS_MPS = (2.5, 3.0, 3.5, 4.0, 4.5)   # replayed: the fitted ones and between them
 FITS = (("no term", dict(stance_sd_mps=0.0)), ("speed gear", dict(speed_slope_gearing="speed")), ("stride gear", {}))
 
 
@@ -38,12 +39,11 @@ def trials_of(seed: int) -> list:
 def main():
     seed = int(sys.argv[1]) if len(sys.argv) > 1 else 2
     trials = trials_of(seed)
-    bs.SPEEDS_MPS = (2.5, 3.0, 3.5, 4.0, 4.5)
     for label, kw in FITS:
         s = dataclasses.replace(settings(), drift_per_s=0.0, trial_cadence_sd=0.0, **kw)
         res = fit(trials, s)
         prof = result_to_profile(res)
-        sl = bs.sliding(prof, "lt")
+        sl = bs.sliding(prof, "lt", REPLAY_SPEEDS_MPS)
         print(f"seed {seed} {label:12s}: {res.status}, RMSE {1000 * prof.fit['marker_rmse_all_m']:.2f} mm; slide mean (max) at "
               + " / ".join(f"{v}: {100 * r['contact']['mean_m']:.2f} ({100 * r['contact']['max_m']:.2f})" for v, r in sl.items()),
               flush=True)
