@@ -25,6 +25,11 @@ def coefficient_columns() -> tuple:
     return tuple(dict.fromkeys(names))
 
 
+# gaitfit.fit.FitStatus values: USABLE, a fit whose result counts (progress, gaitfit defaults);
+# FINISHED, a fit that ran to its end, whose stored row a resumed batch keeps (a lack_of_fit runner's
+# fit is deterministic: refitting it gives the same answer)
+USABLE_STATUSES = ("ok", "max_steps")
+FINISHED_STATUSES = USABLE_STATUSES + ("lack_of_fit",)
 FORM_COLUMNS = tuple(f"{r}_form" for r in LAW_ROLES)
 COEFFICIENTS = coefficient_columns()
 ID_COLUMNS = ("runner", "status", "message", "input_hash", "skipped", "n_trials", "speeds_mps", "height_m", "sex")

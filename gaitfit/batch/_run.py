@@ -14,7 +14,7 @@ from pathlib import Path
 
 from gaitfit.batch._hash import input_hash
 from gaitfit.batch._progress import Progress
-from gaitfit.batch._results import write_tables
+from gaitfit.batch._results import USABLE_STATUSES, write_tables
 from gaitfit.batch._worker import finished_row, fit_runner, xla_environment
 
 POLL_S = 0.5
@@ -92,7 +92,7 @@ def run_batch(rows, out_dir, *, scheduler: str | None = None, n_workers: int | N
                     rec = {"runner": row.name, "status": "error", "skipped": False, "n_trials": len(row.trials),
                            "message": f"the task ended with status {fut.status!r} (its worker may have died)"}
                 results[row.name] = rec
-                if rec["status"] in ("ok", "max_steps"):
+                if rec["status"] in USABLE_STATUSES:
                     progress.done += 1
                 else:
                     progress.failed += 1

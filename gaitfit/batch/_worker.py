@@ -14,7 +14,7 @@ import traceback
 from pathlib import Path
 
 from gaitfit.batch._hash import input_hash
-from gaitfit.batch._results import error_row, result_row
+from gaitfit.batch._results import FINISHED_STATUSES, error_row, result_row
 
 RESULT_FILE = "result.json"
 PROFILE_FILE = "profile.json"
@@ -49,7 +49,7 @@ def finished_row(out_dir, name: str, digest: str) -> dict | None:
         row = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    done = row.get("input_hash") == digest and row.get("status") in ("ok", "max_steps")
+    done = row.get("input_hash") == digest and row.get("status") in FINISHED_STATUSES
     return row if done and (path.parent / PROFILE_FILE).is_file() else None
 
 

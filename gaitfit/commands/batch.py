@@ -25,6 +25,7 @@ def add_arguments(p):
 
 def run(args) -> int:
     from gaitfit.batch import run_batch
+    from gaitfit.batch._results import USABLE_STATUSES
     from gaitfit.compile_cache import cache_dir
     from gaitfit.io.manifest import load_manifest
 
@@ -35,7 +36,7 @@ def run(args) -> int:
     cache = None if args.no_compile_cache else cache_dir()
     results = run_batch(rows, args.out, scheduler=args.scheduler, n_workers=args.workers, threads=args.xla_threads,
                         cache=None if cache is None else str(cache))
-    bad = [r for r in results if r["status"] not in ("ok", "max_steps")]
+    bad = [r for r in results if r["status"] not in USABLE_STATUSES]
     print(f"{len(results) - len(bad)} of {len(results)} runners fitted -> {args.out}/results.parquet, results.csv")
     for r in bad:
         print(f"  {r['runner']}: {r['status']}: {r.get('message', '')}")

@@ -51,12 +51,13 @@ def load_runner_data(results: str):
     import numpy as np
 
     from gaitfit.batch import read_table
+    from gaitfit.batch._results import USABLE_STATUSES
     from gaitfit.io.profile_file import load_profile
     from gaitfit.population import RunnerData
     table = _table_path(results)
     runners, norms, forms = [], {}, {}
     for row in read_table(table):
-        if row.get("status") not in ("ok", "max_steps") or not row.get("profile"):
+        if row.get("status") not in USABLE_STATUSES or not row.get("profile"):
             continue
         prof = load_profile(table.parent / row["profile"])
         meas = [t["measured"] for t in prof.fit.get("trials", [])]

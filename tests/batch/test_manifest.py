@@ -67,3 +67,19 @@ def test_auto_forms_are_left_to_each_runner(tmp_path):
     assert input_hash(a) != input_hash(b_as_a)                            # "auto" is not the default form: refit
     with pytest.raises(InputError, match="runner d: options.*timing_form = 'cubic'"):
         runner_settings(d)
+
+
+@pytest.mark.parametrize("status, kept", [("ok", True), ("max_steps", True), ("lack_of_fit", True),
+                                          ("failed", False), ("error", False)])
+def test_a_resumed_batch_keeps_every_fit_that_ran_to_its_end(tmp_path, status, kept):
+    """finished_row: a stored runner with unchanged inputs is skipped when its fit ran to its end, a
+    lack_of_fit one included (its fit is deterministic: refitting gives the same answer); a failed
+    or crashed one is fitted again; another input hash always is."""
+    import json
+    from gaitfit.batch._worker import PROFILE_FILE, RESULT_FILE, finished_row, runner_dir
+    d = runner_dir(tmp_path, "r1")
+    d.mkdir(parents=True)
+    (d / RESULT_FILE).write_text(json.dumps({"runner": "r1", "status": status, "input_hash": "abc"}))
+    (d / PROFILE_FILE).write_text("{}")
+    assert (finished_row(tmp_path, "r1", "abc") is not None) == kept
+    assert finished_row(tmp_path, "r1", "other") is None
