@@ -7,30 +7,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-from functools import lru_cache
-from pathlib import Path
 
 from gaitfit import __version__
+from gaitfit.io.provenance import file_digest
 
 FILE_KEYS = ("pulses", "forces", "events")
-
-
-@lru_cache(maxsize=4096)
-def _file_digest(path: str, size: int, mtime_ns: int) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def file_digest(path) -> str:
-    """SHA-256 of a file ('missing:<name>' when it cannot be read: the fit will say why)."""
-    try:
-        st = Path(path).stat()
-        return _file_digest(str(path), st.st_size, st.st_mtime_ns)
-    except OSError:
-        return f"missing:{Path(path).name}"
 
 
 def _spec_key(spec: str) -> list:

@@ -74,9 +74,7 @@ def _fit(row, out: Path, name: str):
     files = [p for t in trials for p in t.sources.values()] + ([row.static] if row.static else [])
     profile = result_to_profile(result, name=name, inputs=provenance_inputs(files),
                                 event_methods=[m for _, m in loaded],
-                                law_form_comparison=comparison)
-    if timing_test is not None:
-        profile.fit["timing_form_choice"] = timing_test.to_dict()
+                                law_form_comparison=comparison, timing_form_choice=timing_test)
     save_profile(out / PROFILE_FILE, profile)
     return result, profile, load_s, timer
 

@@ -113,9 +113,7 @@ def run(args) -> int:
     files = [p for t in trials for p in t.sources.values()] + ([args.static] if args.static else [])
     profile = result_to_profile(result, name=args.name, inputs=provenance_inputs(files),
                                 event_methods=[m for _, m in loaded],
-                                law_form_comparison=comparison)
-    if timing_test is not None:
-        profile.fit["timing_form_choice"] = timing_test.to_dict()
+                                law_form_comparison=comparison, timing_form_choice=timing_test)
     if allowed:
         profile.provenance["implausible_events_allowed"] = allowed
     out = save_profile(args.out, profile)

@@ -75,8 +75,11 @@ def json_safe(obj):
     return obj
 
 
-def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law_form_comparison=None) -> RunnerProfile:
-    """The profile file's content: laws, skeleton, profile at the reference speed, fit, provenance."""
+def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law_form_comparison=None,
+                      timing_form_choice=None) -> RunnerProfile:
+    """The profile file's content: laws, skeleton, profile at the reference speed, fit, provenance.
+    law_form_comparison, timing_form_choice: what gaitfit.fit.fit_choosing_forms returned beside the
+    result (stored in fit when given)."""
     j = fit_json(result)
     s = result.settings
     p = result.params
@@ -94,6 +97,8 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
            "law_forms": result.laws.form_names(), "information_criteria": information_criteria(result)}
     if law_form_comparison is not None:
         fit["law_form_comparison"] = law_form_comparison
+    if timing_form_choice is not None:
+        fit["timing_form_choice"] = timing_form_choice.to_dict()
     if s.speed_dependent_profile:
         fit["profile_slope_per_mps"] = {"angle_coef_deg": np.rad2deg(np.asarray(p.angle_slope_rad)).tolist(),
                                         "root_coef_m": np.asarray(p.root_slope_m).tolist()}
