@@ -54,6 +54,7 @@ from jaxtyping import Array, Float
 from gaitfit import _jax  # noqa: F401
 from gaitfit.contact import carry_heel
 from gaitfit.laws import BodySize, GaitLaws, gait_timing
+from gaitfit.motion import StrideGearing
 from gaitfit.skeleton import MODEL_POINTS
 
 MIN_MARKER_SD_M = 5e-4
@@ -300,8 +301,9 @@ class StanceTerm(AbstractTerm):
 
 
 def eq1_stride_m(d, laws: GaitLaws, body: BodySize):
-    """[time] eq 1's stride length at the trial's belt speed per frame, m: the replay's phase rate."""
-    return gait_timing(laws, d.v_mps, body, validate=False).stride_length_m
+    """[time] eq 1's stride length at the trial's belt speed per frame, m: the replay's phase rate
+    (gaitfit.motion.StrideGearing's, the runtime's eq 1 in metres)."""
+    return StrideGearing(laws, body).stride_length_m(d.v_mps)
 
 
 def stance_contact_points(d, model_points_m):
@@ -312,10 +314,10 @@ def stance_contact_points(d, model_points_m):
     return jnp.stack([heels[0], p[:, 1], heels[1], p[:, 3]], axis=1)
 
 
-def stance_velocity(d, model_points_m, phase=None, stride_length_m=None):
+def stance_velocity(d, model_points_m, phase, stride_length_m):
     """[interval, STANCE_POINTS, 2] world velocity (m/s) of the feet's contact points between frames.
 
-    With the trial's phase and the laws' stride length per frame: the velocity the profile gives
+    From the trial's phase and the laws' stride length per frame: the velocity the profile gives
     them when replayed (the runtime advances the phase by ds / L_c(v), eq 1-2), i.e. the motion per
     unit of the trial's phase times the laws' phase rate, not the trial's own cadence (which may
     leave eq 1-2: FitSettings.trial_cadence_sd, drift terms)."""
@@ -323,8 +325,6 @@ def stance_velocity(d, model_points_m, phase=None, stride_length_m=None):
     dt = jnp.diff(d.t_s)[:, None, None]
     ds = jnp.diff(d.s_m)[:, None, None]
     belt = (ds / dt) * jnp.asarray([1.0, 0.0])
-    if phase is None:
-        return jnp.diff(p, axis=0) / dt + belt
     inv = 1.0 / stride_length_m
     replay = ds * 0.5 * (inv[1:] + inv[:-1])[:, None, None] / jnp.diff(phase)[:, None, None]
     return jnp.diff(p, axis=0) * replay / dt + belt

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from jaxtyping import Array, Float
 
-from gaitfit.laws import AbstractStrideLaw, gait_timing
+from gaitfit.laws import LAW_FORMS, AbstractStrideLaw, gait_timing
 
 SPEED_MPS = 3.0
 SHORT = 0.97            # eq 1 of the fit: this fraction of the simulated runner's stride length
@@ -73,14 +73,17 @@ def _held_fit():
     from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
     runner = sample_runner(2, planted=True)
     true_m = float(gait_timing(runner.laws, SPEED_MPS, runner.body).stride_length_m)
-    _held_stride_form(SHORT * true_m)
+    form = _held_stride_form(SHORT * true_m)      # defining the class registers it in gaitfit.laws.LAW_FORMS
     sim = simulate_run(runner, SpeedSchedule.constant(SPEED_MPS), duration_s=3.0, seed=2, marker_noise_m=0.002,
                        plant_feet=True)
     trial = Trial(sim.markers.sagittal(), sim.events, belt_speed_mps=SPEED_MPS, name="planted")
     s = FitSettings(outer_iterations=2, fit_rate_hz=25.0, stance_sd_mps=0.05, trial_cadence_sd=0.05,
                     law_form="test_held_stride", law_prior_sd={"a": 1e-5}, normalization="si")
-    res = fit([trial], s)
-    return res, true_m, _midstance_creep_mps(result_to_profile(res))
+    try:
+        res = fit([trial], s)
+        return res, true_m, _midstance_creep_mps(result_to_profile(res))
+    finally:                                      # other tests in this process (auto forms) must not see it
+        LAW_FORMS.pop(form.name, None)
 
 
 def test_planted_at_the_laws_stride_where_the_trials_cadence_leaves_it(held_fit):
