@@ -372,7 +372,8 @@ class CachedJit:
             stats["store_failures"] += 1
         if _max_bytes is not None:
             from gaitfit._aot_prune import prune
-            stats["pruned"] += len(prune(entry_path(self._fun, key).parent, _max_bytes, keep=_used))
+            with contextlib.suppress(OSError):   # the cache never fails a call: an unreadable folder is not pruned
+                stats["pruned"] += len(prune(entry_path(self._fun, key).parent, _max_bytes, keep=_used))
         _span(STORE_EVENT, t0)
 
     def _load(self, key) -> _Entry | None:

@@ -94,8 +94,12 @@ def prune(folder: Path, max_bytes: int, *, keep=(), now: float | None = None) ->
                 break
             if path.name in keep or now - st.st_mtime < MIN_IDLE_S or not _unchanged(path, st):
                 continue
-            with contextlib.suppress(FileNotFoundError):
+            try:
                 path.unlink()
                 removed.append(path)
+            except FileNotFoundError:
+                pass                  # another process removed it: freed all the same
+            except OSError:
+                continue              # not ours to remove (e.g. a shared folder's permissions): still there
             total -= st.st_size
         return removed

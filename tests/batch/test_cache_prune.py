@@ -110,3 +110,21 @@ def test_a_new_entry_past_the_cap_drops_the_oldest_and_a_hit_counts_as_use(tmp_p
     assert b != a and not a.exists()
     again = _probe(tmp_path / "c", 6, max_mb=cap_mb)
     assert again["stats"]["hits"] == 1 and again["stats"]["pruned"] == 0 and again["x"] == second["x"]
+
+
+def test_an_entry_that_cannot_be_removed_is_skipped_not_raised(tmp_path, monkeypatch):
+    """A shared cache may hold another user's entry: removing it fails, and pruning goes on to the next
+    (an entry left is not counted as freed), without the error reaching the user's call."""
+    folder = tmp_path / "executables"
+    paths = _entries(folder, 4)
+    real_unlink = Path.unlink
+
+    def unlink(self, *a, **k):
+        if self.name == paths[0].name:
+            raise PermissionError(13, "Permission denied", str(self))
+        return real_unlink(self, *a, **k)
+
+    monkeypatch.setattr(Path, "unlink", unlink)
+    removed = _aot_prune.prune(folder, max_bytes=250)
+    assert [p.name for p in removed] == [paths[1].name, paths[2].name]     # e0 stays, so two more go
+    assert _names(folder) == [".prune.lock", paths[0].name, paths[3].name]
