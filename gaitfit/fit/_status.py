@@ -133,13 +133,19 @@ def cycle_residual(t_s, residual_m, valid, right_strikes_s, bins: int = POSE_BIN
 
 def pose_misfit(cycles) -> list[float]:
     """Per trial, the RMS (per coordinate) of its cycle_residual minus the trials' mean, over the
-    bins and points every trial has (m); 0 with one trial."""
+    bins and points every compared trial has (m). A trial without a cycle residual (fewer than two
+    strikes) is left out of the comparison and gets 0, so it cannot blank the others; 0 with fewer
+    than two trials to compare."""
     c = np.stack(cycles)
-    seen = np.all(np.isfinite(c), axis=0)
-    if len(cycles) < 2 or not seen.any():
-        return [0.0] * len(cycles)
-    dev = c[:, seen] - c[:, seen].mean(axis=0)
-    return [float(np.sqrt(np.mean(x ** 2))) for x in dev]
+    compared = np.flatnonzero([np.isfinite(x).any() for x in c])
+    out = [0.0] * len(cycles)
+    seen = np.all(np.isfinite(c[compared]), axis=0)
+    if compared.size < 2 or not seen.any():
+        return out
+    dev = c[compared][:, seen] - c[compared][:, seen].mean(axis=0)
+    for k, x in zip(compared, dev):
+        out[k] = float(np.sqrt(np.mean(x ** 2)))
+    return out
 
 
 def _advice(settings, n_trials: int) -> str:

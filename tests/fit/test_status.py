@@ -90,6 +90,9 @@ def test_pose_misfit_by_hand():
     noisy = cycle_residual(t, r + 0.001 * np.random.default_rng(6).standard_normal(r.shape), valid, strikes)
     assert max(pose_misfit([plus, noisy])) < 0.0005
     assert pose_misfit([plus]) == [0.0]
+    # a trial with fewer than two strikes has no cycle residual: it is left out, the others still compared
+    blank = cycle_residual(t, r, valid, strikes[:1])
+    assert pose_misfit([plus, blank, minus]) == pytest.approx([0.02 / np.sqrt(2), 0.0, 0.02 / np.sqrt(2)], rel=0.01)
 
 
 def _checks(slow_s=0.0, p=0.5, pose_m=0.0):
