@@ -156,6 +156,7 @@ def run(args) -> int:
     from gaitfit.io.provenance import provenance_inputs
     from gaitfit.fit._profile import json_safe
     from gaitfit.io.atomic import write_atomic
+    from gaitfit.io.profile_checks import validate_profile
     from gaitfit.io.profile_file import save_profile
     from gaitfit.io.atomic import FOLDER, check_outputs
     from gaitfit.population import fit_population, leave_one_out
@@ -172,6 +173,7 @@ def run(args) -> int:
     profile = default_profile_for(model, runners, height, args.sex, extra)
     profile = type(profile)(profile.laws, profile.skeleton, profile.profile, name=profile.name, fit=profile.fit,
                             provenance=json_safe({"inputs": provenance_inputs([table]), "n_runners": len(runners)}))
+    validate_profile(profile, args.out)       # refused here, not later by every reader (the file is not written)
     out = save_profile(args.out, profile)
     print(f"population defaults from {len(runners)} runners ({norm} normalisation; {_form_list(forms)}) -> {out}")
     for note in extra["support_notes"]:
