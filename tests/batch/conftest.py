@@ -66,7 +66,7 @@ def cohort(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def batch_run(tmp_path_factory, cohort):
-    """The 6 good runners (3 of them fitted with OTHER_FORM) plus 3 corrupt ones through `gaitfit batch`
+    """The 6 good runners (OTHER_FORM_RUNNERS fitted with OTHER_FORM) plus 3 corrupt ones through `gaitfit batch`
     on a 2-worker LocalCluster."""
     work = tmp_path_factory.mktemp("batchrun")
     shutil.copytree(cohort.parent, work / "cohort")

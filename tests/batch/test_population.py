@@ -77,7 +77,7 @@ def test_defaults_command_on_batch_results(batch_run, other_form_runners, tmp_pa
     from gaitfit.laws import gait_timing
     work, _, _ = batch_run
     out = tmp_path / "default.json"
-    # the batch fitted three runners with another eq 3-4 form: refused, naming the runners of each form
+    # the batch fitted OTHER_FORM_RUNNERS with another eq 3-4 form: refused, naming the runners of each form
     assert main(["defaults", str(work / "out"), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "different law forms" in err and "--timing-form" in err and not out.exists()
