@@ -92,7 +92,10 @@ def chosen_forms(law_form: str | None, timing_form: str | None) -> dict:
             raise InputError(f"--law-form {law_form!r}; expected one of {sorted(stride_forms())}")
         chosen["stride"] = law_form
     if timing_form is not None:
-        support, flight = timing_form_classes(timing_form)
+        try:
+            support, flight = timing_form_classes(timing_form)
+        except InputError as exc:          # its message speaks of the fit setting: name the option
+            raise InputError(str(exc).replace("fit settings: timing_form =", "--timing-form", 1)) from None
         chosen |= {"support": support.name, "flight": flight.name}
     return chosen
 

@@ -83,3 +83,16 @@ def test_a_resumed_batch_keeps_every_fit_that_ran_to_its_end(tmp_path, status, k
     (d / PROFILE_FILE).write_text("{}")
     assert (finished_row(tmp_path, "r1", "abc") is not None) == kept
     assert finished_row(tmp_path, "r1", "other") is None
+
+
+def test_defaults_form_options_name_themselves_in_their_errors():
+    """gaitfit defaults --law-form / --timing-form: a bad value is an error naming the option and what
+    it allows (not the fit setting it is read as)."""
+    from gaitfit.commands.defaults import chosen_forms
+    for args, needles in (((None, "bad"), ("--timing-form 'bad'", "inverse_speed+step_closure")),
+                          (("bad", None), ("--law-form 'bad'", "power"))):
+        with pytest.raises(InputError) as err:
+            chosen_forms(*args)
+        assert all(n in str(err.value) for n in needles) and "fit settings" not in str(err.value)
+    assert chosen_forms("power", "inverse_speed+step_closure") == {"stride": "power", "support": "inverse_speed",
+                                                                   "flight": "step_closure"}
