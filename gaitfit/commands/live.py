@@ -3,12 +3,13 @@ from __future__ import annotations
 
 import signal
 
-HELP = "drive the avatar live from a USB HID treadmill (paper's defaults without a profile); Ctrl-C stops"
+HELP = "drive the avatar live from a USB HID or Bluetooth FTMS treadmill (paper's defaults without a profile); Ctrl-C stops"
 
 
 def add_arguments(parser) -> None:
     from gaitfit.checks import number_in
     from gaitfit.commands.replay import add_runtime_arguments
+    from gaitfit.hardware.ftms_reader import add_ftms_arguments
 
     add_runtime_arguments(parser)
     parser.add_argument("--treadmill", default="generic",
@@ -16,6 +17,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--serial", default=None, help="serial number, to pick one of several alike devices")
     parser.add_argument("--replay-reports", metavar="FILE", default=None,
                         help="replay a recorded reports file through the fake transport instead of a USB device")
+    add_ftms_arguments(parser)
     parser.add_argument("--duration", type=number_in(0, 86400, lo_open=True, unit="s"), default=None,
                         help="stop after this many seconds")
     parser.add_argument("--out", default=None, help="also save the session: FILE.csv, FILE.bvh, FILE.glb or FILE.mp4")
@@ -24,9 +26,11 @@ def add_arguments(parser) -> None:
 
 
 def _open_reader(args, config):
+    from gaitfit.hardware.ftms_reader import reader_source
     from gaitfit.hardware.reader import open_reader
 
-    return open_reader(config, serial=args.serial, replay_reports=args.replay_reports)
+    serial, replay = reader_source(config, args)
+    return open_reader(config, serial=serial, replay_reports=replay)
 
 
 def _status(f, source) -> str:

@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-HELP = "record treadmill pulses from a USB HID treadmill into a pulse log, optionally with a camera (Ctrl-C stops)"
+HELP = "record treadmill pulses from a USB HID or Bluetooth FTMS treadmill into a pulse log, optionally with a camera (Ctrl-C stops)"
 
 
 def add_arguments(parser) -> None:
@@ -33,6 +33,8 @@ def add_arguments(parser) -> None:
                              "(testing and demos; format in docs/treadmill.md)")
     parser.add_argument("--save-reports", metavar="FILE", default=None,
                         help="also save every raw HID report (with arrival times) for a later --replay-reports")
+    from gaitfit.hardware.ftms_reader import add_ftms_arguments
+    add_ftms_arguments(parser, record=True)
     parser.add_argument("--progress-interval", type=number_in(0, 3600, lo_open=True, unit="s"), default=0.5,
                         help="seconds between progress lines")
 
@@ -40,8 +42,9 @@ def add_arguments(parser) -> None:
 class _Session:
     """The recorder's side: writes what the reader sends, keeps the live speed, prints progress."""
 
-    def __init__(self, writer, estimator, t0_s: float, reports=None):
+    def __init__(self, writer, estimator, t0_s: float, reports=None, notifications=None):
         self.writer, self.est, self.t0, self.reports = writer, estimator, t0_s, reports
+        self.notifications = notifications            # FTMS: the notification times beside the pulses
         self.unplugged_at, self.gaps, self.events, self.end = None, 0, {}, None
 
     def handle(self, msg) -> None:
@@ -62,6 +65,8 @@ class _Session:
             if self.reports is not None:
                 self.reports.unplug(msg[1], msg[2])
             self.unplugged_at, self.gaps = None, self.gaps + 1
+        elif kind == "notification" and self.notifications is not None:
+            self.notifications.row(*msg[1:])
         elif kind == "events":
             self.events = msg[1]
         elif kind in ("end", "fatal"):
@@ -74,9 +79,16 @@ class _Session:
         return f"{t:7.1f} s  {self.est.pulses:7d} pulses  {speed}  {self.est.distance_m:8.2f} m"
 
 
-def _open_reader(args, config):
+def _open_reader(args, config, t0_s: float = 0.0):
     from gaitfit.errors import InputError
+    from gaitfit.hardware.ftms_reader import open_ftms_reader, reader_source
     from gaitfit.hardware.reader import ReaderProcess, ReaderSpec
+
+    address, replay = reader_source(config, args)
+    if config.transport == "ftms":
+        reader, first = open_ftms_reader(config, address=address, replay_capture=replay, capture=args.capture,
+                                         t0_s=t0_s, live=False)
+        return reader, first[2]
 
     if args.replay_reports:
         from gaitfit.hardware.fake import load_report_script
@@ -92,8 +104,14 @@ def _open_reader(args, config):
     return reader, first[2]
 
 
-def _meta(config, identity: dict, t0_s: float) -> dict:
+def _meta(config, identity: dict, t0_s: float, out=None) -> dict:
     from datetime import datetime, timezone
+
+    if config.transport == "ftms":
+        from gaitfit.hardware.ftms_capture import notifications_path
+        from gaitfit.hardware.ftms_reader import ftms_meta
+
+        return ftms_meta(config, identity, t0_s, notifications_path(out).name)
 
     return {"device": identity, "treadmill": config.name, "clock": "monotonic",
             "clock_source": "time.perf_counter, reports timestamped on arrival"
@@ -108,7 +126,7 @@ def run(args) -> int:
 
     from gaitfit.io.atomic import FOLDER, check_outputs
 
-    check_outputs(args, out=FOLDER if args.camera is not None else (), save_reports=())
+    check_outputs(args, out=FOLDER if args.camera is not None else (), save_reports=(), capture=())
     config = load_treadmill_config(args.treadmill)
     if args.camera is not None:
         folder = Path(args.out)
@@ -122,7 +140,7 @@ def run(args) -> int:
     stop = []
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)   # the spawned reader inherits "ignore"
     try:
-        reader, identity = _open_reader(args, config)
+        reader, identity = _open_reader(args, config, t0)
     finally:
         signal.signal(signal.SIGINT, lambda *_: stop.append("interrupted (Ctrl-C)"))
     camera = None
@@ -146,7 +164,7 @@ def _record(args, config, reader, identity, t0, stop, camera=None) -> int:
     from gaitfit.speed import SpeedEstimator, SpeedSettings
 
     try:
-        writer = PulseLogWriter(args.out, delta_s_m=config.delta_s_m, meta=_meta(config, identity, t0),
+        writer = PulseLogWriter(args.out, delta_s_m=config.delta_s_m, meta=_meta(config, identity, t0, args.out),
                                 overwrite=args.force)
     except BaseException:
         reader.stop()
@@ -159,7 +177,12 @@ def _record(args, config, reader, identity, t0, stop, camera=None) -> int:
 
         ident = {k: v for k, v in identity.items() if k != "path"}
         reports = ReportScriptWriter(args.save_reports, DeviceInfo(**ident), t0)
-    session = _Session(writer, SpeedEstimator(delta_s_m=config.delta_s_m, settings=settings), t0, reports)
+    notifications = None
+    if config.transport == "ftms":
+        from gaitfit.hardware.ftms_capture import NotificationLogWriter, notifications_path
+
+        notifications = NotificationLogWriter(notifications_path(args.out), t0)
+    session = _Session(writer, SpeedEstimator(delta_s_m=config.delta_s_m, settings=settings), t0, reports, notifications)
     tty, reason, next_print = sys.stdout.isatty(), "stopped", t0
     try:
         while session.end is None:
@@ -191,6 +214,8 @@ def _record(args, config, reader, identity, t0, stop, camera=None) -> int:
         writer.close(reason, pulses=session.est.pulses, gaps=session.gaps, report_events=session.events)
         if reports is not None:
             reports.close()
+        if notifications is not None:
+            notifications.close()
     print(("\r" if tty else "") + session.progress(time.perf_counter()), flush=True)
     print(f"{reason}: wrote {writer.rows} rows to {args.out} ({session.gaps} gap(s); "
           f"report events {session.events}); summary: gaitfit pulses {args.out}")

@@ -20,6 +20,8 @@ def add_arguments(p) -> None:
     p.add_argument("--serial", default=None, help="with --treadmill: serial number of the device")
     p.add_argument("--replay-reports", metavar="FILE", default=None,
                    help="with --treadmill: replay a recorded reports file through the fake transport")
+    from gaitfit.hardware.ftms_reader import add_ftms_arguments
+    add_ftms_arguments(p)
     p.add_argument("--port", type=number_in(0, 65535, kind=int), default=None,
                    help="TCP port (default 8765; 0 = any free port)")
     p.add_argument("--host", default=None,
@@ -64,9 +66,11 @@ def _spec(args):
             raise InputError(f"{args.pulses}: needs at least 2 pulses to replay, found {log.t_s.size}")
         return StreamSpec(runners, labels, fps=fps, log=log, realtime=args.realtime)
     from gaitfit.hardware.config import load_treadmill_config
+    from gaitfit.hardware.ftms_reader import reader_source
 
-    return StreamSpec(runners, labels, fps=fps, treadmill=load_treadmill_config(args.treadmill), serial=args.serial,
-                      replay_reports=args.replay_reports)
+    treadmill = load_treadmill_config(args.treadmill)
+    serial, replay = reader_source(treadmill, args)          # an FTMS treadmill: its address and capture
+    return StreamSpec(runners, labels, fps=fps, treadmill=treadmill, serial=serial, replay_reports=replay)
 
 
 def run(args) -> int:

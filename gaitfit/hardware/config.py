@@ -66,6 +66,7 @@ class TreadmillConfig:
     debounce_s: float = 0.0
     infer_dropouts: bool = False
     source: str = ""
+    transport: str = "hid"
 
     def matches(self, info) -> bool:
         """Does a DeviceInfo (from enumeration) belong to this treadmill?"""
@@ -103,7 +104,9 @@ def config_path(name_or_path: str) -> Path:
 
 def load_treadmill_config(name_or_path: str) -> TreadmillConfig:
     path, doc = read_named_toml("treadmills", name_or_path, what="treadmill config")
-    _known(doc, ("name", "description", "match", "report", "belt", "timing"), "top level", path)
+    if doc.get("transport", "hid") != "hid":
+        return _other_transport(path, doc)
+    _known(doc, ("name", "description", "transport", "match", "report", "belt", "timing"), "top level", path)
     match = _known(_table(doc, "match", path), ("vendor_id", "product_id", "serial_number", "usage_page", "usage"), "match", path)
     report = _known(_table(doc, "report", path), [f.name for f in fields(ReportLayout)], "report", path)
     belt = _known(_table(doc, "belt", path), ("delta_s_m",), "belt", path)
@@ -123,6 +126,15 @@ def load_treadmill_config(name_or_path: str) -> TreadmillConfig:
     if not config.delta_s_m > 0:
         raise InputError(f"{path}: [belt] delta_s_m must be > 0 m per pulse, found {config.delta_s_m}")
     return config
+
+
+def _other_transport(path, doc: dict):
+    """A Bluetooth FTMS treadmill (`transport = "ftms"`); anything else is refused by name."""
+    if doc["transport"] != "ftms":
+        raise InputError(f"{path}: transport must be 'hid' (the default) or 'ftms', found {doc['transport']!r}")
+    from gaitfit.hardware.ftms_config import load_ftms_config
+
+    return load_ftms_config(path, doc)
 
 
 def list_treadmill_configs() -> list[TreadmillConfig]:

@@ -175,12 +175,13 @@ def _reader_main(spec: ReaderSpec, queue, stop_event) -> None:
 class ReaderProcess:
     """The reader in its own process (multiprocessing spawn context)."""
 
-    def __init__(self, spec: ReaderSpec):
+    def __init__(self, spec, target=None):
+        """target: the process entry point, _reader_main (HID) by default."""
         import multiprocessing
 
         ctx = multiprocessing.get_context("spawn")
         self.queue, self.stop_event = ctx.Queue(), ctx.Event()
-        self.process = ctx.Process(target=_reader_main, args=(spec, self.queue, self.stop_event),
+        self.process = ctx.Process(target=target or _reader_main, args=(spec, self.queue, self.stop_event),
                                    name="gaitfit-treadmill-reader", daemon=True)
 
     def start(self) -> "ReaderProcess":
@@ -216,8 +217,16 @@ class ReaderProcess:
 
 def open_reader(config, *, serial: str | None = None, replay_reports=None):
     """Start the treadmill reader process and wait for its first message: (reader, first).
-    replay_reports: a fake transport's report script instead of a device (checked first)."""
+    replay_reports: a fake transport's report script instead of a device (checked first).
+    An FTMS config goes to the Bluetooth reader: serial is then its address and
+    replay_reports a capture (the live consumer's display delay applied)."""
     from gaitfit.errors import InputError
+    from gaitfit.hardware.ftms_config import is_ftms
+
+    if is_ftms(config):
+        from gaitfit.hardware.ftms_reader import open_ftms_reader
+
+        return open_ftms_reader(config, address=serial, replay_capture=replay_reports)
     if replay_reports:
         from gaitfit.hardware.fake import load_report_script
         load_report_script(replay_reports)          # fail early on a bad file
