@@ -1,8 +1,9 @@
 """FTMS captures: raw Bluetooth notifications as CSV, written live and replayed with their timing.
 
     # gaitfit ftms capture 1                       <- optional header lines `# key = <JSON>`:
-    # name = "KICKR RUN"                              name, address, rssi, characteristics
+    # name = "KICKR RUN"                              name, address, rssi, characteristics, t0s
     # address = "F0:12:34:56:78:9A"
+    # t0_monotonic_s = 8812.5                      <- the clock time that time_s = 0 stands for
     time_s,uuid,payload_hex                        <- required column line
     0.000000,00002ad4-0000-1000-8000-00805f9b34fb,2c01b0040a00     <- a read (0x2AD4)
     0.981204,00002acd-0000-1000-8000-00805f9b34fb,0400380403000000 <- a notification
@@ -117,11 +118,13 @@ def load_capture(path) -> Capture:
 class CaptureWriter:
     """Append notifications to a capture as they arrive (flushed per row: a crash keeps them)."""
 
-    def __init__(self, path, info: BleDeviceInfo, t0_s: float, characteristics=()):
+    def __init__(self, path, info: BleDeviceInfo, t0_s: float, characteristics=(), recording_t0_s=None):
         self.path, self.t0, self.last_s = Path(path), float(t0_s), 0.0
         self._f = open(self.path, "w", encoding="utf-8", newline="\n")
         head = [MAGIC, f"# name = {json.dumps(info.name)}", f"# address = {json.dumps(info.address)}",
-                f"# rssi = {json.dumps(info.rssi)}"]
+                f"# rssi = {json.dumps(info.rssi)}", f"# t0_monotonic_s = {self.t0!r}"]
+        if recording_t0_s is not None:
+            head.append(f"# pulse_log_t0_monotonic_s = {float(recording_t0_s)!r}")
         if characteristics:
             head.append(f"# characteristics = {json.dumps(sorted(characteristics))}")
         self._f.write("\n".join(head + [COLUMNS]) + "\n")

@@ -35,7 +35,8 @@ from gaitfit.hardware.ftms_pulses import PulsePlacer
 
 POLL_S = 0.1
 BACKOFF_INITIAL_S = 0.05
-BACKOFF_MAX_S = 1.0
+BACKOFF_MAX_S = 0.5
+REPLAY_BACKOFF_S = 0.02    # a replay retries at once: the capture says when the device came back
 
 
 @dataclass(frozen=True)
@@ -45,8 +46,8 @@ class FtmsReaderSpec:
     config: FtmsConfig
     address: str | None = None
     replay_path: str | None = None
-    capture_path: str | None = None       # also write every notification here (CSV)
-    t0_s: float = 0.0                     # the capture's time zero (the recorder's t0)
+    capture_path: str | None = None       # also write every notification here (CSV), times from the reader's start
+    t0_s: float = 0.0                     # the recording's t0 (the capture header keeps both, to line them up)
     time_shift_s: float = 0.0
     backoff_initial_s: float = BACKOFF_INITIAL_S
     backoff_max_s: float = BACKOFF_MAX_S
@@ -158,6 +159,7 @@ def _connect(bus, spec, state, info=None):
 def run_ftms_reader(bus, spec: FtmsReaderSpec, emit, should_stop, *, clock=time.perf_counter, sleep=time.sleep) -> str:
     """Read until should_stop() or the end of a replay; returns why it stopped."""
     state = _State(spec, emit, clock)
+    start_s = clock()
     try:
         link, info, identity = _connect(bus, spec, state)
     except (ConnectionError, InputError) as exc:
@@ -166,7 +168,8 @@ def run_ftms_reader(bus, spec: FtmsReaderSpec, emit, should_stop, *, clock=time.
     if spec.capture_path:
         from gaitfit.hardware.ftms_capture import CaptureWriter
 
-        state.capture = CaptureWriter(spec.capture_path, info, spec.t0_s, link.characteristics())
+        state.capture = CaptureWriter(spec.capture_path, info, start_s, link.characteristics(),
+                                      recording_t0_s=spec.t0_s)
         if isinstance(identity.get("speed_range"), dict):
             r = identity["speed_range"]
             state.capture.row(clock(), SPEED_RANGE_UUID, b"".join(
@@ -250,8 +253,9 @@ def open_ftms_reader(config: FtmsConfig, *, address=None, replay_capture=None, c
         from gaitfit.hardware.ftms_capture import load_capture
 
         load_capture(replay_capture)                  # fail early on a bad file
+    backoff = {"backoff_initial_s": REPLAY_BACKOFF_S, "backoff_max_s": REPLAY_BACKOFF_S} if replay_capture else {}
     spec = FtmsReaderSpec(config, address=address, replay_path=replay_capture, capture_path=capture, t0_s=t0_s,
-                          time_shift_s=config.display_delay_s if live else 0.0)
+                          time_shift_s=config.display_delay_s if live else 0.0, **backoff)
     reader = ReaderProcess(spec, target=_ftms_main).start()
     first = reader.get(timeout_s=config.scan_timeout_s + config.connect_timeout_s + 30.0)
     if first is None or first[0] != "connected":
