@@ -82,7 +82,7 @@ def test_record_refuses_bad_input(tmp_path, capsys):
     assert main(["record", "--replay-reports", "x", "--out", str(tmp_path / "exists.csv")]) == 2
     assert "exists already" in capsys.readouterr().err
     assert main(["record", "--treadmill", "nosuch", "--out", str(tmp_path / "a.csv")]) == 2
-    assert "known: ['generic']" in capsys.readouterr().err
+    assert "known: ['ftms', 'generic']" in capsys.readouterr().err
     (tmp_path / "bad.reports").write_text("# gaitfit reports 1\n# vendor_id = 1\n0.1 unplug\n")
     assert main(["record", "--replay-reports", str(tmp_path / "bad.reports"), "--out", str(tmp_path / "b.csv")]) == 2
     assert "line 3:" in capsys.readouterr().err

@@ -139,3 +139,24 @@ def test_devices_lists_ftms_treadmills_beside_hid(monkeypatch, capsys, tmp_path)
     assert rows == [{"address": "AA:BB:CC:DD:EE:01", "name": "TEST TREADMILL", "rssi": -58,
                      "service_uuids": ["00001826-0000-1000-8000-00805f9b34fb"], "transport": "ftms",
                      "speed_range": {"min_kmh": 1.0, "max_kmh": 20.0, "increment_kmh": 0.1}, "treadmills": ["ftms"]}]
+
+
+def test_sigkill_keeps_every_pulse_placed_up_to_the_last_notification(tmp_path):
+    import os
+    import signal
+    import time
+
+    cap, _ = short_capture(tmp_path / "in.csv", n=30)
+    out = tmp_path / "k.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "gaitfit", "record", "--treadmill", "ftms", "--replay-capture",
+                             str(cap), "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    side = tmp_path / "k.notifications.csv"
+    deadline = time.monotonic() + 90
+    while (not side.exists() or side.read_text().count("\n") < 4) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    last_seq_told = int(side.read_text().splitlines()[-1].split(",")[3])   # this notification's pulses were written first
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
+    log = load_pulse_log(out)
+    assert any("did not stop cleanly" in n for n in log.notes)
+    assert log.seq[-1] >= last_seq_told >= 2 * 300 - 3 and np.all(np.diff(log.seq) == 1)
