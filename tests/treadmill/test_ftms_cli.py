@@ -160,3 +160,10 @@ def test_sigkill_keeps_every_pulse_placed_up_to_the_last_notification(tmp_path):
     log = load_pulse_log(out)
     assert any("did not stop cleanly" in n for n in log.notes)
     assert log.seq[-1] >= last_seq_told >= 2 * 300 - 3 and np.all(np.diff(log.seq) == 1)
+
+
+def test_bleak_is_imported_only_when_bluetooth_is_used():
+    code = ("import sys, gaitfit, gaitfit.cli, gaitfit.hardware.ftms_reader, gaitfit.hardware.ftms_capture; "
+            "gaitfit.cli.build_parser(); print('bleak' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
