@@ -45,6 +45,7 @@ class _Session:
     def __init__(self, writer, estimator, t0_s: float, reports=None, notifications=None):
         self.writer, self.est, self.t0, self.reports = writer, estimator, t0_s, reports
         self.notifications = notifications            # FTMS: the notification times beside the pulses
+        self.told_speed_mps = None
         self.unplugged_at, self.gaps, self.events, self.end = None, 0, {}, None
 
     def handle(self, msg) -> None:
@@ -67,6 +68,7 @@ class _Session:
             self.unplugged_at, self.gaps = None, self.gaps + 1
         elif kind == "notification" and self.notifications is not None:
             self.notifications.row(*msg[1:])
+            self.told_speed_mps = msg[2]              # FTMS: pulses come in bursts; show what the treadmill says
         elif kind == "events":
             self.events = msg[1]
         elif kind in ("end", "fatal"):
@@ -75,6 +77,7 @@ class _Session:
     def progress(self, now_s: float) -> str:
         t = now_s - self.t0
         v = self.est.speed_at(t) if self.est.pulses else float("nan")
+        v = v if self.told_speed_mps is None else self.told_speed_mps
         speed = "  -- m/s" if math.isnan(v) else f"{v:5.2f} m/s"
         return f"{t:7.1f} s  {self.est.pulses:7d} pulses  {speed}  {self.est.distance_m:8.2f} m"
 

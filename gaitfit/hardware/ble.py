@@ -159,6 +159,8 @@ class BleakBus:
     def _guard(self, coro, timeout_s: float):
         try:
             return self.call(coro, timeout_s)
+        except TimeoutError:
+            raise InputError(f"Bluetooth did not answer within {timeout_s:g} s (is bluetoothd hung?)") from None
         except (OSError, self._bleak.exc.BleakError) as exc:
             raise InputError(describe_ble_error(exc)) from None
 

@@ -39,6 +39,7 @@ def test_record_a_replayed_capture_with_a_disconnect_then_replay_what_it_capture
                   tmp_path / "saved.csv", "--progress-interval", "0.5")
     assert rec.returncode == 0, rec.stderr
     assert "replay finished" in rec.stdout and "unplugged" in rec.stderr
+    assert " 3.00 m/s" in rec.stdout                   # progress shows the treadmill's speed, not the bursts
     log = load_pulse_log(out)
     assert log.notes == () and log.meta["treadmill"] == "ftms" and log.meta["pulse_source"] == "ftms"
     assert log.meta["device"]["name"] == "TEST TREADMILL" and log.meta["device"]["speed_range"]["max_kmh"] == 20.0
@@ -56,6 +57,10 @@ def test_record_a_replayed_capture_with_a_disconnect_then_replay_what_it_capture
     assert again.returncode == 0, again.stderr
     b = load_pulse_log(tmp_path / "b.csv")
     assert abs(b.n_pulses - log.n_pulses) <= 3 and len(b.gaps) == 1
+    summary = gaitfit("pulses", out, "--json")         # the ordinary pulse log tools read it unchanged
+    assert summary.returncode == 0, summary.stderr
+    s = json.loads(summary.stdout)
+    assert s["speed_mps"]["mean"] == pytest.approx(3.0, rel=0.01) and s["gaps"]["count"] == 1 and s["notes"] == []
 
 
 def test_live_drives_the_avatar_from_a_capture(tmp_path):
