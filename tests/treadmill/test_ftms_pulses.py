@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitfit.hardware.config import load_treadmill_config
 from gaitfit.hardware.fake import VirtualClock
 from gaitfit.hardware.ftms_capture import CaptureBus, parse_capture
+from gaitfit.hardware.ftms_pulses import PulsePlacer
 from gaitfit.hardware.ftms_reader import FtmsReaderSpec, run_ftms_reader
 from gaitfit.pulses import PulseGap, PulseLog
 
@@ -155,3 +158,34 @@ def test_the_speed_range_goes_into_the_identity():
     ident = msgs[0][2]
     assert ident["speed_range"] == {"min_kmh": 0.5, "max_kmh": 18.0, "increment_kmh": 0.1}
     assert ident["name"] == "TEST TREADMILL" and ident["transport"] == "ftms"
+
+
+def test_records_split_across_notifications_give_the_same_pulses():
+    t = notification_times(np.random.default_rng(), 21)
+    rows = schedule_rows(t, [(0.0, 10.8)])
+    split = []
+    for tt, u, p in rows:                    # part 1: More Data + Total Distance; part 2: the speed alone
+        split += [(tt - 0.01, u, (0x0005).to_bytes(2, "little") + p[4:7]), (tt, u, b"\x00\x00" + p[2:4])]
+    msgs, log = replay(capture_text(split))
+    _, whole = replay(capture_text(rows))
+    assert np.array_equal(log.seq, whole.seq) and np.allclose(log.t_s, whole.t_s)
+    assert events(msgs)["parts"] == 21 and events(msgs)["records"] == 21
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(0.2, 2.0), st.integers(0, 2500)), min_size=2, max_size=12))
+def test_placed_pulses_are_ordered_inside_their_segments_and_count_the_speed_integral(notes):
+    """Speed-only: any speeds (0-25 km/h) at any spacing -> consecutive seq, times inside the
+    notifications' span, never decreasing, and floor(trapezoid / delta_s) pulses."""
+    placer = PulsePlacer(CONFIG.delta_s_m)
+    t = np.cumsum([dt for dt, _ in notes])
+    v = np.array([raw * 0.01 for _, raw in notes]) / 3.6
+    out = [p for ti, vi in zip(t, v) for p in placer.feed(float(ti), float(vi))]
+    seq = np.array([s for s, _ in out], dtype=int)
+    ts = np.array([x for _, x in out])
+    assert np.array_equal(seq, np.arange(seq.size))
+    assert np.all(np.diff(ts) >= 0) and (ts.size == 0 or (ts[0] >= t[0] and ts[-1] <= t[-1]))
+    total_m = float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(t)))
+    assert seq.size == int(np.floor(total_m / CONFIG.delta_s_m + 1e-9))
+    k = np.searchsorted(t, ts, side="left")                   # each pulse inside a segment whose speed is not all 0
+    assert np.all((v[np.maximum(k - 1, 0)] + v[np.minimum(k, len(v) - 1)]) > 0)
