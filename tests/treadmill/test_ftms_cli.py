@@ -95,13 +95,16 @@ def test_options_of_the_other_kind_of_treadmill_are_refused(tmp_path, capsys):
     assert "use --serial, --replay-reports" in capsys.readouterr().err
 
 
-def test_without_bluetooth_record_names_what_is_missing(tmp_path):
-    """This machine's bleak: no adapter, no BlueZ or no permission -> exit 2 and one line saying which."""
+@pytest.mark.parametrize("command", [("record", "--out", "x.csv", "--duration", "1"), ("live", "--duration", "1"),
+                                     ("view", "--port", "0")])
+def test_without_bluetooth_the_commands_name_what_is_missing(tmp_path, command):
+    """This machine's bleak: no adapter, no BlueZ or no permission -> exit 2 and one line saying which
+    (on a machine with Bluetooth and no treadmill in range: that no FTMS treadmill was found)."""
     pytest.importorskip("bleak")
-    res = gaitfit("record", "--treadmill", "ftms", "--out", tmp_path / "x.csv", "--duration", "1")
+    res = gaitfit(command[0], "--treadmill", "ftms", *command[1:], cwd=tmp_path)
     assert res.returncode == 2, res.stdout + res.stderr
     err = res.stderr.strip().splitlines()
-    assert len(err) == 1 and "Traceback" not in res.stderr
+    assert len(err) == 1 and "Traceback" not in res.stderr and err[0].startswith(f"gaitfit {command[0]}: error: ")
     assert any(w in err[0] for w in ("Bluetooth adapter", "BlueZ", "permission", "no FTMS treadmill"))
 
 
