@@ -54,14 +54,15 @@ class PulsePlacer:
         self.last_event: str | None = None
 
     def rebaseline(self) -> None:
-        self._prev, self._d_prev, self._d_ref = None, None, None
+        self._prev, self._d_prev, self._d_ref, self.correction_mps = None, None, None, 0.0
 
     def feed(self, t_s: float, speed_mps: float, distance_m: float | None = None) -> list[tuple[int, float]]:
         """One notification -> the pulses (seq, t_s) between the previous one and this one."""
         self.counts["notifications"] += 1
         prev, self._prev = self._prev, (float(t_s), float(speed_mps))
-        if prev is None or t_s <= prev[0]:
-            self._reference(distance_m, self.position_m)
+        if prev is None or t_s <= prev[0]:           # the first one (or one stamped no later): no travel yet
+            if self._d_ref is None:
+                self._reference(distance_m, self.position_m)
             return []
         t0, v0 = prev
         dt = t_s - t0
