@@ -139,6 +139,12 @@ def run(args) -> int:
         args.out = str(folder / "pulses.csv")
     if Path(args.out).exists() and not args.force:
         raise InputError(f"{args.out}: exists already; choose another --out or add --force")
+    if config.transport == "ftms":
+        from gaitfit.hardware.ftms_capture import notifications_path
+
+        if notifications_path(args.out).exists() and not args.force:
+            raise InputError(f"{notifications_path(args.out)}: exists already (the notification times beside "
+                             f"--out); choose another --out or add --force")
     t0 = time.perf_counter()
     stop = []
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)   # the spawned reader inherits "ignore"

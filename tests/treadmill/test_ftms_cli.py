@@ -175,3 +175,10 @@ def test_bleak_is_imported_only_when_bluetooth_is_used():
             "gaitfit.cli.build_parser(); print('bleak' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_record_does_not_overwrite_a_notification_sidecar(tmp_path, capsys):
+    (tmp_path / "run.notifications.csv").write_text("keep me\n")
+    assert main(["record", "--treadmill", "ftms", "--replay-capture", "none.csv", "--out", str(tmp_path / "run.csv")]) == 2
+    assert "run.notifications.csv: exists already" in capsys.readouterr().err
+    assert (tmp_path / "run.notifications.csv").read_text() == "keep me\n" and not (tmp_path / "run.csv").exists()
