@@ -144,7 +144,7 @@ class _State:
         self.placer.rebaseline()
 
 
-def _connect(bus, spec, state, info=None):
+def _connect(bus, spec, info=None):
     info = info or _find(bus, spec)
     if info is None:
         cfg = spec.config
@@ -161,7 +161,7 @@ def run_ftms_reader(bus, spec: FtmsReaderSpec, emit, should_stop, *, clock=time.
     state = _State(spec, emit, clock)
     start_s = clock()
     try:
-        link, info, identity = _connect(bus, spec, state)
+        link, info, identity = _connect(bus, spec)
     except (ConnectionError, InputError) as exc:
         emit(("fatal", str(exc)))
         return str(exc)
@@ -187,7 +187,7 @@ def _loop(bus, spec, state, link, info, should_stop, sleep) -> str:
     while not should_stop():
         if link is None:
             try:
-                link, _, _ = _connect(bus, spec, state, info)
+                link, _, _ = _connect(bus, spec, info)
                 delay = spec.backoff_initial_s
                 if state.capture is not None:
                     state.capture.row(state.clock(), "connected")
