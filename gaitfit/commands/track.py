@@ -9,7 +9,8 @@ HELP = "track labelled markers in a side-view video (-> CSV or TRC tracks, optio
 def add_arguments(p):
     from gaitfit.checks import number_in
     p.add_argument("video", help="video file (any format OpenCV/FFmpeg reads)")
-    p.add_argument("--markerset", required=True, help="video marker set name (configs/markersets/NAME.toml) or path")
+    p.add_argument("--markerset", help="video marker set name (configs/markersets/NAME.toml) or path "
+                                        "(required without --markerless)")
     p.add_argument("--calibration", help="calibration TOML (gaitfit calibrate): gives metric sagittal coordinates")
     p.add_argument("--labels", help="label CSV marker,frame,x_px,y_px (default: labels from the marker set template)")
     p.add_argument("--out", required=True, help="output tracks: .csv (pixels, metres, filled flags) or .trc")
@@ -18,6 +19,12 @@ def add_arguments(p):
     p.add_argument("--overlay", help="also write an overlay video (.avi) with markers, labels and skeleton")
     p.add_argument("--frame-times", help="frame-time CSV of `gaitfit record --camera` (frames.csv): each frame's "
                                          "capture time on the pulses' clock, instead of frame / fps")
+    p.add_argument("--markerless", action="store_true",
+                   help="no markers: BlazePose joint-centre landmarks (landmark set video_markerless)")
+    p.add_argument("--model", choices=("full", "lite"), default="full",
+                   help="--markerless: BlazePose model, full (default) or lite (faster)")
+    p.add_argument("--roi", metavar="X,Y,W,H", help="--markerless: a box around the runner in the first frame "
+                                                   "(pixels); default: found from motion and the model's pose flag")
 
 
 def _progress(n_total):
@@ -37,6 +44,12 @@ def run(args) -> int:
     from gaitfit.io.atomic import check_outputs
     from gaitfit.vision.video import SUFFIX
     check_outputs(args, out=(".csv", ".trc"), overlay=(SUFFIX,))
+    if args.markerless:
+        from gaitfit.commands._track_markerless import run as run_markerless
+        return run_markerless(args)
+    if not args.markerset:
+        from gaitfit.errors import InputError
+        raise InputError("gaitfit track: give --markerset NAME (marker tracks) or --markerless (no markers)")
     ms = load_video_markerset(args.markerset)
     calib = load_calibration(args.calibration) if args.calibration else None
     with VideoReader(args.video) as r:

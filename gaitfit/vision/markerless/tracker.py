@@ -4,9 +4,10 @@ mediapipe starts (and restarts, when the landmark model's pose flag drops below 
 person detector, which cv2.dnn cannot load. Here the first region comes from, in order:
 - the user's box (`--roi X,Y,W,H`, pixels): a square of side 1.25 x the box's long side on its
   centre, upright;
-- otherwise a search: upright squares on the motion box (where consecutive frames differ,
-  `motion_box`) and, when restarting, on the last region, at a few sizes and shifts; each is
-  scored by the landmark model's own pose flag and the best one above 0.5 is kept.
+- otherwise a search: when restarting, the last region (as it was, and 1.3 x larger, upright),
+  so that the same person is found again; then upright squares on the motion box (where
+  consecutive frames differ, `motion_box`) at a few sizes and shifts. Each candidate is scored
+  by the landmark model's own pose flag and the best one above 0.5 is kept.
 Then every frame's region is the previous frame's `RoiFromLandmarks` (mediapipe's rule). A
 found pose whose region is pushed twice (re-cropped on its own landmarks' region) before the
 first frame's landmarks are kept, so that a rough start box does not cost the first frames.
@@ -75,15 +76,22 @@ class PoseTracker:
         self.last: Roi | None = None
         self.smoother = RoiFromLandmarks(size_px)
 
-    def _search(self, frame_rgb) -> tuple[Landmarks | None, Roi | None]:
+    def _best(self, frame_rgb, rois) -> tuple[Landmarks | None, Roi | None]:
         best, best_roi = None, None
-        for roi in search_rois(self.motion_box, self.size, self.last):
+        for roi in rois:
             lm = self.model.run(frame_rgb, roi)
             if lm.found and (best is None or lm.pose_flag > best.pose_flag):
                 best, best_roi = lm, roi
+        return best, best_roi
+
+    def _search(self, frame_rgb) -> tuple[Landmarks | None, Roi | None]:
+        """The last region first (the same person), then the motion box."""
+        best, roi = self._best(frame_rgb, search_rois(None, self.size, self.last))
+        if best is None:
+            best, roi = self._best(frame_rgb, search_rois(self.motion_box, self.size))
         if best is None:
             return None, None
-        return self._settle(frame_rgb, best, best_roi)
+        return self._settle(frame_rgb, best, roi)
 
     def _settle(self, frame_rgb, lm: Landmarks, roi: Roi) -> tuple[Landmarks, Roi]:
         for _ in range(SETTLE_PASSES):
