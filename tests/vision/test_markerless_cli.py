@@ -1,0 +1,117 @@
+"""End to end: `gaitfit track VIDEO --markerless` on cuts of the shipped real clip, and bad input.
+
+Clips are cut from data/sports2d_walk/walk.mp4 (two people walking in side view, real light)
+into a temporary folder: the first frames as they are, a portrait crop around the walker in
+front, a clip where the walker is replaced by an empty background (leaving the frame), one of
+grey noise (no person).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitfit.cli import main
+from gaitfit.io.video_tracks import load_video_tracks
+
+ROOT = Path(__file__).resolve().parents[2]
+CLIP = ROOT / "data" / "sports2d_walk" / "walk.mp4"
+N = 12
+
+
+def _frames(n=N):
+    import cv2
+    cap = cv2.VideoCapture(str(CLIP))
+    out = [cap.read()[1] for _ in range(n)]
+    cap.release()
+    return out
+
+
+def _write(path, frames, fps=30.0):
+    from gaitfit.vision.video import VideoWriter
+    h, w = frames[0].shape[:2]
+    with VideoWriter(path, fps, (w, h)) as wr:
+        for f in frames:
+            wr.write(f)
+    return path
+
+
+@pytest.fixture(scope="module")
+def cut(tmp_path_factory):
+    return _write(tmp_path_factory.mktemp("ml") / "walk.avi", _frames())
+
+
+def test_track_markerless_writes_the_landmark_set(cut, tmp_path, capsys):
+    out = tmp_path / "t.csv"
+    assert main(["track", str(cut), "--markerless", "--model", "lite", "--out", str(out)]) == 0
+    tr = load_video_tracks(out)
+    assert tr.names[:4] == ("L.Shoulder", "R.Shoulder", "L.Hip", "R.Hip") and len(tr.names) == 12
+    assert tr.n_frames == N and not tr.meta["metric"]
+    heel = tr.pixels[:, tr.names.index("R.Heel")]
+    hip = tr.pixels[:, tr.names.index("R.Hip")]
+    seen = np.isfinite(heel[:, 1]) & np.isfinite(hip[:, 1])
+    assert seen.sum() >= N // 2
+    # the walker in front: heels below the hips by about a leg length (~300 px in this clip)
+    assert np.all(heel[seen, 1] - hip[seen, 1] > 150)
+    text = capsys.readouterr().out
+    assert "BlazePose lite" in text and "legs:" in text
+
+
+def test_user_box_starts_the_tracker(cut, tmp_path):
+    out = tmp_path / "t.csv"
+    assert main(["track", str(cut), "--markerless", "--model", "lite", "--roi", "1000,450,450,500",
+                 "--out", str(out)]) == 0
+    tr = load_video_tracks(out)
+    hip = tr.pixels[:, tr.names.index("R.Hip")]
+    assert np.isfinite(hip[0]).all() and 1000 < hip[0, 0] < 1450
+
+
+@pytest.mark.parametrize("roi, msg", [("10,20,30", "X,Y,W,H"), ("0,0,-5,10", "must be > 0"),
+                                      ("5000,5000,100,100", "outside")])
+def test_bad_box_is_a_clear_error(cut, tmp_path, capsys, roi, msg):
+    assert main(["track", str(cut), "--markerless", "--roi", roi, "--out", str(tmp_path / "t.csv")]) == 2
+    assert msg in capsys.readouterr().err
+
+
+def test_no_person_is_a_clear_error(tmp_path, capsys):
+    rng = np.random.default_rng(5)
+    frames = [np.clip(120 + rng.normal(0, 3, (360, 640, 3)), 0, 255).astype(np.uint8) for _ in range(8)]
+    video = _write(tmp_path / "empty.avi", frames)
+    out = tmp_path / "t.csv"
+    assert main(["track", str(video), "--markerless", "--model", "lite", "--out", str(out)]) == 2
+    assert "no person found" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_walker_leaving_the_frame_gives_gaps_not_a_track(tmp_path, capsys):
+    frames = _frames()
+    empty = frames[0].copy()
+    empty[380:994, 950:1768] = empty[380:994, 950:951]          # the walker's area smeared into background
+    video = _write(tmp_path / "leave.avi", frames[:6] + [empty] * 6)
+    out = tmp_path / "t.csv"
+    assert main(["track", str(video), "--markerless", "--model", "lite", "--out", str(out)]) == 0
+    tr = load_video_tracks(out)
+    heel = tr.pixels[:, tr.names.index("R.Heel"), 0]
+    assert np.isnan(heel[8:]).all()
+    assert "gaps" in capsys.readouterr().out
+
+
+def test_portrait_clip(tmp_path, capsys):
+    frames = [np.ascontiguousarray(f[:, 950:1560]) for f in _frames(8)]     # 610 x 994, the walker in front
+    video = _write(tmp_path / "portrait.avi", frames)
+    out = tmp_path / "t.csv"
+    assert main(["track", str(video), "--markerless", "--model", "lite", "--out", str(out)]) == 0
+    assert "portrait video" in capsys.readouterr().out
+    tr = load_video_tracks(out)
+    assert np.isfinite(tr.pixels[:, tr.names.index("R.Knee"), 0]).sum() >= 4
+
+
+def test_variable_frame_rate_uses_the_file_timestamps():
+    from gaitfit.vision.markerless.pipeline import frame_times
+    regular = np.arange(10) * 1000 / 30
+    t, vfr = frame_times(regular, 30.0)
+    assert not vfr and np.allclose(t, np.arange(10) / 30)
+    irregular = np.cumsum([0, 33, 33, 50, 33, 20, 33, 33, 66, 33]).astype(float)
+    t, vfr = frame_times(irregular, 30.0)
+    assert vfr and np.allclose(t, irregular / 1000)
