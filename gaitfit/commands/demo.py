@@ -1,7 +1,8 @@
 """gaitfit demo: the whole path on the embedded sample (data/rbds_sample), into one folder.
 
 1. the paper's laws next to a simulated runner's; a stick figure of a stride
-2. a side-view video rendered from the real runner's markers, tracked back to markers
+2. a side-view video rendered from the real runner's markers, tracked back to markers;
+   2b. markerless: BlazePose on a short real clip (data/sports2d_walk), an overlay frame
 3. the personal fit of the three trials: profile file and report
 4. the real runner's strides (events from the treadmill force and the foot markers)
    against the fitted laws and the paper's laws at the same belt speeds
@@ -263,6 +264,8 @@ def run(args) -> int:
     print(f"gaitfit demo -> {out}")
     runner = step_laws(out)
     step_video(out)
+    from gaitfit.commands._demo_markerless import step_markerless
+    step_markerless(out, _heading)
     fitted = step_fit(out)
     step_real_strides(fitted)
     log = step_pulses(out, runner)

@@ -84,16 +84,18 @@ def test_no_person_is_a_clear_error(tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.filterwarnings("ignore:Mean of empty slice")
 def test_walker_leaving_the_frame_gives_gaps_not_a_track(tmp_path, capsys):
     frames = _frames()
     empty = frames[0].copy()
     empty[380:994, 950:1768] = empty[380:994, 950:951]          # the walker's area smeared into background
-    video = _write(tmp_path / "leave.avi", frames[:6] + [empty] * 6)
+    video = _write(tmp_path / "leave.avi", frames[:8] + [empty] * 5)
     out = tmp_path / "t.csv"
     assert main(["track", str(video), "--markerless", "--model", "lite", "--out", str(out)]) == 0
     tr = load_video_tracks(out)
-    heel = tr.pixels[:, tr.names.index("R.Heel"), 0]
-    assert np.isnan(heel[8:]).all()
+    hip = np.nanmean(tr.pixels[:, [tr.names.index("L.Hip"), tr.names.index("R.Hip")], 0], axis=1)
+    assert np.isfinite(hip[:6]).sum() >= 4 and 1000 < np.nanmedian(hip[:6]) < 1500     # the walker
+    assert np.isnan(tr.pixels[10:]).all()       # not the other person on the box, not a guess
     assert "gaps" in capsys.readouterr().out
 
 

@@ -31,6 +31,8 @@ SHOULDERS = (11, 12)              # L, R
 NAMES = ("L.Shoulder", "R.Shoulder", "L.Hip", "R.Hip", "L.Knee", "R.Knee", "L.Ankle", "R.Ankle",
          "L.Heel", "R.Heel", "L.Foot.Index", "R.Foot.Index")
 LEG_NAMES = ("Hip", "Knee", "Ankle", "Heel", "Foot.Index")
+SAME_PLACE = 0.75                 # x region side: a pose found again within this of the last one is the same person
+SAME_SIZE = 1.5                   # ... and with a region side within this ratio
 VFR_TOLERANCE = 0.25              # x frame interval: container timestamps further from k / fps = variable rate
 
 
@@ -166,11 +168,50 @@ def track_markerless(path, *, model: str = "full", roi_box=None, progress=None,
     pix, vis, flag, rois, searched = _frames_to_arrays(rows, size)
     times, vfr = frame_times(np.array(stamps), fps)
     notes = _notes(path, size, box, roi_box, flag, vfr)
+    notes += keep_one_person(pix, vis, rois, size)
     legs = resolve_legs(pix, np.nan_to_num(vis, nan=0.0))
     return MarkerlessResult(pixels=pix, visibility=vis, pose_flag=flag, rois=rois, searched=searched,
                             times_s=times, fps=fps, size_px=size, model=model,
                             elapsed_s=time.perf_counter() - t0, source=str(path),
                             frames_in_header=expected if max_frames is None else 0, legs=legs, notes=notes)
+
+
+def _same(a: np.ndarray, b: np.ndarray, size) -> bool:
+    """Two regions (normalised rows) of one person: near each other and of a similar size."""
+    w, h = size
+    side_a, side_b = a[2] * w, b[2] * w
+    d = np.hypot((a[0] - b[0]) * w, (a[1] - b[1]) * h)
+    return d < SAME_PLACE * max(side_a, side_b) and 1 / SAME_SIZE < side_a / side_b < SAME_SIZE
+
+
+def identities(found: np.ndarray, rois: np.ndarray, size) -> np.ndarray:
+    """Per frame, which person (0, 1, ...; -1 = no pose): a stretch found after a loss joins the person
+    whose last region it continues, else it is a new one."""
+    who = np.full(found.size, -1)
+    last: list[np.ndarray] = []
+    cur = -1
+    for k in np.flatnonzero(found):
+        if k == 0 or not found[k - 1]:
+            cur = next((i for i, r in enumerate(last) if _same(rois[k], r, size)), len(last))
+            if cur == len(last):
+                last.append(rois[k])
+        who[k] = cur
+        last[cur] = rois[k]
+    return who
+
+
+def keep_one_person(pix, vis, rois, size) -> list[str]:
+    """One runner per clip: the person seen in most frames is kept, other people's frames become gaps (in place)."""
+    found = np.isfinite(pix[:, 0, 0])
+    who = identities(found, rois, size)
+    if who.max() < 1:
+        return []
+    keep = np.bincount(who[who >= 0]).argmax()
+    other = (who >= 0) & (who != keep)
+    pix[other], vis[other] = np.nan, np.nan
+    frames = np.flatnonzero(other)
+    return [f"a pose found elsewhere in {frames.size} frames ({frames[0]}-{frames[-1]}; another person?) "
+            f"left as gaps: the runner is the one seen in most frames"]
 
 
 def _notes(path, size, box, roi_box, flag, vfr) -> list[str]:

@@ -22,9 +22,10 @@ from gaitfit.vision.markerless.blazepose import N_BODY, Landmarks, LandmarkModel
 from gaitfit.vision.markerless.roi import RoiFromLandmarks, expand, alignment_rect
 
 BOX_SCALE = 1.25                       # user's box -> region side
-SEARCH_SIDES = (1.0, 1.3, 1.7)         # x the motion box's long side
-SEARCH_SHIFTS = (-0.15, 0.0, 0.15)     # x the side, horizontally
-SETTLE_PASSES = 2
+SEARCH_SIDES = (0.35, 0.5, 0.7, 1.0)   # x the motion box's long side (the box may hold more than the runner)
+SETTLE_PASSES = 4
+SETTLED = 0.1                          # a search's region has settled when its side changes less than this
+SETTLED_MAX = 0.25                     # ... and is refused when the last pass still changed it more than this
 
 
 @dataclass(frozen=True)
@@ -43,18 +44,26 @@ def box_roi(box_px, size_px, scale: float = BOX_SCALE) -> Roi:
     return Roi((x + w / 2) / size_px[0], (y + h / 2) / size_px[1], side / size_px[0], side / size_px[1], 0.0)
 
 
+def _grid(lo: float, hi: float, side: float) -> np.ndarray:
+    """Centres of windows of `side` stepping by half a side over [lo, hi] (one in the middle if it does not fit)."""
+    if hi - lo <= side:
+        return np.array([(lo + hi) / 2])
+    n = int(np.ceil((hi - lo - side) / (side / 2))) + 1
+    return np.linspace(lo + side / 2, hi - side / 2, n)
+
+
 def search_rois(box_px, size_px, last: Roi | None = None) -> list[Roi]:
-    """Candidate regions: the last region first, then squares on the motion box at a few sizes and shifts."""
+    """Candidate regions: the last region (as it was, and larger), else upright squares tiling the motion box
+    at a few sizes (SEARCH_SIDES x its long side, stepping by half a side)."""
     out = [] if last is None else [last, Roi(last.x_center, last.y_center, last.width * 1.3, last.height * 1.3, 0.0)]
     if box_px is None:
         return out
     x, y, w, h = box_px
-    long_px = max(w, h)
     for k in SEARCH_SIDES:
-        for s in SEARCH_SHIFTS:
-            side = long_px * k
-            cx = x + w / 2 + s * side
-            out.append(Roi(cx / size_px[0], (y + h / 2) / size_px[1], side / size_px[0], side / size_px[1], 0.0))
+        side = max(w, h) * k
+        for cy in _grid(y, y + h, side):
+            for cx in _grid(x, x + w, side):
+                out.append(Roi(cx / size_px[0], cy / size_px[1], side / size_px[0], side / size_px[1], 0.0))
     return out
 
 
@@ -85,22 +94,28 @@ class PoseTracker:
         return best, best_roi
 
     def _search(self, frame_rgb) -> tuple[Landmarks | None, Roi | None]:
-        """The last region first (the same person), then the motion box."""
-        best, roi = self._best(frame_rgb, search_rois(None, self.size, self.last))
-        if best is None:
-            best, roi = self._best(frame_rgb, search_rois(self.motion_box, self.size))
-        if best is None:
-            return None, None
-        return self._settle(frame_rgb, best, roi)
+        """The last region first (the same person), then the motion box; the best candidate settled."""
+        for rois in (search_rois(None, self.size, self.last), search_rois(self.motion_box, self.size)):
+            best, roi = self._best(frame_rgb, rois)
+            if best is not None:
+                lm, roi = self._settle(frame_rgb, best, roi)
+                if lm is not None:
+                    return lm, roi
+        return None, None
 
-    def _settle(self, frame_rgb, lm: Landmarks, roi: Roi) -> tuple[Landmarks, Roi]:
+    def _settle(self, frame_rgb, lm: Landmarks, roi: Roi) -> tuple[Landmarks | None, Roi | None]:
+        """Re-crop on the pose's own region until its side settles; None when it does not (a poor start)."""
+        change = np.inf
         for _ in range(SETTLE_PASSES):
             r = _roi_of(lm, self.size)
             again = self.model.run(frame_rgb, r)
             if not again.found:
-                break
+                return None, None
+            change = abs(r.width / roi.width - 1)
             lm, roi = again, r
-        return lm, roi
+            if change < SETTLED:
+                break
+        return (lm, roi) if change < SETTLED_MAX else (None, None)
 
     def step(self, frame_rgb: np.ndarray) -> FrameResult:
         if getattr(self, "_lost", False):
@@ -117,6 +132,8 @@ class PoseTracker:
                 lm, roi = self._search(frame_rgb)
             elif lm.found and self.last is None and self.start_box is not None:
                 lm, roi = self._settle(frame_rgb, lm, roi)
+                if lm is None:
+                    lm, roi = self._search(frame_rgb)
         if lm is None or not lm.found:
             self.next = None
             self.smoother.reset()
