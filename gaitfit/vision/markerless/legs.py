@@ -4,7 +4,7 @@ In a side view BlazePose often swaps its left and right legs for a frame or a fe
 labels come from a body seen edge-on). The identity here is rebuilt from the positions alone:
 1. Continuity: frame by frame, the leg points (hip, knee, ankle, heel, foot index of each side)
    keep or swap their labels, whichever lands nearer the constant-velocity prediction of the
-   resolved track. When the better of the two still jumps further than JUMP_SCALE x the body
+   resolved track (the hips, one point in a side view, do not vote). When the better of the two still jumps further than JUMP_SCALE x the body
    scale (the median hip-to-ankle length) per frame, or the two choices cost nearly the same
    while the legs are apart (AMBIGUOUS_RATIO), the frame's leg points become gaps: never a
    guessed label.
@@ -27,6 +27,7 @@ MIN_VISIBILITY = 0.5
 JUMP_SCALE = 0.6                  # x body scale per frame: beyond it a frame is a gap
 AMBIGUOUS_RATIO = 0.6             # cost(best) / cost(other) above this, legs apart: ambiguous
 APART_SCALE = 0.15                # legs further apart than this x body scale can be told apart
+MIN_DISTAL = 2                    # distal points seen per side needed to tell the legs apart
 GROUND_BAND = 0.08                # a heel within this x body scale of the lowest level is down
 
 
@@ -62,7 +63,13 @@ def _cost(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def _choose(cur, pred, scale) -> int | None:
-    """0 keep, 1 swap, None gap."""
+    """0 keep, 1 swap, None gap. The hips (nearly one point in a side view) carry no identity: the
+    distal points (knee, ankle, heel, foot index) seen in both frames decide; with fewer than
+    MIN_DISTAL of them on each side nothing can be told and the labels stay."""
+    cur, pred = cur[:, 1:], pred[:, 1:]
+    both = np.isfinite(cur[..., 0]) & np.isfinite(pred[..., 0])
+    if both[0].sum() < MIN_DISTAL or both[1].sum() < MIN_DISTAL:
+        return 0
     keep = _cost(cur[0], pred[0]) + _cost(cur[1], pred[1])
     swap = _cost(cur[1], pred[0]) + _cost(cur[0], pred[1])
     best, other = min(keep, swap), max(keep, swap)
@@ -130,10 +137,12 @@ def alternate(out: np.ndarray, swapped: np.ndarray, scale: float) -> None:
             swapped[lo:hi] = ~swapped[lo:hi]
 
 
-def resolve_legs(pixels: np.ndarray, visibility: np.ndarray) -> LegResolution:
-    """Leg identity by continuity and strike alternation; ambiguous frames become gaps."""
+def resolve_legs(pixels: np.ndarray, visibility: np.ndarray, scale_px: float | None = None) -> LegResolution:
+    """Leg identity by continuity and strike alternation; ambiguous frames become gaps.
+
+    scale_px: the body scale (hip-to-ankle length, pixels); default measured on the legs."""
     legs = leg_points(pixels, visibility)
-    scale = body_scale(legs)
+    scale = body_scale(legs) if scale_px is None else float(scale_px)
     out, swapped, gaps = continuity(legs, scale)
     alternate(out, swapped, scale)
     if swapped.sum() > (~swapped & np.isfinite(out).any(axis=(1, 2, 3))).sum():

@@ -31,6 +31,7 @@ SHOULDERS = (11, 12)              # L, R
 NAMES = ("L.Shoulder", "R.Shoulder", "L.Hip", "R.Hip", "L.Knee", "R.Knee", "L.Ankle", "R.Ankle",
          "L.Heel", "R.Heel", "L.Foot.Index", "R.Foot.Index")
 LEG_NAMES = ("Hip", "Knee", "Ankle", "Heel", "Foot.Index")
+HIP_ANKLE_PER_ROI = 0.35          # hip-to-ankle length / region side (0.34 on the shipped clip, full model)
 SAME_PLACE = 0.75                 # x region side: a pose found again within this of the last one is the same person
 SAME_SIZE = 1.5                   # ... and with a region side within this ratio
 VFR_TOLERANCE = 0.25              # x frame interval: container timestamps further from k / fps = variable rate
@@ -169,7 +170,7 @@ def track_markerless(path, *, model: str = "full", roi_box=None, progress=None,
     times, vfr = frame_times(np.array(stamps), fps)
     notes = _notes(path, size, box, roi_box, flag, vfr)
     notes += keep_one_person(pix, vis, rois, size)
-    legs = resolve_legs(pix, np.nan_to_num(vis, nan=0.0))
+    legs = resolve_legs(pix, np.nan_to_num(vis, nan=0.0), scale_px=_body_scale(pix, vis, rois, size))
     return MarkerlessResult(pixels=pix, visibility=vis, pose_flag=flag, rois=rois, searched=searched,
                             times_s=times, fps=fps, size_px=size, model=model,
                             elapsed_s=time.perf_counter() - t0, source=str(path),
@@ -229,6 +230,18 @@ def _notes(path, size, box, roi_box, flag, vfr) -> list[str]:
     if found.mean() < 0.9:
         notes.append(f"{path}: the pose was found in {100 * found.mean():.0f}% of the frames; the rest are gaps")
     return notes
+
+
+def _body_scale(pix, vis, rois, size) -> float | None:
+    """Hip-to-ankle length in pixels: measured where both are well seen in 10+ frames, else
+    HIP_ANKLE_PER_ROI x the median region side (the region is ~2.9 hip-to-ankle lengths across)."""
+    from gaitfit.vision.markerless.legs import body_scale, leg_points
+    legs = leg_points(pix, np.nan_to_num(vis, nan=0.0))
+    n = np.isfinite(np.linalg.norm(legs[:, :, 0] - legs[:, :, 2], axis=-1)).sum()
+    if n >= 10:
+        return body_scale(legs)
+    side = rois[:, 2] * size[0]
+    return HIP_ANKLE_PER_ROI * float(np.nanmedian(side)) if np.isfinite(side).any() else None
 
 
 def markerless_pixels(result: MarkerlessResult) -> np.ndarray:
