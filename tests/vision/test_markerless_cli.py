@@ -117,3 +117,37 @@ def test_variable_frame_rate_uses_the_file_timestamps():
     irregular = np.cumsum([0, 33, 33, 50, 33, 20, 33, 33, 66, 33]).astype(float)
     t, vfr = frame_times(irregular, 30.0)
     assert vfr and np.allclose(t, irregular / 1000)
+
+
+def _reports(path, duration_s=1.0, v=3.0):
+    """A fake treadmill's HID reports for `gaitfit record --replay-reports` (as tests/vision/test_record_camera.py)."""
+    from gaitfit.hardware.config import load_treadmill_config
+    from gaitfit.hardware.fake import counter_script, format_report_script
+    from gaitfit.hardware.transport import DeviceInfo
+    cfg = load_treadmill_config("generic")
+    pulses = np.arange(1, int(v * duration_s / cfg.delta_s_m) + 1) * cfg.delta_s_m / v
+    info = DeviceInfo(cfg.vendor_id, cfg.product_id, serial_number="FAKE-CAM")
+    path.write_text(format_report_script(counter_script(pulses, layout=cfg.report, info=info)))
+    return path
+
+
+def test_record_camera_then_track_markerless(tmp_path):
+    """`gaitfit record --camera` (a cut of the real clip standing in for the camera, the fake HID transport
+    for the treadmill), then `gaitfit track --markerless` on the recorded file with its frame times."""
+    import subprocess
+    import sys
+
+    from gaitfit.vision.capture import load_frame_times
+    cam = _write(tmp_path / "cam.avi", [np.ascontiguousarray(f[::2, ::2]) for f in _frames(N)])
+    rec = tmp_path / "rec"
+    res = subprocess.run([sys.executable, "-m", "gaitfit", "record", "--replay-reports",
+                          str(_reports(tmp_path / "s.reports", duration_s=3.0)), "--camera", str(cam),
+                          "--out", str(rec)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    out = tmp_path / "t.csv"
+    assert main(["track", str(rec / "video.avi"), "--markerless", "--model", "lite",
+                 "--frame-times", str(rec / "frames.csv"), "--out", str(out)]) == 0
+    tr = load_video_tracks(out)
+    times = load_frame_times(rec / "frames.csv")
+    np.testing.assert_allclose(tr.times_s, times[:tr.n_frames], atol=1e-6)
+    assert tr.n_frames >= 3 and np.isfinite(tr.pixels[:, tr.names.index("R.Hip"), 0]).mean() >= 0.5
