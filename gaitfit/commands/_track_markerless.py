@@ -33,14 +33,19 @@ def _check_box(box, size, video):
         raise InputError(f"--roi {x:g},{y:g},{w:g},{h:g}: the box lies outside the {size[0]}x{size[1]} frames of {video}")
 
 
-def _print_gait(res) -> None:
-    """Cadence, stride and support time from the label-free heel envelope (running clips)."""
-    from gaitfit.vision.markerless.events import markerless_gait
+def _print_gait(res, events_path=None) -> None:
+    """Cadence, stride and support time from the label-free heel envelope (running clips); the events file."""
+    from gaitfit.io.atomic import write_atomic
+    from gaitfit.vision.markerless.events import events_csv_text, markerless_gait
     legs = res.legs.legs_px
     g = markerless_gait(legs[:, :, 3, 1], legs[:, :, 4, 1], res.fps, res.legs.body_scale_px)
     if g is None:
-        print("gait: fewer than 4 steps with a clear heel contact (a running clip is needed for events)")
+        print("gait: fewer than 4 steps with a clear heel contact (a running clip is needed for events)"
+              + ("; no events file written" if events_path else ""))
         return
+    if events_path:
+        write_atomic(events_path, events_csv_text(g))
+        print(f"events -> {events_path}")
     print(f"gait: {g.strikes_s.size} strikes; cadence {g.cadence_spm:.1f} steps/min (95 % {g.cadence_ci_spm[0]:.1f}-"
           f"{g.cadence_ci_spm[1]:.1f}); stride {g.stride_s:.3f} s; feet alternate at {100 * g.alternating_share:.0f} % "
           f"of strikes; support {1e3 * g.support_s:.0f} ± {1e3 * g.support_sd_s:.0f} ms: {g.reason}")
@@ -80,7 +85,7 @@ def run(args) -> int:
     legs = res.legs
     print(f"legs: {int(legs.swapped.sum())} frames relabelled (BlazePose swapped left and right), "
           f"{int(legs.gaps.sum())} frames left as gaps (both labellings jump)")
-    _print_gait(res)
+    _print_gait(res, args.events)
     for name, frac in zip(tracks.names, np.isnan(tracks.pixels[..., 0]).mean(axis=0)):
         if frac > 0:
             print(f"  {name}: {100 * frac:.1f}% of frames not seen")

@@ -23,6 +23,8 @@ def add_arguments(p):
                    help="no markers: BlazePose joint-centre landmarks (landmark set video_markerless)")
     p.add_argument("--model", choices=("full", "lite"), default="full",
                    help="--markerless: BlazePose model, full (default) or lite (faster)")
+    p.add_argument("--events", metavar="EVENTS.csv", help="--markerless: also write the gait events (heel envelope) "
+                                                          "for `gaitfit fit --trial TRACKS,...,events=EVENTS.csv`")
     p.add_argument("--roi", metavar="X,Y,W,H", help="--markerless: a box around the runner in the first frame "
                                                    "(pixels); default: found from motion and the model's pose flag")
 
@@ -43,7 +45,7 @@ def run(args) -> int:
 
     from gaitfit.io.atomic import check_outputs
     from gaitfit.vision.video import SUFFIX
-    check_outputs(args, out=(".csv", ".trc"), overlay=(SUFFIX,))
+    check_outputs(args, out=(".csv", ".trc"), overlay=(SUFFIX,), events=(".csv",))
     if args.markerless:
         from gaitfit.commands._track_markerless import run as run_markerless
         return run_markerless(args)

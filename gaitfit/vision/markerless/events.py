@@ -6,8 +6,8 @@
   the ground level (the envelope's 95th percentile), runs split by jitter merged; its strike
   is the sub-frame moment (linear) the envelope comes within 3 sigma of the ground (the median
   over the contacts), extrapolated to the ground with the heel's speed there; sigma is the
-  envelope's jitter (`jitter_px`, from its second differences). The foot of a strike is the
-  lower heel there (used for the alternation share only).
+  envelope's jitter (`jitter_px`, from its second differences). The foot of a contact is the
+  heel that is lower on average over it (for the alternation share and the events file).
   Running only: walking's double support joins the steps into one contact.
 - Cadence and stride time (what eq 1-2 are fitted to): steps per minute = 60 / median step
   time, stride time = 2 x step time, with a 95 % t-interval from the step times' scatter.
@@ -46,6 +46,17 @@ class MarkerlessGait:
     vouched: bool
     reason: str
     alternating_share: float
+    toe_offs_s: np.ndarray | None = None     # per strike, NaN where not found
+
+
+def events_csv_text(g: MarkerlessGait) -> str:
+    """The events file `gaitfit fit --trial ...,events=FILE` reads (foot,event,t_s), feet from the lower heel."""
+    rows = ["foot,event,t_s"]
+    for t, f, off in zip(g.strikes_s, g.feet, g.toe_offs_s):
+        foot = "LR"[int(f)]
+        rows.append(f"{foot},strike,{t:.5f}")
+        rows.append(f"{foot},toe_off,{off:.5f}" if np.isfinite(off) else f"{foot},toe_off,nan")
+    return "\n".join(rows) + "\n"
 
 
 def _t95(n: int) -> float:
@@ -115,7 +126,7 @@ def _ground(v, runs) -> float:
 
 
 def _events(env, toe, runs, fps):
-    """Per contact (strike s, strike SD, toe-off s or NaN, toe-off SD); the crossings of 3 sigma above the
+    """Per contact (strike s, strike SD, toe-off s or NaN, toe-off SD, first, end frame); the crossings of 3 sigma above the
     ground extrapolated to the ground with the foot's speed there."""
     g_heel, g_toe = _ground(env, runs), _ground(toe, runs)
     s_heel, s_toe = jitter_px(env), jitter_px(toe)
@@ -131,7 +142,7 @@ def _events(env, toe, runs, fps):
         t_st = (st[0] + 3 * s_heel / st[1]) / fps
         t_off = np.nan if off is None else (off[0] - 3 * s_toe / off[1]) / fps
         out.append((t_st, _timing_sd(fps, s_heel, st[1]), t_off,
-                    np.inf if off is None else _timing_sd(fps, s_toe, off[1])))
+                    np.inf if off is None else _timing_sd(fps, s_toe, off[1]), a, b))
     return out
 
 
@@ -145,7 +156,9 @@ def markerless_gait(heels_v: np.ndarray, toes_v: np.ndarray, fps: float, scale_p
     steps = np.diff(strikes)
     if steps.size < MIN_STEPS:
         return None
-    feet = np.array([int(np.nanargmax(np.nan_to_num(heels_v[min(int(np.ceil(e[0] * fps)), len(heels_v) - 1)], nan=-np.inf))) for e in ev])
+    with np.errstate(all="ignore"):
+        feet = np.array([int(np.nanargmax(np.nan_to_num(np.nanmean(heels_v[e[4]:e[5]], axis=0), nan=-np.inf)))
+                         for e in ev])
     step, n = float(np.median(steps)), steps.size
     half = _t95(n) * float(np.std(steps, ddof=1)) / np.sqrt(n)
     sup = np.array([e[2] - e[0] for e in ev])
@@ -161,4 +174,5 @@ def markerless_gait(heels_v: np.ndarray, toes_v: np.ndarray, fps: float, scale_p
                           cadence_ci_spm=(60.0 / (step + half), 60.0 / max(step - half, 1e-9)),
                           stride_s=2 * step, stride_ci_s=(2 * (step - half), 2 * (step + half)),
                           support_s=support, support_sd_s=support_sd, vouched=vouched, reason=reason,
-                          alternating_share=float(np.mean(feet[1:] != feet[:-1])))
+                          alternating_share=float(np.mean(feet[1:] != feet[:-1])),
+                          toe_offs_s=np.array([e[2] for e in ev]))

@@ -32,11 +32,14 @@ def draw_markerless(frame, pixels, names, links, *, scale: float = 1.0):
     return out
 
 
-def save_overlay_frame(video, tracks, links, path, *, frame: int | None = None, width_px: int = 960) -> Path:
-    """Write frame `frame` (default: the one with most points seen) of `video` with its tracks as a PNG."""
+def save_overlay_frame(video, tracks, links, path, *, frame: int | None = None, width_px: int = 720) -> Path:
+    """Write frame `frame` of `video` with its tracks as a PNG (default: of the frames with most points
+    seen, the one with the feet furthest apart)."""
     import cv2
     seen = np.isfinite(tracks.pixels[..., 0]).sum(axis=1)
-    k = int(np.argmax(seen)) if frame is None else frame
+    heels = [i for i, n in enumerate(tracks.names) if n.endswith(".Heel")]
+    apart = np.nan_to_num(np.abs(np.diff(tracks.pixels[:, heels, 0], axis=1))[:, 0], nan=0.0) if len(heels) == 2 else 0
+    k = int(np.argmax((seen == seen.max()) * (1 + apart))) if frame is None else frame
     img = None
     with VideoReader(video) as r:
         for i, f in enumerate(r):
