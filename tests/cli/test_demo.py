@@ -38,6 +38,7 @@ def test_demo_runs_the_whole_path(tmp_path, capsys):
     assert (tmp_path / "viewer.png").stat().st_size > 10_000 or "skipped the viewer's screenshot" in out
     # 8. the video-only path: a profile from the landmark videos and pulse logs alone, replayed
     assert "8. Video only" in out
+    assert "2b. Markerless" in out and (tmp_path / "markerless_overlay.png").stat().st_size > 10_000
     video = load_profile(tmp_path / "video_profile.json")
     assert video.fit["status"] == "ok"
     t = gait_timing(video.laws, 2.5, video.body)
