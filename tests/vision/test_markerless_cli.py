@@ -52,8 +52,10 @@ def test_track_markerless_writes_the_landmark_set(cut, tmp_path, capsys):
     hip = tr.pixels[:, tr.names.index("R.Hip")]
     seen = np.isfinite(heel[:, 1]) & np.isfinite(hip[:, 1])
     assert seen.sum() >= N // 2
-    # the walker in front: heels below the hips by about a leg length (~300 px in this clip)
+    # the walker in front: heels below the hips by about a leg length (~300 px in this clip), and never
+    # the other person (on the box, hips near v = 300 px): one person followed throughout
     assert np.all(heel[seen, 1] - hip[seen, 1] > 150)
+    assert np.all((hip[seen, 0] > 1000) & (hip[seen, 1] > 600))
     text = capsys.readouterr().out
     assert "BlazePose lite" in text and "legs:" in text
 
