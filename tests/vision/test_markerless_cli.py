@@ -153,3 +153,25 @@ def test_record_camera_then_track_markerless(tmp_path):
     times = load_frame_times(rec / "frames.csv")
     np.testing.assert_allclose(tr.times_s, times[:tr.n_frames], atol=1e-6)
     assert tr.n_frames >= 3 and np.isfinite(tr.pixels[:, tr.names.index("R.Hip"), 0]).mean() >= 0.5
+
+
+def test_calibration_gives_plane_metres(cut, tmp_path, capsys):
+    """With a plane calibration the tracks carry metres: the walker's hips sit 0.6-1.2 m above her heels
+    (the plane scale set so that 200 px = 1 m at her distance: she is about 330 px tall)."""
+    from gaitfit.io.calibration import save_calibration
+    from gaitfit.vision.calibration import Calibration, plane_from_two_points
+    from gaitfit.vision.camera import Camera
+    cam = Camera(fx_px=1500.0, fy_px=1500.0, cx_px=884.0, cy_px=497.0, width_px=1768, height_px=994)
+    cal = Calibration(cam, plane_h=plane_from_two_points(cam, (800.0, 900.0), (1000.0, 900.0), 1.0),
+                      plane_method="two-points")
+    save_calibration(tmp_path / "cal.toml", cal)
+    out = tmp_path / "t.csv"
+    assert main(["track", str(cut), "--markerless", "--model", "lite", "--calibration", str(tmp_path / "cal.toml"),
+                 "--events", str(tmp_path / "ev.csv"), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "fewer than 4 steps" in text and not (tmp_path / "ev.csv").exists()    # walking, 12 frames: no events
+    tr = load_video_tracks(out)
+    assert tr.meta["metric"]
+    hip, heel = tr.marker("R.Hip")[:, 1], tr.marker("R.Heel")[:, 1]
+    ok = np.isfinite(hip) & np.isfinite(heel)
+    assert ok.sum() >= 4 and np.all((hip[ok] - heel[ok] > 0.6) & (hip[ok] - heel[ok] < 1.2))
