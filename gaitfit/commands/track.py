@@ -49,9 +49,11 @@ def run(args) -> int:
     if args.markerless:
         from gaitfit.commands._track_markerless import run as run_markerless
         return run_markerless(args)
+    from gaitfit.errors import InputError
     if not args.markerset:
-        from gaitfit.errors import InputError
         raise InputError("gaitfit track: give --markerset NAME (marker tracks) or --markerless (no markers)")
+    if args.roi or args.events:
+        raise InputError("gaitfit track: --roi and --events belong to --markerless; marker tracking takes --labels")
     ms = load_video_markerset(args.markerset)
     calib = load_calibration(args.calibration) if args.calibration else None
     with VideoReader(args.video) as r:

@@ -175,3 +175,10 @@ def test_calibration_gives_plane_metres(cut, tmp_path, capsys):
     hip, heel = tr.marker("R.Hip")[:, 1], tr.marker("R.Heel")[:, 1]
     ok = np.isfinite(hip) & np.isfinite(heel)
     assert ok.sum() >= 4 and np.all((hip[ok] - heel[ok] > 0.6) & (hip[ok] - heel[ok] < 1.2))
+
+
+def test_markerless_options_without_markerless_are_refused(cut, tmp_path, capsys):
+    assert main(["track", str(cut), "--out", str(tmp_path / "t.csv")]) == 2
+    assert "--markerless" in capsys.readouterr().err
+    assert main(["track", str(cut), "--markerset", "video_side", "--roi", "1,2,3,4", "--out", str(tmp_path / "t.csv")]) == 2
+    assert "belong to --markerless" in capsys.readouterr().err
