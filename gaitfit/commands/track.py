@@ -21,8 +21,9 @@ def add_arguments(p):
                                          "capture time on the pulses' clock, instead of frame / fps")
     p.add_argument("--markerless", action="store_true",
                    help="no markers: BlazePose joint-centre landmarks (landmark set video_markerless)")
-    p.add_argument("--model", choices=("full", "lite"), default="full",
-                   help="--markerless: BlazePose model, full (default) or lite (faster)")
+    from gaitfit.vision.markerless.blazepose import DEFAULT_MODEL, MODEL_FILES
+    p.add_argument("--model", choices=tuple(MODEL_FILES), default=DEFAULT_MODEL,
+                   help=f"--markerless: BlazePose model, {DEFAULT_MODEL} (default) or lite (faster)")
     p.add_argument("--events", metavar="EVENTS.csv", help="--markerless: also write the gait events (heel envelope) "
                                                           "for `gaitfit fit --trial TRACKS,...,events=EVENTS.csv`")
     p.add_argument("--roi", metavar="X,Y,W,H", help="--markerless: a box around the runner in the first frame "

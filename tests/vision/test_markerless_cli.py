@@ -182,3 +182,26 @@ def test_markerless_options_without_markerless_are_refused(cut, tmp_path, capsys
     assert "--markerless" in capsys.readouterr().err
     assert main(["track", str(cut), "--markerset", "video_side", "--roi", "1,2,3,4", "--out", str(tmp_path / "t.csv")]) == 2
     assert "belong to --markerless" in capsys.readouterr().err
+
+
+def test_motion_box_finds_what_moves(tmp_path):
+    from gaitfit.vision.markerless.pipeline import motion_box
+    frames = []
+    for k in range(30):
+        img = np.full((360, 640, 3), 90, np.uint8)
+        img[100:260, 300 + 2 * k:340 + 2 * k] = 200                 # a 40x160 block moving 2 px a frame
+        frames.append(img)
+    x, y, w, h = motion_box(_write(tmp_path / "m.avi", frames))
+    assert x <= 300 and x + w >= 340 + 58 and y <= 100 and y + h >= 260     # holds the whole path
+    assert w < 300 and h < 300                                         # and not the whole frame
+    still = _write(tmp_path / "s.avi", [np.full((360, 640, 3), 90, np.uint8)] * 10)
+    assert motion_box(still) is None
+
+
+def test_one_person_per_clip():
+    from gaitfit.vision.markerless.pipeline import identities
+    size = (1000, 1000)
+    roi_a, roi_b = np.array([0.3, 0.5, 0.3, 0.3, 0.0]), np.array([0.8, 0.2, 0.15, 0.15, 0.0])
+    found = np.array([1, 1, 1, 0, 1, 1, 0, 1, 1, 1], bool)
+    rois = np.array([roi_a, roi_a, roi_a, roi_a, roi_b, roi_b, roi_b, roi_a, roi_a, roi_a])
+    np.testing.assert_array_equal(identities(found, rois, size), [0, 0, 0, -1, 1, 1, -1, 0, 0, 0])

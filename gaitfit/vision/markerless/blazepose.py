@@ -38,6 +38,7 @@ REFINE_MIN_CONFIDENCE = 0.5
 POSE_FLAG_MIN = 0.5
 MODELS_DIR = Path(__file__).parent / "models"
 MODEL_FILES = {"full": "pose_landmark_full.tflite", "lite": "pose_landmark_lite.tflite"}
+DEFAULT_MODEL = "full"
 
 
 @dataclass(frozen=True)
@@ -78,7 +79,7 @@ def model_path(model: str) -> Path:
 class LandmarkModel:
     """The landmark network (cv2.dnn, one thread unless told) with mediapipe's crop and decode."""
 
-    def __init__(self, model: str = "full"):
+    def __init__(self, model: str = DEFAULT_MODEL):
         import cv2
         self.name = model
         self.net = cv2.dnn.readNetFromTFLite(str(model_path(model)))

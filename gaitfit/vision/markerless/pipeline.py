@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.vision.markerless.blazepose import LandmarkModel
+from gaitfit.vision.markerless.blazepose import DEFAULT_MODEL, LandmarkModel
 from gaitfit.vision.markerless.legs import MIN_VISIBILITY, LegResolution, resolve_legs
 from gaitfit.vision.markerless.tracker import PoseTracker
 
@@ -144,7 +144,7 @@ def _frames_to_arrays(rows, size):
     return pix, vis, flag, rois, searched
 
 
-def track_markerless(path, *, model: str = "full", roi_box=None, progress=None,
+def track_markerless(path, *, model: str = DEFAULT_MODEL, roi_box=None, progress=None,
                      max_frames: int | None = None) -> MarkerlessResult:
     """Track one person through a video with BlazePose (see module docstring)."""
     import cv2
