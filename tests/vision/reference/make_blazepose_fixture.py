@@ -8,12 +8,12 @@ mediapipe sees exactly the pixels gaitfit sees; H.264/MPEG-4 to BGR differs by a
 between OpenCV builds):
 
     python tests/vision/reference/make_blazepose_fixture.py excerpt SPORTS2D_DEMO.mp4 data/sports2d_walk/walk.mp4
-    python tests/vision/reference/make_blazepose_fixture.py dump data/sports2d_walk/walk.mp4 /tmp/frames.npz
+    python tests/vision/reference/make_blazepose_fixture.py dump data/sports2d_walk/walk.mp4 frames.npz
     # a separate environment:
-    #   python3 -m venv /tmp/mpenv && /tmp/mpenv/bin/pip install mediapipe==0.10.14 'numpy<2' 'protobuf<5'
+    #   python3 -m venv mpenv && mpenv/bin/pip install mediapipe==0.10.14 'numpy<2' 'protobuf<5'
     #   the lite model is not in the wheel: copy gaitfit/vision/markerless/models/pose_landmark_lite.tflite
     #   into the wheel's mediapipe/modules/pose_landmark/ (mediapipe would download it otherwise)
-    /tmp/mpenv/bin/python tests/vision/reference/make_blazepose_fixture.py run /tmp/frames.npz \
+    mpenv/bin/python tests/vision/reference/make_blazepose_fixture.py run frames.npz \
         tests/vision/reference/blazepose_reference.json
 
 `run` processes the frames with the legacy solution `mp.solutions.pose` (its graph
