@@ -79,7 +79,7 @@ def _rect(r):
     return [r.x_center, r.y_center, r.width, r.height, r.rotation]
 
 
-def _track(pose_cls, frames_rgb, complexity):
+def _track(frames_rgb, complexity):
     """Per frame: roi used, next roi, 33 landmarks; with the graph's own streams."""
     from mediapipe.python.solution_base import SolutionBase
     from mediapipe.python.solutions import pose as mp_pose
@@ -127,8 +127,8 @@ def run(frames_npz, out):
     h, w = frames_bgr.shape[1:3]
     models = {}
     for name, cx in (("full", 1), ("lite", 0)):
-        clean = _track(None, rgb, cx)
-        models[name] = {"frames": clean, "noise_floor": _floor(clean, _track(None, noisy, cx), w, h)}
+        clean = _track(rgb, cx)
+        models[name] = {"frames": clean, "noise_floor": _floor(clean, _track(noisy, cx), w, h)}
     doc = {"mediapipe": mediapipe.__version__, "graph": "pose_landmark_cpu (legacy mp.solutions.pose)",
            "decoded_with_opencv": str(z["opencv"]), "image_size": [int(w), int(h)],
            "frame_sha256": [hashlib.sha256(f.tobytes()).hexdigest() for f in frames_bgr],
