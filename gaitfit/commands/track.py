@@ -9,7 +9,8 @@ HELP = "track labelled markers in a side-view video (-> CSV or TRC tracks, optio
 def add_arguments(p):
     from gaitfit.checks import number_in
     p.add_argument("video", help="video file (any format OpenCV/FFmpeg reads)")
-    p.add_argument("--markerset", required=True, help="video marker set name (configs/markersets/NAME.toml) or path")
+    p.add_argument("--markerset", help="video marker set name (configs/markersets/NAME.toml) or path "
+                                        "(required without --markerless)")
     p.add_argument("--calibration", help="calibration TOML (gaitfit calibrate): gives metric sagittal coordinates")
     p.add_argument("--labels", help="label CSV marker,frame,x_px,y_px (default: labels from the marker set template)")
     p.add_argument("--out", required=True, help="output tracks: .csv (pixels, metres, filled flags) or .trc")
@@ -18,6 +19,15 @@ def add_arguments(p):
     p.add_argument("--overlay", help="also write an overlay video (.avi) with markers, labels and skeleton")
     p.add_argument("--frame-times", help="frame-time CSV of `gaitfit record --camera` (frames.csv): each frame's "
                                          "capture time on the pulses' clock, instead of frame / fps")
+    p.add_argument("--markerless", action="store_true",
+                   help="no markers: BlazePose joint-centre landmarks (landmark set video_markerless)")
+    from gaitfit.vision.markerless.blazepose import DEFAULT_MODEL, MODEL_FILES
+    p.add_argument("--model", choices=tuple(MODEL_FILES), default=DEFAULT_MODEL,
+                   help=f"--markerless: BlazePose model, {DEFAULT_MODEL} (default) or lite (faster)")
+    p.add_argument("--events", metavar="EVENTS.csv", help="--markerless: also write the gait events (heel envelope) "
+                                                          "for `gaitfit fit --trial TRACKS,...,events=EVENTS.csv`")
+    p.add_argument("--roi", metavar="X,Y,W,H", help="--markerless: a box around the runner in the first frame "
+                                                   "(pixels); default: found from motion and the model's pose flag")
 
 
 def _progress(n_total):
@@ -36,7 +46,15 @@ def run(args) -> int:
 
     from gaitfit.io.atomic import check_outputs
     from gaitfit.vision.video import SUFFIX
-    check_outputs(args, out=(".csv", ".trc"), overlay=(SUFFIX,))
+    check_outputs(args, out=(".csv", ".trc"), overlay=(SUFFIX,), events=(".csv",))
+    if args.markerless:
+        from gaitfit.commands._track_markerless import run as run_markerless
+        return run_markerless(args)
+    from gaitfit.errors import InputError
+    if not args.markerset:
+        raise InputError("gaitfit track: give --markerset NAME (marker tracks) or --markerless (no markers)")
+    if args.roi or args.events:
+        raise InputError("gaitfit track: --roi and --events belong to --markerless; marker tracking takes --labels")
     ms = load_video_markerset(args.markerset)
     calib = load_calibration(args.calibration) if args.calibration else None
     with VideoReader(args.video) as r:
