@@ -16,13 +16,20 @@ def add_arguments(p):
     p.add_argument("--max-gap-frames", type=number_in(0, 100000, kind=int), default=0,
                    help="fill gaps up to this many frames (flagged as filled); default 0 = no filling")
     p.add_argument("--overlay", help="also write an overlay video (.avi) with markers, labels and skeleton")
+    p.add_argument("--progress", action="store_true",
+                   help="show the progress line (frames, speed, ETA) on stderr even when it is not a terminal")
     p.add_argument("--frame-times", help="frame-time CSV of `gaitfit record --camera` (frames.csv): each frame's "
                                          "capture time on the pulses' clock, instead of frame / fps")
 
 
-def _progress(n_total):
+def _progress(n_total, asked: bool):
+    """The progress callback: a line on stderr with frames, speed and ETA, when stderr is a terminal or asked."""
+    if not (asked or sys.stderr.isatty()):
+        return None
+
     def show(frame, fps, lost):
-        sys.stderr.write(f"\rframes {frame}/{n_total or '?'}  {fps:6.0f} fps  markers lost {lost}   ")
+        eta = f"ETA {max(n_total - frame, 0) / fps:5.0f} s" if n_total and fps > 0 else ""
+        sys.stderr.write(f"\rframes {frame}/{n_total or '?'}  {fps:6.0f} fps  {eta}  markers lost {lost}   ")
         sys.stderr.flush()
     return show
 
@@ -42,11 +49,12 @@ def run(args) -> int:
     with VideoReader(args.video) as r:
         n_total = r.frame_count
     res, tracks = track_to_tracks(args.video, ms, calib, labels_path=args.labels,
-                                  max_gap_frames=args.max_gap_frames, progress=_progress(n_total),
+                                  max_gap_frames=args.max_gap_frames, progress=_progress(n_total, args.progress),
                                   frame_times=args.frame_times)
     save_video_tracks(args.out, tracks)
     lost = np.isnan(res.pixels[..., 0]).mean(axis=0)
-    sys.stderr.write("\n")
+    if args.progress or sys.stderr.isatty():
+        sys.stderr.write("\n")
     print(f"tracked {res.pixels.shape[0]} frames at {res.pixels.shape[0] / res.elapsed_s:.0f} fps -> {args.out}")
     if res.truncated:
         print(f"warning: {args.video} decoded to {res.pixels.shape[0]} frames but its header says "

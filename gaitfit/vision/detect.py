@@ -5,6 +5,12 @@ shape is a filled ellipse no longer than `max_elongation` (motion blur stretches
 markers along their motion). Its centre is the intensity-weighted centroid of the
 pixels above the local background plus a fraction of the blob's contrast, computed in
 a small window around the blob, which is sub-pixel and insensitive to the threshold.
+
+A marker is lit: its core exceeds both `threshold` and its surroundings (the mean of a
+box twice the largest marker wide) by `min_contrast` grey levels. The second rule keeps
+the sensor noise of a background that sits near the threshold (a bright wall or sky:
+hundreds of one-pixel specks a frame) out of the candidate list, so the work per frame
+follows the number of lit blobs, not the noise. A box mean is O(1) per pixel (cv2.blur).
 """
 from __future__ import annotations
 
@@ -25,6 +31,8 @@ class DetectSettings:
     max_elongation: float = 3.0
     min_fill: float = 0.6                 # blob area / area of its moment ellipse
     weight_fraction: float = 0.25         # weights start this far up from background to peak
+    min_contrast: int = 40                # grey levels above the surroundings' mean (0 = threshold only);
+    #                                       10 sigma of an 8-bit sensor's noise (~4 levels)
 
     def __post_init__(self):
         if (self.hsv_low is None) != (self.hsv_high is None):
@@ -34,12 +42,26 @@ class DetectSettings:
                              f"{self.min_diameter_px}, {self.max_diameter_px}")
 
 
+def _lit(gray: np.ndarray, s: DetectSettings, box_px: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """(mask of pixels above the threshold and min_contrast above their box_px box's mean, that mean or None)."""
+    import cv2
+    mask = cv2.threshold(gray, s.threshold, 255, cv2.THRESH_BINARY)[1]
+    if s.min_contrast <= 0:
+        return mask, None
+    bg = cv2.blur(gray, (box_px, box_px))
+    return cv2.bitwise_and(mask, cv2.compare(gray, cv2.add(bg, s.min_contrast), cv2.CMP_GT)), bg
+
+
+def _box_px(s: DetectSettings, scale: float = 1.0) -> int:
+    return 2 * int(np.ceil(s.max_diameter_px * scale)) + 1
+
+
 def _mask(frame: np.ndarray, gray: np.ndarray, s: DetectSettings) -> np.ndarray:
     import cv2
     if s.hsv_low is not None:
         hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
         return cv2.inRange(hsv, np.array(s.hsv_low, np.uint8), np.array(s.hsv_high, np.uint8))
-    return cv2.threshold(gray, s.threshold, 255, cv2.THRESH_BINARY)[1]
+    return _lit(gray, s, _box_px(s))[0]
 
 
 def _shape_ok(area: float, mu20: float, mu02: float, mu11: float, s: DetectSettings) -> bool:
@@ -114,10 +136,13 @@ def _one_blob(patch: np.ndarray, pm: np.ndarray, s: DetectSettings):
 
 
 def _coarse_then_fine(gray: np.ndarray, s: DetectSettings):
-    """Find candidates on a half-size image, then measure each at full size in its own window."""
+    """Find candidates on a half-size image, then measure each at full size in its own window.
+
+    The window's mask takes the candidate's level: the threshold, or its surroundings' mean
+    plus min_contrast where that is higher (no background specks inside the window)."""
     import cv2
-    small = cv2.resize(gray, (gray.shape[1] // 2, gray.shape[0] // 2), interpolation=cv2.INTER_NEAREST)
-    mask = cv2.threshold(small, s.threshold, 255, cv2.THRESH_BINARY)[1]
+    small = np.ascontiguousarray(gray[:gray.shape[0] // 2 * 2:2, :gray.shape[1] // 2 * 2:2])   # nearest, half size
+    mask, bg = _lit(small, s, _box_px(s, 0.5))
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     H, W = gray.shape
     out = []
@@ -128,7 +153,8 @@ def _coarse_then_fine(gray: np.ndarray, s: DetectSettings):
         x0, y0 = max(2 * x - 3, 0), max(2 * y - 3, 0)
         x1, y1 = min(2 * (x + w) + 3, W), min(2 * (y + h) + 3, H)
         patch = gray[y0:y1, x0:x1]
-        pm = cv2.threshold(patch, s.threshold, 255, cv2.THRESH_BINARY)[1]
+        level = s.threshold if bg is None else max(s.threshold, int(bg[y + h // 2, x + w // 2]) + s.min_contrast)
+        pm = cv2.threshold(patch, level, 255, cv2.THRESH_BINARY)[1]
         bx, by, bw, bh = cv2.boundingRect(pm)
         if bw == 0 or bx == 0 or by == 0 or bx + bw == pm.shape[1] or by + bh == pm.shape[0]:
             out += _blobs(pm, gray, s, x0, y0)      # touches the window: a neighbour may be inside

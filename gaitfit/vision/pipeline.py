@@ -4,6 +4,7 @@ from __future__ import annotations
 import queue
 import threading
 import time
+from contextlib import closing
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,6 +16,7 @@ from gaitfit.vision.track import Tracker, TrackSettings
 from gaitfit.vision.video import VideoReader
 
 EXTRAPOLATE_S = 0.25      # a lost marker without a seen group member is searched for this long
+PROGRESS_EVERY = 100      # frames between progress calls
 
 
 @dataclass(frozen=True)
@@ -38,36 +40,42 @@ class VideoTrackResult:
 
 
 def _decoded(reader: VideoReader, depth: int = 8):
-    """Frames from a background thread (cv2 releases the GIL while decoding); stops cleanly when closed."""
+    """Frames from a background thread (cv2 releases the GIL while decoding, so decoding overlaps
+    detection and tracking). At most `depth` frames wait in the queue: memory stays flat in the
+    video's length. Closing the generator (use contextlib.closing: an error or Ctrl-C in the
+    consumer) stops and joins the thread; an error in the reader is raised in the consumer."""
     q: queue.Queue = queue.Queue(maxsize=depth)
     done = object()
     stop = threading.Event()
+    failed: list[BaseException] = []
+
+    def put(item) -> bool:
+        while not stop.is_set():
+            try:
+                q.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
 
     def work():
         try:
             for f in reader:
-                while not stop.is_set():
-                    try:
-                        q.put(f, timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if stop.is_set():
+                if not put(f):
                     return
+        except BaseException as exc:       # handed to the consumer, raised there
+            failed.append(exc)
         finally:
-            q.put(done)
-    th = threading.Thread(target=work, daemon=True)
+            put(done)
+    th = threading.Thread(target=work, name="gaitfit-decode", daemon=True)
     th.start()
     try:
         while (item := q.get()) is not done:
             yield item
+        if failed:
+            raise failed[0]
     finally:
         stop.set()
-        while th.is_alive():
-            try:
-                q.get(timeout=0.1)
-            except queue.Empty:
-                pass
         th.join()
 
 
@@ -99,16 +107,16 @@ def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectS
                 progress=None, max_frames: int | None = None) -> VideoTrackResult:
     """Track labelled markers through a video file; `progress(frame, fps, n_lost)` is called now and then."""
     t0 = time.perf_counter()
-    with VideoReader(path, gray=detect.hsv_low is None) as reader:
+    with VideoReader(path, gray=detect.hsv_low is None) as reader, closing(_decoded(reader)) as frames:
         tracker = Tracker(names, groups, labels, track)
         rows, counts, dets = [], [], []
         max_extra = max(1, int(round(EXTRAPOLATE_S * reader.fps)))
-        for k, frame in enumerate(_decoded(reader)):
+        for k, frame in enumerate(frames):
             det = detect_markers(frame, detect)
             counts.append(len(det))
             dets.append(det)
             rows.append(tracker.step(det, max_extra))
-            if progress is not None and (k % 100 == 0):
+            if progress is not None and (k % PROGRESS_EVERY == 0):
                 dt = time.perf_counter() - t0
                 progress(k + 1, (k + 1) / dt if dt > 0 else 0.0, int(np.isnan(rows[-1][:, 0]).sum()))
             if max_frames is not None and k + 1 >= max_frames:
