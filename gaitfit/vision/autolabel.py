@@ -85,7 +85,7 @@ def labels_from_template(video, ms: dict, *, max_seconds: float = 3.0, tries_per
         from gaitfit.vision.autolabel_body import label_body, near_far
     dets = []
     found = None
-    with VideoReader(video) as r:
+    with VideoReader(video, gray=detect.hsv_low is None) as r:     # the tracker's own input
         limit = int(max_seconds * r.fps)
         every = max(1, int(round(r.fps / tries_per_s)))
         fps = r.fps

@@ -14,6 +14,11 @@ vanish behind the near leg and the near leg's never do. `near_far` tracks both l
 for NEAR_FAR_WINDOW_S with the ordinary tracker and calls the leg that was hidden more
 the far leg; when neither was hidden, the leg with the larger markers (nearer the
 camera) is the near one.
+
+The markers of one set share one physical size, so their image diameters differ only by
+depth (the far leg is < 25 % further) and motion blur: a body whose members' diameters
+differ by more than a factor 1 / DIAMETER_RATIO holds a blob that is no marker of it (a
+reflection, a background spot) and is not considered.
 """
 from __future__ import annotations
 
@@ -24,6 +29,7 @@ LENGTH_TOL = 0.25           # relative tolerance of a segment length (out-of-pla
 FOOT_TOL = 0.4              # short foot distances: looser
 FAR_SCALE = 0.85            # the far leg's scale may be down to this fraction of the near leg's
 UNIQUE_MARGIN = 0.02        # the runner-up assignment's cost must exceed the best by this much
+DIAMETER_RATIO = 0.5        # every member's image diameter >= this fraction of the body's largest
 
 
 def _tpl(ms, side: str, lm: str) -> np.ndarray:
@@ -100,7 +106,7 @@ def label_body(det: np.ndarray, ms) -> dict[int, tuple[float, float]] | None:
     if len(det) < 12 - 2:                   # both legs, the near pelvis; the far pelvis is usually hidden
         return None
     L = _lengths(ms, near)
-    found = _bodies(det[:, :2], L)
+    found = [f for f in _bodies(det[:, :2], L) if _sizes_agree(det[[f[1], f[2], *f[3], *f[4]], 2])]
     if not found:
         return None
     best = found[0]
@@ -116,6 +122,10 @@ def label_body(det: np.ndarray, ms) -> dict[int, tuple[float, float]] | None:
             out[names.index(f"{side}.{lm}")] = j
     return {m: (float(det[j, 0]), float(det[j, 1])) for m, j in out.items()} | {"_diam": {
         m: float(det[j, 2]) for m, j in out.items()}}
+
+
+def _sizes_agree(diam_px: np.ndarray) -> bool:
+    return bool(diam_px.min() >= DIAMETER_RATIO * diam_px.max())
 
 
 def _swap_legs(labels: dict, ms) -> dict:

@@ -74,22 +74,40 @@ def _shape_ok(area: float, mu20: float, mu02: float, mu11: float, s: DetectSetti
     return elong <= s.max_elongation and area / max(ellipse_area, 1e-9) >= s.min_fill
 
 
-def _refine(gray: np.ndarray, x: int, y: int, w: int, h: int, s: DetectSettings):
-    """Intensity-weighted centre [x, y] of the blob in its box grown by 3 px, or None."""
+def _weighted_centre(patch: np.ndarray, blob: np.ndarray, s: DetectSettings):
+    """Intensity-weighted centre (x, y) in patch coordinates of the blob whose pixels `blob` marks, or None.
+
+    Weights are the excess over bg + weight_fraction (peak - bg), bg the median of the
+    window's border, peak the blob's brightest pixel; only the pixels above that level and
+    connected to the blob count, so a bright neighbour inside the window (a belt line, another
+    blob) cannot pull the centre."""
     import cv2
-    H, W = gray.shape
-    x0, y0, x1, y1 = max(x - 3, 0), max(y - 3, 0), min(x + w + 3, W), min(y + h + 3, H)
-    patch = gray[y0:y1, x0:x1]
     border = np.concatenate([patch[0], patch[-1], patch[1:-1, 0], patch[1:-1, -1]])
     bg = float(np.partition(border, border.size // 2)[border.size // 2])
-    peak = float(patch.max())
-    level = bg + s.weight_fraction * (peak - bg)
+    inside = blob > 0
+    if not inside.any():
+        return None
+    level = bg + s.weight_fraction * (float(patch[inside].max()) - bg)
     wts = cv2.subtract(patch.astype(np.float32), level)
     cv2.max(wts, 0.0, dst=wts)
+    n, lab = cv2.connectedComponents((wts > 0).view(np.uint8), connectivity=8)
+    if n > 2:
+        own = np.unique(lab[inside])
+        wts[~np.isin(lab, own[own > 0])] = 0.0
     m = cv2.moments(wts)
     if m["m00"] <= 0:
         return None
-    return x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]
+    return m["m10"] / m["m00"], m["m01"] / m["m00"]
+
+
+def _refine(gray: np.ndarray, mask: np.ndarray, x: int, y: int, w: int, h: int, s: DetectSettings):
+    """Intensity-weighted centre [x, y] of the blob (box x, y, w, h of mask) in its box grown by 3 px, or None."""
+    H, W = gray.shape
+    x0, y0, x1, y1 = max(x - 3, 0), max(y - 3, 0), min(x + w + 3, W), min(y + h + 3, H)
+    blob = np.zeros((y1 - y0, x1 - x0), np.uint8)
+    blob[y - y0:y - y0 + h, x - x0:x - x0 + w] = mask
+    c = _weighted_centre(gray[y0:y1, x0:x1], blob, s)
+    return None if c is None else (x0 + c[0], y0 + c[1])
 
 
 def _blobs(mask: np.ndarray, source: np.ndarray, s: DetectSettings, x_off: int = 0, y_off: int = 0):
@@ -109,7 +127,7 @@ def _blobs(mask: np.ndarray, source: np.ndarray, s: DetectSettings, x_off: int =
         area = m["m00"]
         if not a_min <= area <= a_max or not _shape_ok(area, m["mu20"], m["mu02"], m["mu11"], s):
             continue
-        centre = _refine(source, int(x + x_off), int(y + y_off), int(w), int(h), s)
+        centre = _refine(source, mask[y:y + h, x:x + w], int(x + x_off), int(y + y_off), int(w), int(h), s)
         if centre is not None:
             out.append((centre[0], centre[1], 2 * np.sqrt(area / np.pi)))
     return out
@@ -124,15 +142,8 @@ def _one_blob(patch: np.ndarray, pm: np.ndarray, s: DetectSettings):
     a_max = np.pi * (s.max_diameter_px / 2) ** 2 * 1.5
     if not a_min <= area <= a_max or not _shape_ok(area, m["mu20"], m["mu02"], m["mu11"], s):
         return None
-    border = np.concatenate([patch[0], patch[-1], patch[1:-1, 0], patch[1:-1, -1]])
-    bg = float(np.partition(border, border.size // 2)[border.size // 2])
-    level = bg + s.weight_fraction * (float(patch.max()) - bg)
-    wts = cv2.subtract(patch.astype(np.float32), level)
-    cv2.max(wts, 0.0, dst=wts)
-    w = cv2.moments(wts)
-    if w["m00"] <= 0:
-        return None
-    return w["m10"] / w["m00"], w["m01"] / w["m00"], 2 * np.sqrt(area / np.pi)
+    c = _weighted_centre(patch, pm, s)
+    return None if c is None else (c[0], c[1], 2 * np.sqrt(area / np.pi))
 
 
 def _coarse_then_fine(gray: np.ndarray, s: DetectSettings):

@@ -8,6 +8,12 @@ detections that (A) left over, within a wider gate. Then (C) every group's pairw
 distances are checked against the distances seen when it was labelled: a violated
 group is repaired when a permutation of its detections fits, else its doubtful
 markers are dropped (NaN) and the frame is flagged. Unmatched markers are NaN.
+
+Every stage takes only blobs of the marker's own size: a marker's image diameter follows
+its depth and motion blur, which change little from one frame to the next, so a blob
+whose diameter differs from the marker's last one by more than `size_ratio` (either
+way) is another object (a small reflection beside it, or two markers merged into one
+blob while they touch: a diameter ratio of about 1.4) and is refused.
 """
 from __future__ import annotations
 
@@ -38,6 +44,8 @@ class TrackSettings:
     min_area_fraction: float = 0.15    # triangles flatter than this (area / longest side^2) are not checked
     search_radius_px: float = 150.0    # a wholly lost group is searched for this far from where it was
     shape_tolerance: float = 0.12      # ... as its last seen shape, within this fraction of its size (>= 3 px)
+    size_ratio: float = 0.8            # a marker seen last frame takes a blob within this diameter ratio of its own
+    size_ratio_lost: float = 0.5       # ... a marker lost for longer (depth and blur changed meanwhile)
 
 
 @dataclass
@@ -165,7 +173,8 @@ class Tracker:
                 reach = max(2 * float(gate[rows].max()), self.s.init_gate_px)
                 pred[rows] += _common_offset(pred[rows], det[free, :2], reach, self.s.vote_tol_px)
         weight = np.where(st.lost[idx] == 0, 1.0, self.s.lost_cost_factor)
-        pairs = _assign(pred, gate, det[free], weight, self._length_cost(idx, det[free, :2]))
+        pairs = _assign(pred, gate, det[free], weight,
+                        self._length_cost(idx, det[free, :2]) + self._size_cost(idx, det[free]))
         taken = {r for r, _ in pairs}
         rival = [r for r in range(len(idx)) if r not in taken and st.lost[idx[r]] <= 1]
         for r, c in pairs:
@@ -195,6 +204,16 @@ class Tracker:
                 cost[r] += np.abs(d - ref)
                 cost[r, ~gm.reachable(pair, d, int(st.lost[m]) + 1)] = BIG
         return cost
+
+    def _size_cost(self, idx, det) -> np.ndarray:
+        """[row, detection]: BIG where the blob's diameter disagrees with marker idx[row]'s last one, else 0."""
+        st = self.state
+        d0 = st.diam[np.asarray(idx, dtype=int)]
+        ratio = np.where(st.lost[np.asarray(idx, dtype=int)] == 0, self.s.size_ratio, self.s.size_ratio_lost)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r = det[None, :, 2] / d0[:, None]
+            ok = np.isnan(r) | ((r >= ratio[:, None]) & (r <= 1 / ratio[:, None]))
+        return np.where(ok, 0.0, BIG)
 
     def _ambiguous(self, idx, r, c, rival, pred, det) -> bool:
         """True when an unmatched marker of another group, seen until just now, explains detection c about as well.
@@ -268,7 +287,7 @@ class Tracker:
         if not keep:
             return
         gate = np.full(len(keep), self.s.reacquire_gate_px)
-        for r, c in _assign(np.array(preds), gate, det[free]):
+        for r, c in _assign(np.array(preds), gate, det[free], extra=self._size_cost(keep, det[free])):
             out[keep[r]] = det[free[c], :2]
             used.add(int(free[c]))
 
@@ -285,7 +304,8 @@ class Tracker:
                 if m in g:
                     pred[i] += r
         gate = self.s.reacquire_gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
-        for r, c in _assign(pred, gate, det[free], extra=self._length_cost(idx, det[free, :2])):
+        extra = self._length_cost(idx, det[free, :2]) + self._size_cost(idx, det[free])
+        for r, c in _assign(pred, gate, det[free], extra=extra):
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
 
@@ -311,7 +331,8 @@ class Tracker:
             lost = min(int(st.lost[k]) for k in g)
             centre = np.nanmean(st.pos[list(g)] + st.vel[list(g)] * (lost + 1), axis=0)
             speed = float(np.nanmax(np.linalg.norm(st.vel[list(g)], axis=1)))
-            near = free[np.linalg.norm(det[free, :2] - centre, axis=1) <= self.s.search_radius_px + speed * lost]
+            near = free[(np.linalg.norm(det[free, :2] - centre, axis=1) <= self.s.search_radius_px + speed * lost)
+                        & (self._size_cost(list(g), det[free]) < BIG).all(axis=0)]
             cand = np.concatenate([near, np.array(list(taken.values()), dtype=int)])
             size = float(np.max(np.linalg.norm(shape[:, None] - shape[None], axis=2)))
             m = match_shape(shape, det[cand, :2], tol_px=max(3.0, self.s.shape_tolerance * size),
@@ -397,6 +418,15 @@ class Tracker:
         if not ok:
             self.flagged.append(self.frame)
         self._learn(out)
+        self._learn_size(out, det)
         self._update(out, max_extrapolate_frames)
         self.frame += 1
         return out
+
+    def _learn_size(self, out, det) -> None:
+        """Each seen marker's diameter: that of the blob it took this frame."""
+        if len(det) == 0:
+            return
+        same = (out[:, None, :] == det[None, :, :2]).all(axis=2)
+        m, j = np.nonzero(same)
+        self.state.diam[m] = det[j, 2]
