@@ -54,3 +54,36 @@ def test_colour_mode_takes_only_the_given_colour():
 def test_bad_input_is_explicit():
     with pytest.raises(InputError, match="uint8"):
         detect_markers(np.zeros((10, 10), np.float32))
+
+
+def _noisy_near_threshold(rng, shape=(360, 640), mean=146.0, sigma=4.0):
+    """A flat background just under the threshold with sensor noise: hundreds of pixels cross it."""
+    return np.clip(rng.normal(mean, sigma, shape), 0, 255).astype(np.float32)
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_noise_of_a_background_near_the_threshold_gives_no_blobs(seed):
+    rng = np.random.default_rng(seed)
+    img = _noisy_near_threshold(rng)
+    centres = [(120.0 + rng.uniform(0, 1), 90.0 + rng.uniform(0, 1)), (400.0 + rng.uniform(0, 1), 250.0)]
+    for c in centres:
+        a, x0, y0 = marker_alpha(np.array([c], float), 5.0)
+        h, w = a.shape
+        img[y0:y0 + h, x0:x0 + w] = img[y0:y0 + h, x0:x0 + w] * (1 - a) + 240.0 * a
+    gray = np.rint(img).astype(np.uint8)
+    assert (gray > 150).sum() > 500                       # the noise does cross the threshold
+    det = detect_markers(gray)
+    assert len(det) == 2
+    d = np.linalg.norm(det[:, None, :2] - np.array(centres)[None], axis=2).min(axis=0)
+    assert d.max() < 0.3
+    # threshold alone (min_contrast=0) keeps the specks: the rule is what removes them
+    assert len(detect_markers(gray, DetectSettings(min_contrast=0))) > 2
+
+
+def test_a_bright_neighbour_inside_the_window_does_not_pull_the_centre():
+    # a marker whose 3 px margin reaches the end of a bright line (a belt stripe), not touching it
+    img = _frame([(100.4, 100.6)], radius=6.0, shape=(200, 200))
+    img[90:93, 60:93] = 220                                  # ends 1-2 px left of the marker's edge window
+    det = detect_markers(img)
+    near = det[np.linalg.norm(det[:, :2] - (100.4, 100.6), axis=1) < 3]
+    assert len(near) == 1 and np.allclose(near[0, :2], (100.4, 100.6), atol=0.05)

@@ -94,3 +94,27 @@ def test_marker_back_from_a_gap_keeps_its_segment_length_not_a_look_alike():
     assert np.linalg.norm(far[12] - pred) < np.linalg.norm(c[12] - pred)     # the trap: nearer the extrapolation
     np.testing.assert_allclose(out[~hidden, 1], c[~hidden])
     assert np.isnan(out[hidden, 1]).all()
+
+
+def _det_sized(points, diam):
+    return np.array([(x, y, d) for (x, y), d in zip(points, diam)], float).reshape(-1, 3)
+
+
+def test_a_small_reflection_beside_a_marker_is_not_taken_for_it():
+    # A moves right 4 px a frame; at frames 10-14 it is hidden and a small reflection (3 px
+    # against A's 12 px) sits where A's extrapolation points. A must stay NaN there and come back.
+    t = np.arange(30)
+    a = np.stack([100 + 4.0 * t, np.full(30, 200.0)], axis=1)
+    hidden = (t >= 10) & (t < 15)
+    frames = [_det_sized([a[k] + [1.0, 1.0]], [3.0]) if hidden[k] else _det_sized([a[k]], [12.0]) for k in t]
+    labels = {0: {0: tuple(a[0])}}
+    tr = Tracker(["A"], [], labels)
+    tr.state.diam[0] = 12.0
+    out = _run(tr, frames)
+    assert np.isnan(out[hidden, 0]).all()
+    np.testing.assert_allclose(out[~hidden, 0], a[~hidden])
+    # without the size rule the reflection is taken (this is what the rule prevents)
+    from gaitfit.vision.track import TrackSettings
+    loose = Tracker(["A"], [], labels, TrackSettings(size_ratio=0.01, size_ratio_lost=0.01))
+    loose.state.diam[0] = 12.0
+    assert not np.isnan(_run(loose, frames)[hidden, 0]).all()
