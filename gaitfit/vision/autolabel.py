@@ -85,6 +85,8 @@ def labels_from_template(video, ms: dict, *, max_seconds: float = 3.0, tries_per
         from gaitfit.vision.autolabel_body import label_body, near_far
     dets = []
     found = None
+    need = _needed(ms, landmark)
+    tally = {"tried": 0, "few": 0}
     with VideoReader(video, gray=detect.hsv_low is None) as r:     # the tracker's own input
         limit = int(max_seconds * r.fps)
         every = max(1, int(round(r.fps / tries_per_s)))
@@ -97,6 +99,8 @@ def labels_from_template(video, ms: dict, *, max_seconds: float = 3.0, tries_per
             det = detect_markers(frame, detect)
             dets.append(det)
             if found is None and k % every == 0:
+                tally["tried"] += 1
+                tally["few"] += len(det) < need
                 labels = label_body(det, ms) if landmark else label_frame(det, ms)
                 if labels is not None and not landmark:
                     return {k: labels}
@@ -106,5 +110,17 @@ def labels_from_template(video, ms: dict, *, max_seconds: float = 3.0, tries_per
                 break
     if found is not None:
         return {found[0]: near_far(found[1], dets[found[0]:], ms, fps)}
-    raise InputError(f"{video}: could not label the markers from the template in the first {max_seconds:g} s "
-                     "(markers missing, extra blobs, or an ambiguous pose); give --labels marker,frame,x_px,y_px")
+    raise InputError(f"{video}: could not label the markers from the template in the first {max_seconds:g} s: of "
+                     f"{tally['tried']} frames tried, {tally['few']} had fewer than the {need} blobs needed (markers "
+                     f"hidden or not detected: check [detection]), {tally['tried'] - tally['few']} had no placement "
+                     "of the template that fits uniquely (a pose or blobs that match it twice, or not at all); "
+                     "give --labels marker,frame,x_px,y_px")
+
+
+def _needed(ms: dict, landmark: bool) -> int:
+    """Blobs a frame must hold to be labelled: every grouped marker, or for a landmark set the body
+    chain (near pelvis and both legs: the far pelvis, behind the near one, is not labelled)."""
+    if landmark:
+        from gaitfit.vision.autolabel_body import BODY_MARKERS
+        return BODY_MARKERS
+    return sum(len(g) for g in ms["groups"])

@@ -29,6 +29,7 @@ LENGTH_TOL = 0.25           # relative tolerance of a segment length (out-of-pla
 FOOT_TOL = 0.4              # short foot distances: looser
 FAR_SCALE = 0.85            # the far leg's scale may be down to this fraction of the near leg's
 UNIQUE_MARGIN = 0.02        # the runner-up assignment's cost must exceed the best by this much
+BODY_MARKERS = 10           # near iliac crest and GTR, two legs of four (the far pelvis is not labelled)
 DIAMETER_RATIO = 0.5        # every member's image diameter >= this fraction of the body's largest
 
 
@@ -103,7 +104,7 @@ def label_body(det: np.ndarray, ms) -> dict[int, tuple[float, float]] | None:
     """Tentative labels {marker index: (x, y)} of one frame (legs not yet told near/far), or None when unsure."""
     near = ms["near_side"]
     far = "L" if near == "R" else "R"
-    if len(det) < 12 - 2:                   # both legs, the near pelvis; the far pelvis is usually hidden
+    if len(det) < BODY_MARKERS:             # both legs, the near pelvis; the far pelvis is usually hidden
         return None
     L = _lengths(ms, near)
     found = [f for f in _bodies(det[:, :2], L) if _sizes_agree(det[[f[1], f[2], *f[3], *f[4]], 2])]

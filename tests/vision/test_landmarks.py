@@ -156,3 +156,23 @@ def test_cluster_set_gives_the_lab_joint_centres_on_running_trials(rbds_dir):
         for name in side.model:       # measured 5-13 mm RMS over the three trials
             err = np.linalg.norm(got.marker(name) - ref.marker(name)[:, :2], axis=1)
             assert np.sqrt(np.nanmean(err ** 2)) < 0.015, (trial, name)
+
+
+def test_a_small_spot_in_place_of_a_marker_is_not_labelled_as_it(sag):
+    from gaitfit.vision.autolabel_body import label_body
+    det = _body_detections(sag)
+    assert label_body(det, sag) is not None
+    spot = det.copy()
+    spot[5, 2] = 2.0                                   # R.MT5 (row 5) replaced by a 2 px reflection
+    assert label_body(spot, sag) is None
+
+
+def test_automatic_labels_say_why_they_failed(sag, tmp_path):
+    from gaitfit.vision.autolabel import labels_from_template
+    from gaitfit.vision.video import VideoWriter
+    video = tmp_path / "empty.avi"
+    with VideoWriter(video, 30.0, (320, 240)) as w:
+        for _ in range(12):
+            w.write(np.full((240, 320, 3), 40, np.uint8))
+    with pytest.raises(InputError, match=r"of 6 frames tried, 6 had fewer than the 10 blobs needed"):
+        labels_from_template(video, sag, max_seconds=0.4, tries_per_s=15.0)
