@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import csv
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -61,7 +60,7 @@ def load_truth(path, names) -> tuple[np.ndarray, np.ndarray]:
 def ping_pong(src: Path, dst: Path, seconds: float) -> Path:
     if dst.exists():
         return dst
-    with VideoReader(src) as r:
+    with VideoReader(src) as r:       # the bench holds the 4 s render (1.6 GB); gaitfit track never does
         frames, fps = [f for f in r], r.fps
     order = list(range(len(frames))) + list(range(len(frames) - 2, 0, -1))
     n = int(seconds * fps)
@@ -71,10 +70,13 @@ def ping_pong(src: Path, dst: Path, seconds: float) -> Path:
     return dst
 
 
+CHILD = ("import resource, sys\nfrom gaitfit.cli import main\nrc = main(sys.argv[1:])\n"
+         "print(f'peak_rss_kb {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}')\nsys.exit(rc)")
+
+
 def long_run(video: Path, out: Path) -> tuple[float, float, float]:
-    """(fps, peak RSS MB, wall s) of `gaitfit track` on a long clip, in a child process."""
-    cmd = [sys.executable, "-m", "gaitfit", "track", str(video), "--markerset", "video_sagittal",
-           "--out", str(out)]
+    """(fps, peak RSS MB, wall s) of `gaitfit track` on a long clip, in a child process that reports its own peak."""
+    cmd = [sys.executable, "-c", CHILD, "track", str(video), "--markerset", "video_sagittal", "--out", str(out)]
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     wall = time.perf_counter() - t0
@@ -82,7 +84,49 @@ def long_run(video: Path, out: Path) -> tuple[float, float, float]:
         raise SystemExit(f"gaitfit track failed ({p.returncode}): {p.stderr[-2000:]}")
     line = next(x for x in p.stdout.splitlines() if x.startswith("tracked"))
     fps = float(line.split(" at ")[1].split()[0])
-    return fps, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024, wall
+    peak = next(x for x in p.stdout.splitlines() if x.startswith("peak_rss_kb"))
+    return fps, float(peak.split()[1]) / 1024, wall
+
+
+def with_distractors(frames, truth, k: int, seed: int):
+    """The frames with k marker-like discs (10 px, grey 240) each, at random places > 20 px from every marker."""
+    import cv2
+    rng = np.random.default_rng(seed)
+    out = []
+    for f, frame in enumerate(frames):
+        img = frame.copy()
+        xy = rng.uniform((20, 20), (img.shape[1] - 20, img.shape[0] - 20), size=(3 * k + 10, 2))
+        tr = truth[f][~np.isnan(truth[f, :, 0])]
+        far = np.linalg.norm(xy[:, None] - tr[None], axis=2).min(axis=1) > 20 if len(tr) else np.ones(len(xy), bool)
+        for x, y in xy[far][:k]:
+            cv2.circle(img, (int(x), int(y)), 5, 240, -1, lineType=cv2.LINE_AA)
+        out.append(img)
+    return out
+
+
+def flatness(video, ms, labels, truth, counts, n_frames: int) -> None:
+    """Per-frame detection and tracking cost, and swaps, as distractor blobs are added to each frame."""
+    from gaitfit.vision.detect import detect_markers
+    from gaitfit.vision.pipeline import EXTRAPOLATE_S
+    from gaitfit.vision.track import Tracker
+    with VideoReader(video, gray=True) as r:
+        frames = [f for _, f in zip(range(n_frames), r)]
+        max_extra = max(1, int(round(EXTRAPOLATE_S * r.fps)))
+    detect = DetectSettings(**ms["detection"])
+    for k in counts:
+        imgs = with_distractors(frames, truth, k, seed=k)
+        t0 = time.perf_counter()
+        dets = [detect_markers(f, detect) for f in imgs]
+        t1 = time.perf_counter()
+        tracker = Tracker(ms["names"], ms["groups"], labels)
+        px = np.array([tracker.step(d, max_extra) for d in dets])
+        t2 = time.perf_counter()
+        from gaitfit.vision.evaluate import compare_tracks
+        st = compare_tracks(px, np.zeros(px.shape[:2], bool), truth[:n_frames], np.isnan(truth[:n_frames, :, 0]))
+        print(f"{k:5d} distractors a frame ({np.mean([len(d) for d in dets]):6.1f} blobs): detect "
+              f"{1e3 * (t1 - t0) / n_frames:5.2f} ms, track {1e3 * (t2 - t1) / n_frames:5.2f} ms a frame; "
+              f"RMS {st['rms_px']:.3f} px, coverage {100 * st['coverage']:.1f} %, swapped samples "
+              f"{st['swapped_samples']} ({load()})")
 
 
 def accuracy(res, truth, hidden, names) -> None:
@@ -100,6 +144,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--long-seconds", type=float, default=0.0, help="also a long ping-pong clip (0 = skip)")
+    ap.add_argument("--distractors", default="", help="comma-separated blob counts to add per frame, e.g. 0,30,100,300")
     a = ap.parse_args()
     import cv2
     ms = load_video_markerset("video_sagittal")
@@ -120,7 +165,10 @@ def main() -> None:
     dec, trk = np.median(np.array(runs), axis=0)
     print(f"median of {a.repeat}: decode only {dec:.1f} fps, tracking {trk:.1f} fps, ratio {trk / dec:.2f}; "
           f"targets >= 200 fps and >= 0.50")
-    accuracy(res, *load_truth(CLIP / "truth_px.csv", ms["names"]), ms["names"])
+    truth, hidden = load_truth(CLIP / "truth_px.csv", ms["names"])
+    accuracy(res, truth, hidden, ms["names"])
+    if a.distractors:
+        flatness(video, ms, labels, truth, [int(k) for k in a.distractors.split(",")], n_frames=150)
     if a.long_seconds:
         clip = ping_pong(video, ROOT / "out" / "vision" / f"clutter_pingpong_{int(a.long_seconds)}s.avi",
                          a.long_seconds)

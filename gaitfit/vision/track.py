@@ -22,6 +22,7 @@ from itertools import permutations
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
+from scipy.spatial import cKDTree
 
 from gaitfit.vision.groups import GroupModel
 
@@ -44,6 +45,7 @@ class TrackSettings:
     min_area_fraction: float = 0.15    # triangles flatter than this (area / longest side^2) are not checked
     search_radius_px: float = 150.0    # a wholly lost group is searched for this far from where it was
     shape_tolerance: float = 0.12      # ... as its last seen shape, within this fraction of its size (>= 3 px)
+    shape_candidates_per_member: int = 3   # ... among at most this many blobs per member, the nearest (bounded cost)
     size_ratio: float = 0.8            # a marker seen last frame takes a blob within this diameter ratio of its own
     size_ratio_lost: float = 0.5       # ... a marker lost for longer (depth and blur changed meanwhile)
 
@@ -81,6 +83,21 @@ def _assign(pred: np.ndarray, gate: np.ndarray, det: np.ndarray, weight: np.ndar
     cost = np.where(d <= gate[:, None], d * w[:, None] + (0.0 if extra is None else extra), BIG)
     rows, cols = linear_sum_assignment(cost)
     return [(r, c) for r, c in zip(rows, cols) if cost[r, c] < BIG]
+
+
+def _near(det: np.ndarray, free: np.ndarray, centres: np.ndarray, radius_px) -> np.ndarray:
+    """The detections of `free` within radius_px (one per centre, or one for all) of any centre.
+
+    A k-d tree over the free detections: the stages then build their cost matrices among
+    the gated candidates only, so a frame's cost follows the blobs near the markers, not
+    all blobs. Exact: a stage never pairs a marker with a detection outside its radius."""
+    centres = np.asarray(centres, float).reshape(-1, 2)
+    radius_px = np.broadcast_to(np.asarray(radius_px, float), len(centres))
+    ok = np.isfinite(centres).all(axis=1)
+    if len(free) == 0 or not ok.any():
+        return free[:0]
+    hits = cKDTree(det[free, :2]).query_ball_point(centres[ok], r=radius_px[ok])
+    return free[np.array(sorted(set().union(*hits)), dtype=int)]
 
 
 def _rigid_predict(ref: np.ndarray, cur: np.ndarray) -> np.ndarray | None:
@@ -164,6 +181,10 @@ class Tracker:
         recent = st.lost[idx] <= self.s.recent_frames
         gate = np.where(recent, self.s.gate_px, self.s.reacquire_gate_px) + self.s.gate_speed_factor * speed * steps
         gate = np.where(st.vel_known[idx], gate, np.maximum(gate, self.s.init_gate_px))
+        reach = max(2 * float(gate.max()), self.s.init_gate_px) + self.s.vote_tol_px   # the group shift's reach
+        free = _near(det, free, pred, reach)
+        if len(free) == 0:
+            return
         d = np.linalg.norm(pred[:, None, :] - det[None, free, :2], axis=2)
         close = d.min(axis=1) <= self.s.vote_tol_px
         in_idx = {m: r for r, m in enumerate(idx)}
@@ -287,6 +308,9 @@ class Tracker:
         if not keep:
             return
         gate = np.full(len(keep), self.s.reacquire_gate_px)
+        free = _near(det, free, np.array(preds), self.s.reacquire_gate_px)
+        if len(free) == 0:
+            return
         for r, c in _assign(np.array(preds), gate, det[free], extra=self._size_cost(keep, det[free])):
             out[keep[r]] = det[free[c], :2]
             used.add(int(free[c]))
@@ -304,6 +328,9 @@ class Tracker:
                 if m in g:
                     pred[i] += r
         gate = self.s.reacquire_gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
+        free = _near(det, free, pred, gate)
+        if len(free) == 0:
+            return
         extra = self._length_cost(idx, det[free, :2]) + self._size_cost(idx, det[free])
         for r, c in _assign(pred, gate, det[free], extra=extra):
             out[idx[r]] = det[free[c], :2]
@@ -331,8 +358,9 @@ class Tracker:
             lost = min(int(st.lost[k]) for k in g)
             centre = np.nanmean(st.pos[list(g)] + st.vel[list(g)] * (lost + 1), axis=0)
             speed = float(np.nanmax(np.linalg.norm(st.vel[list(g)], axis=1)))
-            near = free[(np.linalg.norm(det[free, :2] - centre, axis=1) <= self.s.search_radius_px + speed * lost)
-                        & (self._size_cost(list(g), det[free]) < BIG).all(axis=0)]
+            dist = np.linalg.norm(det[free, :2] - centre, axis=1)
+            ok = (dist <= self.s.search_radius_px + speed * lost) & (self._size_cost(list(g), det[free]) < BIG).all(axis=0)
+            near = free[ok][np.argsort(dist[ok], kind="stable")[:self.s.shape_candidates_per_member * len(g)]]
             cand = np.concatenate([near, np.array(list(taken.values()), dtype=int)])
             size = float(np.max(np.linalg.norm(shape[:, None] - shape[None], axis=2)))
             m = match_shape(shape, det[cand, :2], tol_px=max(3.0, self.s.shape_tolerance * size),
