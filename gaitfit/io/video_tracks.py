@@ -169,8 +169,12 @@ def track_to_tracks(video, ms, calib, *, labels_path=None, max_gap_frames=0, pro
         detect = DetectSettings(**ms["detection"])
     except TypeError as exc:
         raise InputError(f"{ms['path']}: [detection] has an unknown key: {exc}") from None
+    anchors = None
+    if ms.get("near_side"):                  # a landmark set: its far pelvis is found where it peeks out
+        from gaitfit.vision.autolabel_body import far_pelvis_anchors
+        anchors = far_pelvis_anchors(ms, labels)
     res = track_video(video, ms["names"], ms["groups"], labels, detect=detect,
-                      max_gap_frames=max_gap_frames, progress=progress)
+                      max_gap_frames=max_gap_frames, progress=progress, anchors=anchors)
     tracks = to_marker_tracks(res, calib, ms.depths())
     if frame_times:
         from dataclasses import replace

@@ -30,6 +30,8 @@ FOOT_TOL = 0.4              # short foot distances: looser
 FAR_SCALE = 0.85            # the far leg's scale may be down to this fraction of the near leg's
 UNIQUE_MARGIN = 0.02        # the runner-up assignment's cost must exceed the best by this much
 BODY_MARKERS = 10           # near iliac crest and GTR, two legs of four (the far pelvis is not labelled)
+FAR_PELVIS_REACH_M = 0.1   # the far pelvis peeks out at most this far from the near one: pelvis width 0.3 m
+#                            times the sine of its turn or tilt (< 20 degrees) in a side view
 DIAMETER_RATIO = 0.5        # every member's image diameter >= this fraction of the body's largest
 
 
@@ -153,3 +155,29 @@ def near_far(labels: dict, dets: list, ms, fps: float) -> dict[int, tuple[float,
         return labels if lost[near] < lost[far] else _swap_legs(labels, ms)
     size = {s: np.mean([diam[m] for m in idx[s]]) for s in (near, far)}
     return labels if size[near] >= size[far] else _swap_legs(labels, ms)
+
+
+def far_pelvis_anchors(ms, labels: dict) -> dict:
+    """{marker: Anchor} for the far pelvis landmarks the labels leave out (gaitfit.vision.anchors): each found
+    near the near side's same landmark, at its template distance from the far knee (scaled by the labelled
+    near thigh). Empty when the labels do not hold the near GTR and knee in one frame."""
+    from gaitfit.vision.anchors import Anchor
+    names = list(ms["names"])
+    near = ms["near_side"]
+    far = "L" if near == "R" else "R"
+    g, k = names.index(f"{near}.GTR"), names.index(f"{near}.Knee")
+    frame = next((f for f, lab in sorted(labels.items()) if g in lab and k in lab), None)
+    if frame is None:
+        return {}
+    L = _lengths(ms, near)
+    scale = float(np.linalg.norm(np.subtract(labels[frame][g], labels[frame][k]))) / L["thigh"]
+    labelled = {m for lab in labels.values() for m in lab}
+    out = {}
+    for lm in ("Iliac.Crest", "GTR"):
+        m = names.index(f"{far}.{lm}")
+        if m in labelled:
+            continue
+        length_m = float(np.linalg.norm(_tpl(ms, far, lm) - _tpl(ms, far, "Knee")))
+        out[m] = Anchor(partner=names.index(f"{near}.{lm}"), anchor=names.index(f"{far}.Knee"),
+                        reach_px=FAR_PELVIS_REACH_M * scale, length_px=length_m * scale, length_tolerance=LENGTH_TOL)
+    return out

@@ -89,7 +89,7 @@ def _track_backward(pixels, dets, forward: Tracker, labels, settings: TrackSetti
     for f, lab in labels.items():
         if f < f0:
             back.setdefault(f0 - f, {}).update(lab)
-    tracker = Tracker(forward.state.names, forward.state.groups, back, settings)
+    tracker = Tracker(forward.state.names, forward.state.groups, back, settings, forward.anchors)
     for i, det in enumerate(dets[f0::-1]):
         row = tracker.step(det, max_extra)
         if i == 0 and f0 + 1 < len(pixels):
@@ -104,11 +104,13 @@ def _track_backward(pixels, dets, forward: Tracker, labels, settings: TrackSetti
 
 def track_video(path, names, groups, labels, *, detect: DetectSettings = DetectSettings(),
                 track: TrackSettings = TrackSettings(), max_gap_frames: int = 0,
-                progress=None, max_frames: int | None = None) -> VideoTrackResult:
-    """Track labelled markers through a video file; `progress(frame, fps, n_lost)` is called now and then."""
+                progress=None, max_frames: int | None = None, anchors: dict | None = None) -> VideoTrackResult:
+    """Track labelled markers through a video file; `progress(frame, fps, n_lost)` is called now and then.
+
+    anchors: markers without a group found where they peek out (gaitfit.vision.anchors)."""
     t0 = time.perf_counter()
     with VideoReader(path, gray=detect.hsv_low is None) as reader, closing(_decoded(reader)) as frames:
-        tracker = Tracker(names, groups, labels, track)
+        tracker = Tracker(names, groups, labels, track, anchors)
         rows, counts, dets = [], [], []
         max_extra = max(1, int(round(EXTRAPOLATE_S * reader.fps)))
         for k, frame in enumerate(frames):

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
+from gaitfit.vision.anchors import acquire
 from gaitfit.vision.groups import GroupModel
 
 BIG = 1e9
@@ -138,8 +139,9 @@ class Tracker:
     """Frame-by-frame labelled tracker. Feed detections with `step`; positions come back per frame."""
 
     def __init__(self, names, groups, labels: dict[int, dict[int, tuple[float, float]]],
-                 settings: TrackSettings = TrackSettings()):
+                 settings: TrackSettings = TrackSettings(), anchors: dict | None = None):
         self.s = settings
+        self.anchors = anchors or {}  # marker -> gaitfit.vision.anchors.Anchor (no group: found by a partner)
         self.state = TrackState(tuple(names), tuple(tuple(g) for g in groups))
         self.labels = labels          # frame -> {marker index: (x, y)}
         self.frame = 0
@@ -442,6 +444,8 @@ class Tracker:
             self._stage_b_extrapolate(det, used, out, max_extrapolate_frames, self._group_residual(out))
             self._stage_b(det, used, out)
             self._stage_d(det, used, out)
+            if self.anchors:
+                acquire(self.anchors, det, used, out, self.state.diam, self.s.size_ratio_lost)
         ok = all([self._check_group(int(gi), out) for gi in self.model.broken_groups(out)])
         if not ok:
             self.flagged.append(self.frame)

@@ -176,3 +176,21 @@ def test_automatic_labels_say_why_they_failed(sag, tmp_path):
             w.write(np.full((240, 320, 3), 40, np.uint8))
     with pytest.raises(InputError, match=r"of 6 frames tried, 6 had fewer than the 10 blobs needed"):
         labels_from_template(video, sag, max_seconds=0.4, tries_per_s=15.0)
+
+
+def test_far_pelvis_anchors_scale_the_template_by_the_labelled_near_thigh(sag):
+    from gaitfit.vision.autolabel_body import FAR_PELVIS_REACH_M, far_pelvis_anchors
+    det = _body_detections(sag, scale=450.0)                      # the near leg is the template, unturned
+    names = list(sag.names)
+    near = [n for n in names if not (n.startswith("L.") and ("Iliac" in n or "GTR" in n))]
+    labels = {7: {names.index(n): tuple(row[:2]) for n, row in zip(near, det)}}
+    anchors = far_pelvis_anchors(sag, labels)
+    assert set(anchors) == {names.index("L.Iliac.Crest"), names.index("L.GTR")}
+    a = anchors[names.index("L.GTR")]
+    tpl = sag.template
+    want = 450.0 * np.hypot(tpl["L.GTR"][0] - tpl["L.Knee"][0], tpl["L.GTR"][1] - tpl["L.Knee"][1])
+    assert a.length_px == pytest.approx(want, rel=1e-9)
+    assert a.reach_px == pytest.approx(450.0 * FAR_PELVIS_REACH_M, rel=1e-9)
+    assert (a.partner, a.anchor) == (names.index("R.GTR"), names.index("L.Knee"))
+    labels[7][names.index("L.GTR")] = (0.0, 0.0)                  # labelled by hand: no anchor for it
+    assert set(far_pelvis_anchors(sag, labels)) == {names.index("L.Iliac.Crest")}
