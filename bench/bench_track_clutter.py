@@ -24,6 +24,7 @@ import numpy as np
 
 from gaitfit.io.video_tracks import load_video_markerset
 from gaitfit.vision.autolabel import labels_from_template
+from gaitfit.vision.autolabel_body import far_pelvis_anchors
 from gaitfit.vision.detect import DetectSettings
 from gaitfit.vision.evaluate import compare_tracks
 from gaitfit.vision.pipeline import track_video
@@ -70,8 +71,11 @@ def ping_pong(src: Path, dst: Path, seconds: float) -> Path:
     return dst
 
 
-CHILD = ("import resource, sys\nfrom gaitfit.cli import main\nrc = main(sys.argv[1:])\n"
-         "print(f'peak_rss_kb {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}')\nsys.exit(rc)")
+# The child's own peak (VmHWM of its address space after exec): ru_maxrss would also count the
+# bench's pages, shared with the child between fork and exec.
+CHILD = ("import sys\nfrom gaitfit.cli import main\nrc = main(sys.argv[1:])\n"
+         "hwm = [x for x in open('/proc/self/status') if x.startswith('VmHWM')][0].split()[1]\n"
+         "print(f'peak_rss_kb {hwm}')\nsys.exit(rc)")
 
 
 def long_run(video: Path, out: Path) -> tuple[float, float, float]:
@@ -118,7 +122,7 @@ def flatness(video, ms, labels, truth, counts, n_frames: int) -> None:
         t0 = time.perf_counter()
         dets = [detect_markers(f, detect) for f in imgs]
         t1 = time.perf_counter()
-        tracker = Tracker(ms["names"], ms["groups"], labels)
+        tracker = Tracker(ms["names"], ms["groups"], labels, anchors=far_pelvis_anchors(ms, labels))
         px = np.array([tracker.step(d, max_extra) for d in dets])
         t2 = time.perf_counter()
         from gaitfit.vision.evaluate import compare_tracks
@@ -154,10 +158,11 @@ def main() -> None:
     labels = labels_from_template(video, ms)
     print(f"automatic labels: {time.perf_counter() - t0:.2f} s ({load()})")
     detect = DetectSettings(**ms["detection"])
+    anchors = far_pelvis_anchors(ms, labels)        # as `gaitfit track` does for a landmark set
     runs = []
     for k in range(a.repeat):
         dec = decode_only(video)
-        res = track_video(video, ms["names"], ms["groups"], labels, detect=detect)
+        res = track_video(video, ms["names"], ms["groups"], labels, detect=detect, anchors=anchors)
         trk = res.pixels.shape[0] / res.elapsed_s
         runs.append((dec, trk))
         print(f"run {k + 1}: decode only {dec:6.1f} fps | decode + detect + track {trk:6.1f} fps | "
