@@ -7,10 +7,10 @@ pixels above the local background plus a fraction of the blob's contrast, comput
 a small window around the blob, which is sub-pixel and insensitive to the threshold.
 
 A marker is lit: its core exceeds both `threshold` and its surroundings (the mean of a
-box twice the largest marker wide) by `min_contrast` grey levels. The second rule keeps
-the sensor noise of a background that sits near the threshold (a bright wall or sky:
-hundreds of one-pixel specks a frame) out of the candidate list, so the work per frame
-follows the number of lit blobs, not the noise. A box mean is O(1) per pixel (cv2.blur).
+box about twice the largest marker wide, from 8-pixel cell means) by `min_contrast` grey
+levels. The second rule keeps the sensor noise of a background that sits near the
+threshold (a bright wall or sky: hundreds of one-pixel specks a frame) out of the
+candidate list, so the work per frame follows the number of lit blobs, not the noise.
 """
 from __future__ import annotations
 
@@ -42,13 +42,28 @@ class DetectSettings:
                              f"{self.min_diameter_px}, {self.max_diameter_px}")
 
 
+BG_CELL_PX = 8      # the surroundings' mean is taken on a grid of cells this wide (then a box of cells)
+
+
+def _surroundings(gray: np.ndarray, box_px: int) -> np.ndarray:
+    """Mean of a box about box_px wide around each pixel: cell means (cv2.INTER_AREA), a box of cells
+    (cv2.blur), back to full size. A tenth of the work of a box filter at full size, and a background
+    estimate is smooth anyway."""
+    import cv2
+    h, w = gray.shape
+    ch, cw = max(1, h // BG_CELL_PX), max(1, w // BG_CELL_PX)
+    cells = cv2.resize(gray, (cw, ch), interpolation=cv2.INTER_AREA)
+    k = 2 * (box_px // (2 * BG_CELL_PX)) + 1
+    return cv2.resize(cv2.blur(cells, (k, k)), (w, h), interpolation=cv2.INTER_NEAREST)
+
+
 def _lit(gray: np.ndarray, s: DetectSettings, box_px: int) -> tuple[np.ndarray, np.ndarray | None]:
-    """(mask of pixels above the threshold and min_contrast above their box_px box's mean, that mean or None)."""
+    """(mask of pixels above the threshold and min_contrast above their surroundings' mean, that mean or None)."""
     import cv2
     mask = cv2.threshold(gray, s.threshold, 255, cv2.THRESH_BINARY)[1]
     if s.min_contrast <= 0:
         return mask, None
-    bg = cv2.blur(gray, (box_px, box_px))
+    bg = _surroundings(gray, box_px)
     return cv2.bitwise_and(mask, cv2.compare(gray, cv2.add(bg, s.min_contrast), cv2.CMP_GT)), bg
 
 
@@ -90,10 +105,12 @@ def _weighted_centre(patch: np.ndarray, blob: np.ndarray, s: DetectSettings):
     level = bg + s.weight_fraction * (float(patch[inside].max()) - bg)
     wts = cv2.subtract(patch.astype(np.float32), level)
     cv2.max(wts, 0.0, dst=wts)
-    n, lab = cv2.connectedComponents((wts > 0).view(np.uint8), connectivity=8)
-    if n > 2:
-        own = np.unique(lab[inside])
-        wts[~np.isin(lab, own[own > 0])] = 0.0
+    above = (wts > 0).view(np.uint8)
+    if above[0].any() or above[-1].any() or above[:, 0].any() or above[:, -1].any():   # something reaches in
+        n, lab = cv2.connectedComponents(above, connectivity=8)
+        if n > 2:
+            own = np.unique(lab[inside])
+            wts[~np.isin(lab, own[own > 0])] = 0.0
     m = cv2.moments(wts)
     if m["m00"] <= 0:
         return None
