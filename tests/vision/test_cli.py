@@ -24,7 +24,13 @@ def test_render_then_track(tmp_path, rbds_dir, capsys):
     # metric: the pelvis markers sit about 1 m above the belt in the running plane
     assert 0.8 < np.nanmedian(got.positions_m[:, got.names.index("R.ASIS"), 1]) < 1.3
     assert (tmp_path / "overlay.avi").stat().st_size > 0
-    assert "fps" in capsys.readouterr().out
+    first = capsys.readouterr()
+    assert "fps" in first.out
+    assert "ETA" not in first.err                     # stderr is no terminal here: no progress line
+    assert main(["track", str(video), "--markerset", "video_side", "--labels", str(tmp_path / "run.labels.csv"),
+                 "--out", str(tmp_path / "again.csv"), "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "frames 1/60" in err and "ETA" in err      # asked for: frames of the header's total, time left
 
 
 def test_track_errors_are_clean(tmp_path, capsys):
