@@ -109,8 +109,10 @@ def _weighted_centre(patch: np.ndarray, blob: np.ndarray, s: DetectSettings):
     if above[0].any() or above[-1].any() or above[:, 0].any() or above[:, -1].any():   # something reaches in
         n, lab = cv2.connectedComponents(above, connectivity=8)
         if n > 2:
-            own = np.unique(lab[inside])
-            wts[~np.isin(lab, own[own > 0])] = 0.0
+            own = np.zeros(n, bool)
+            own[lab[inside]] = True
+            own[0] = False
+            wts[~own[lab]] = 0.0
     m = cv2.moments(wts)
     if m["m00"] <= 0:
         return None
