@@ -28,6 +28,7 @@ from gaitfit.vision.anchors import acquire
 from gaitfit.vision.groups import GroupModel
 
 BIG = 1e9
+DENSE_BLOBS = 48      # up to this many free blobs, gating compares all pairs; beyond, a k-d tree
 
 
 @dataclass(frozen=True)
@@ -97,6 +98,9 @@ def _near(det: np.ndarray, free: np.ndarray, centres: np.ndarray, radius_px) -> 
     ok = np.isfinite(centres).all(axis=1)
     if len(free) == 0 or not ok.any():
         return free[:0]
+    if len(free) <= DENSE_BLOBS:           # a tree costs more than it saves among a few blobs
+        d = np.linalg.norm(det[free, None, :2] - centres[ok][None], axis=2)
+        return free[(d <= radius_px[ok][None]).any(axis=1)]
     hits = cKDTree(det[free, :2]).query_ball_point(centres[ok], r=radius_px[ok])
     return free[np.array(sorted(set().union(*hits)), dtype=int)]
 
