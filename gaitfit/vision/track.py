@@ -9,11 +9,8 @@ distances are checked against the distances seen when it was labelled: a violate
 group is repaired when a permutation of its detections fits, else its doubtful
 markers are dropped (NaN) and the frame is flagged. Unmatched markers are NaN.
 
-Every stage takes only blobs of the marker's own size: a marker's image diameter follows
-its depth and motion blur, which change little from one frame to the next, so a blob
-whose diameter differs from the marker's last one by more than `size_ratio` (either
-way) is another object (a small reflection beside it, or two markers merged into one
-blob while they touch: a diameter ratio of about 1.4) and is refused.
+Every stage takes only blobs within its markers' reach and of their own size
+(gaitfit.vision.gating: a reflection beside a marker, two markers merged, are refused).
 """
 from __future__ import annotations
 
@@ -22,13 +19,13 @@ from itertools import permutations
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
-from scipy.spatial import cKDTree
 
 from gaitfit.vision.anchors import acquire
+from gaitfit.vision.gating import near as _near
+from gaitfit.vision.gating import sizes_agree
 from gaitfit.vision.groups import GroupModel
 
 BIG = 1e9
-DENSE_BLOBS = 48      # up to this many free blobs, gating compares all pairs; beyond, a k-d tree
 
 
 @dataclass(frozen=True)
@@ -85,24 +82,6 @@ def _assign(pred: np.ndarray, gate: np.ndarray, det: np.ndarray, weight: np.ndar
     cost = np.where(d <= gate[:, None], d * w[:, None] + (0.0 if extra is None else extra), BIG)
     rows, cols = linear_sum_assignment(cost)
     return [(r, c) for r, c in zip(rows, cols) if cost[r, c] < BIG]
-
-
-def _near(det: np.ndarray, free: np.ndarray, centres: np.ndarray, radius_px) -> np.ndarray:
-    """The detections of `free` within radius_px (one per centre, or one for all) of any centre.
-
-    A k-d tree over the free detections: the stages then build their cost matrices among
-    the gated candidates only, so a frame's cost follows the blobs near the markers, not
-    all blobs. Exact: a stage never pairs a marker with a detection outside its radius."""
-    centres = np.asarray(centres, float).reshape(-1, 2)
-    radius_px = np.broadcast_to(np.asarray(radius_px, float), len(centres))
-    ok = np.isfinite(centres).all(axis=1)
-    if len(free) == 0 or not ok.any():
-        return free[:0]
-    if len(free) <= DENSE_BLOBS:           # a tree costs more than it saves among a few blobs
-        d = np.linalg.norm(det[free, None, :2] - centres[ok][None], axis=2)
-        return free[(d <= radius_px[ok][None]).any(axis=1)]
-    hits = cKDTree(det[free, :2]).query_ball_point(centres[ok], r=radius_px[ok])
-    return free[np.array(sorted(set().union(*hits)), dtype=int)]
 
 
 def _rigid_predict(ref: np.ndarray, cur: np.ndarray) -> np.ndarray | None:
@@ -234,13 +213,9 @@ class Tracker:
 
     def _size_cost(self, idx, det) -> np.ndarray:
         """[row, detection]: BIG where the blob's diameter disagrees with marker idx[row]'s last one, else 0."""
-        st = self.state
-        d0 = st.diam[np.asarray(idx, dtype=int)]
-        ratio = np.where(st.lost[np.asarray(idx, dtype=int)] == 0, self.s.size_ratio, self.s.size_ratio_lost)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            r = det[None, :, 2] / d0[:, None]
-            ok = np.isnan(r) | ((r >= ratio[:, None]) & (r <= 1 / ratio[:, None]))
-        return np.where(ok, 0.0, BIG)
+        idx = np.asarray(idx, dtype=int)
+        ratio = np.where(self.state.lost[idx] == 0, self.s.size_ratio, self.s.size_ratio_lost)
+        return np.where(sizes_agree(self.state.diam[idx], det[:, 2], ratio), 0.0, BIG)
 
     def _ambiguous(self, idx, r, c, rival, pred, det) -> bool:
         """True when an unmatched marker of another group, seen until just now, explains detection c about as well.

@@ -121,16 +121,16 @@ def test_a_small_reflection_beside_a_marker_is_not_taken_for_it():
 
 
 def test_gating_by_all_pairs_and_by_k_d_tree_agree():
-    from gaitfit.vision import track as T
+    from gaitfit.vision import gating as T
     rng = np.random.default_rng(21)
     det = np.concatenate([rng.uniform(0, 1280, (300, 1)), rng.uniform(0, 720, (300, 1)), np.full((300, 1), 8.0)], 1)
     free = np.flatnonzero(rng.uniform(size=300) < 0.8)
     centres = rng.uniform((0, 0), (1280, 720), (12, 2))
     centres[3] = np.nan                                          # a marker without a prediction
     radius = rng.uniform(10, 80, 12)
-    tree = T._near(det, free, centres, radius)                   # > DENSE_BLOBS free: the tree
+    tree = T.near(det, free, centres, radius)                   # > DENSE_BLOBS free: the tree
     few = free[:T.DENSE_BLOBS]
-    dense = T._near(det, few, centres, radius)
+    dense = T.near(det, few, centres, radius)
     d = np.linalg.norm(det[:, None, :2] - centres[None], axis=2)
     want = np.flatnonzero(np.nan_to_num((d <= radius[None]), nan=False).any(axis=1))
     np.testing.assert_array_equal(tree, np.intersect1d(want, free))
