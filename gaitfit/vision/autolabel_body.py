@@ -14,6 +14,11 @@ vanish behind the near leg and the near leg's never do. `near_far` tracks both l
 for NEAR_FAR_WINDOW_S with the ordinary tracker and calls the leg that was hidden more
 the far leg; when neither was hidden, the leg with the larger markers (nearer the
 camera) is the near one.
+
+The markers of one set share one physical size, so their image diameters differ only by
+depth (the far leg is < 25 % further) and motion blur: a body whose members' diameters
+differ by more than a factor 1 / DIAMETER_RATIO holds a blob that is no marker of it (a
+reflection, a background spot) and is not considered.
 """
 from __future__ import annotations
 
@@ -24,6 +29,10 @@ LENGTH_TOL = 0.25           # relative tolerance of a segment length (out-of-pla
 FOOT_TOL = 0.4              # short foot distances: looser
 FAR_SCALE = 0.85            # the far leg's scale may be down to this fraction of the near leg's
 UNIQUE_MARGIN = 0.02        # the runner-up assignment's cost must exceed the best by this much
+BODY_MARKERS = 10           # near iliac crest and GTR, two legs of four (the far pelvis is not labelled)
+FAR_PELVIS_REACH_M = 0.1   # the far pelvis peeks out at most this far from the near one: pelvis width 0.3 m
+#                            times the sine of its turn or tilt (< 20 degrees) in a side view
+DIAMETER_RATIO = 0.5        # every member's image diameter >= this fraction of the body's largest
 
 
 def _tpl(ms, side: str, lm: str) -> np.ndarray:
@@ -97,10 +106,10 @@ def label_body(det: np.ndarray, ms) -> dict[int, tuple[float, float]] | None:
     """Tentative labels {marker index: (x, y)} of one frame (legs not yet told near/far), or None when unsure."""
     near = ms["near_side"]
     far = "L" if near == "R" else "R"
-    if len(det) < 12 - 2:                   # both legs, the near pelvis; the far pelvis is usually hidden
+    if len(det) < BODY_MARKERS:             # both legs, the near pelvis; the far pelvis is usually hidden
         return None
     L = _lengths(ms, near)
-    found = _bodies(det[:, :2], L)
+    found = [f for f in _bodies(det[:, :2], L) if _sizes_agree(det[[f[1], f[2], *f[3], *f[4]], 2])]
     if not found:
         return None
     best = found[0]
@@ -116,6 +125,10 @@ def label_body(det: np.ndarray, ms) -> dict[int, tuple[float, float]] | None:
             out[names.index(f"{side}.{lm}")] = j
     return {m: (float(det[j, 0]), float(det[j, 1])) for m, j in out.items()} | {"_diam": {
         m: float(det[j, 2]) for m, j in out.items()}}
+
+
+def _sizes_agree(diam_px: np.ndarray) -> bool:
+    return bool(diam_px.min() >= DIAMETER_RATIO * diam_px.max())
 
 
 def _swap_legs(labels: dict, ms) -> dict:
@@ -142,3 +155,29 @@ def near_far(labels: dict, dets: list, ms, fps: float) -> dict[int, tuple[float,
         return labels if lost[near] < lost[far] else _swap_legs(labels, ms)
     size = {s: np.mean([diam[m] for m in idx[s]]) for s in (near, far)}
     return labels if size[near] >= size[far] else _swap_legs(labels, ms)
+
+
+def far_pelvis_anchors(ms, labels: dict) -> dict:
+    """{marker: Anchor} for the far pelvis landmarks the labels leave out (gaitfit.vision.anchors): each found
+    near the near side's same landmark, at its template distance from the far knee (scaled by the labelled
+    near thigh). Empty when the labels do not hold the near GTR and knee in one frame."""
+    from gaitfit.vision.anchors import Anchor
+    names = list(ms["names"])
+    near = ms["near_side"]
+    far = "L" if near == "R" else "R"
+    g, k = names.index(f"{near}.GTR"), names.index(f"{near}.Knee")
+    frame = next((f for f, lab in sorted(labels.items()) if g in lab and k in lab), None)
+    if frame is None:
+        return {}
+    L = _lengths(ms, near)
+    scale = float(np.linalg.norm(np.subtract(labels[frame][g], labels[frame][k]))) / L["thigh"]
+    labelled = {m for lab in labels.values() for m in lab}
+    out = {}
+    for lm in ("Iliac.Crest", "GTR"):
+        m = names.index(f"{far}.{lm}")
+        if m in labelled:
+            continue
+        length_m = float(np.linalg.norm(_tpl(ms, far, lm) - _tpl(ms, far, "Knee")))
+        out[m] = Anchor(partner=names.index(f"{near}.{lm}"), anchor=names.index(f"{far}.Knee"),
+                        reach_px=FAR_PELVIS_REACH_M * scale, length_px=length_m * scale, length_tolerance=LENGTH_TOL)
+    return out

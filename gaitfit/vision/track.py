@@ -8,6 +8,9 @@ detections that (A) left over, within a wider gate. Then (C) every group's pairw
 distances are checked against the distances seen when it was labelled: a violated
 group is repaired when a permutation of its detections fits, else its doubtful
 markers are dropped (NaN) and the frame is flagged. Unmatched markers are NaN.
+
+Every stage takes only blobs within its markers' reach and of their own size
+(gaitfit.vision.gating: a reflection beside a marker, two markers merged, are refused).
 """
 from __future__ import annotations
 
@@ -17,6 +20,9 @@ from itertools import permutations
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from gaitfit.vision.anchors import acquire
+from gaitfit.vision.gating import near as _near
+from gaitfit.vision.gating import sizes_agree
 from gaitfit.vision.groups import GroupModel
 
 BIG = 1e9
@@ -38,6 +44,9 @@ class TrackSettings:
     min_area_fraction: float = 0.15    # triangles flatter than this (area / longest side^2) are not checked
     search_radius_px: float = 150.0    # a wholly lost group is searched for this far from where it was
     shape_tolerance: float = 0.12      # ... as its last seen shape, within this fraction of its size (>= 3 px)
+    shape_candidates_per_member: int = 3   # ... among at most this many blobs per member, the nearest (bounded cost)
+    size_ratio: float = 0.8            # a marker seen last frame takes a blob within this diameter ratio of its own
+    size_ratio_lost: float = 0.5       # ... a marker lost for longer (depth and blur changed meanwhile)
 
 
 @dataclass
@@ -113,8 +122,9 @@ class Tracker:
     """Frame-by-frame labelled tracker. Feed detections with `step`; positions come back per frame."""
 
     def __init__(self, names, groups, labels: dict[int, dict[int, tuple[float, float]]],
-                 settings: TrackSettings = TrackSettings()):
+                 settings: TrackSettings = TrackSettings(), anchors: dict | None = None):
         self.s = settings
+        self.anchors = anchors or {}  # marker -> gaitfit.vision.anchors.Anchor (no group: found by a partner)
         self.state = TrackState(tuple(names), tuple(tuple(g) for g in groups))
         self.labels = labels          # frame -> {marker index: (x, y)}
         self.frame = 0
@@ -156,6 +166,10 @@ class Tracker:
         recent = st.lost[idx] <= self.s.recent_frames
         gate = np.where(recent, self.s.gate_px, self.s.reacquire_gate_px) + self.s.gate_speed_factor * speed * steps
         gate = np.where(st.vel_known[idx], gate, np.maximum(gate, self.s.init_gate_px))
+        reach = max(2 * float(gate.max()), self.s.init_gate_px) + self.s.vote_tol_px   # the group shift's reach
+        free = _near(det, free, pred, reach)
+        if len(free) == 0:
+            return
         d = np.linalg.norm(pred[:, None, :] - det[None, free, :2], axis=2)
         close = d.min(axis=1) <= self.s.vote_tol_px
         in_idx = {m: r for r, m in enumerate(idx)}
@@ -165,7 +179,8 @@ class Tracker:
                 reach = max(2 * float(gate[rows].max()), self.s.init_gate_px)
                 pred[rows] += _common_offset(pred[rows], det[free, :2], reach, self.s.vote_tol_px)
         weight = np.where(st.lost[idx] == 0, 1.0, self.s.lost_cost_factor)
-        pairs = _assign(pred, gate, det[free], weight, self._length_cost(idx, det[free, :2]))
+        pairs = _assign(pred, gate, det[free], weight,
+                        self._length_cost(idx, det[free, :2]) + self._size_cost(idx, det[free]))
         taken = {r for r, _ in pairs}
         rival = [r for r in range(len(idx)) if r not in taken and st.lost[idx[r]] <= 1]
         for r, c in pairs:
@@ -195,6 +210,12 @@ class Tracker:
                 cost[r] += np.abs(d - ref)
                 cost[r, ~gm.reachable(pair, d, int(st.lost[m]) + 1)] = BIG
         return cost
+
+    def _size_cost(self, idx, det) -> np.ndarray:
+        """[row, detection]: BIG where the blob's diameter disagrees with marker idx[row]'s last one, else 0."""
+        idx = np.asarray(idx, dtype=int)
+        ratio = np.where(self.state.lost[idx] == 0, self.s.size_ratio, self.s.size_ratio_lost)
+        return np.where(sizes_agree(self.state.diam[idx], det[:, 2], ratio), 0.0, BIG)
 
     def _ambiguous(self, idx, r, c, rival, pred, det) -> bool:
         """True when an unmatched marker of another group, seen until just now, explains detection c about as well.
@@ -268,7 +289,10 @@ class Tracker:
         if not keep:
             return
         gate = np.full(len(keep), self.s.reacquire_gate_px)
-        for r, c in _assign(np.array(preds), gate, det[free]):
+        free = _near(det, free, np.array(preds), self.s.reacquire_gate_px)
+        if len(free) == 0:
+            return
+        for r, c in _assign(np.array(preds), gate, det[free], extra=self._size_cost(keep, det[free])):
             out[keep[r]] = det[free[c], :2]
             used.add(int(free[c]))
 
@@ -285,7 +309,11 @@ class Tracker:
                 if m in g:
                     pred[i] += r
         gate = self.s.reacquire_gate_px + self.s.gate_speed_factor * np.linalg.norm(st.vel[idx], axis=1) * steps
-        for r, c in _assign(pred, gate, det[free], extra=self._length_cost(idx, det[free, :2])):
+        free = _near(det, free, pred, gate)
+        if len(free) == 0:
+            return
+        extra = self._length_cost(idx, det[free, :2]) + self._size_cost(idx, det[free])
+        for r, c in _assign(pred, gate, det[free], extra=extra):
             out[idx[r]] = det[free[c], :2]
             used.add(int(free[c]))
 
@@ -311,7 +339,9 @@ class Tracker:
             lost = min(int(st.lost[k]) for k in g)
             centre = np.nanmean(st.pos[list(g)] + st.vel[list(g)] * (lost + 1), axis=0)
             speed = float(np.nanmax(np.linalg.norm(st.vel[list(g)], axis=1)))
-            near = free[np.linalg.norm(det[free, :2] - centre, axis=1) <= self.s.search_radius_px + speed * lost]
+            dist = np.linalg.norm(det[free, :2] - centre, axis=1)
+            ok = (dist <= self.s.search_radius_px + speed * lost) & (self._size_cost(list(g), det[free]) < BIG).all(axis=0)
+            near = free[ok][np.argsort(dist[ok], kind="stable")[:self.s.shape_candidates_per_member * len(g)]]
             cand = np.concatenate([near, np.array(list(taken.values()), dtype=int)])
             size = float(np.max(np.linalg.norm(shape[:, None] - shape[None], axis=2)))
             m = match_shape(shape, det[cand, :2], tol_px=max(3.0, self.s.shape_tolerance * size),
@@ -393,10 +423,21 @@ class Tracker:
             self._stage_b_extrapolate(det, used, out, max_extrapolate_frames, self._group_residual(out))
             self._stage_b(det, used, out)
             self._stage_d(det, used, out)
+            if self.anchors:
+                acquire(self.anchors, det, used, out, self.state.diam, self.s.size_ratio_lost)
         ok = all([self._check_group(int(gi), out) for gi in self.model.broken_groups(out)])
         if not ok:
             self.flagged.append(self.frame)
         self._learn(out)
+        self._learn_size(out, det)
         self._update(out, max_extrapolate_frames)
         self.frame += 1
         return out
+
+    def _learn_size(self, out, det) -> None:
+        """Each seen marker's diameter: that of the blob it took this frame."""
+        if len(det) == 0:
+            return
+        same = (out[:, None, :] == det[None, :, :2]).all(axis=2)
+        m, j = np.nonzero(same)
+        self.state.diam[m] = det[j, 2]
