@@ -49,6 +49,8 @@ class MarkerSet:
     pelvis_markers: dict = field(default_factory=dict)
     description: str = ""
     axes: tuple[str, str] | None = None      # (forward, up) file axes declared for the dataset
+    sole: bool = False                       # heel/forefoot markers sit on the shoe ([events] sole = true):
+                                             # a static trial places the sole under them (gaitfit.events)
 
     def foot_markers(self, side: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
         """(heel markers, forefoot markers) of one side, for event detection."""
@@ -109,7 +111,7 @@ def markerset_from_dict(d: dict, *, where: str = "marker set") -> MarkerSet:
         raise InputError(f"{where}: [axes] needs forward and up (e.g. forward = \"+x\", up = \"+y\"), got {ax}")
     return MarkerSet(name=str(head.get("name", where)), points=points,
                      heel=tuple(ev.get("heel", ("{S}.heel",))), forefoot=tuple(ev.get("forefoot", ("{S}.toe",))),
-                     toe_extension=float(ev.get("toe_extension", 0.0)),
+                     toe_extension=float(ev.get("toe_extension", 0.0)), sole=bool(ev.get("sole", False)),
                      pelvis_markers=dict(d.get("pelvis", {})), description=str(head.get("description", "")),
                      axes=None if ax is None else (str(ax["forward"]), str(ax["up"])))
 

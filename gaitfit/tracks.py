@@ -203,6 +203,9 @@ def detect_axes(tracks: MarkerTracks) -> dict:
     with _quiet():
         low = height < np.nanpercentile(height, 30, axis=0)
     fwd_sign = -1.0 if np.nanmean(vel[low]) > 0 else 1.0
+    travel = _travel_mps(pos[..., k_fwd], tracks.times_s)
+    if abs(travel) >= 0.5:            # overground: the body travels forward (gaitfit.events._ground)
+        fwd_sign = 1.0 if travel > 0 else -1.0
     f, u = np.zeros(3), np.zeros(3)
     f[k_fwd], u[k_up] = fwd_sign, up_sign
     r = np.cross(f, u)
@@ -212,6 +215,14 @@ def detect_axes(tracks: MarkerTracks) -> dict:
                "low_foot_velocity_mps": float(np.nanmean(vel[low]))}}
     out["mirrored"] = _mirrored(tracks.names, med, r)
     return out
+
+
+def _travel_mps(x: np.ndarray, times_s: np.ndarray) -> float:
+    """Slope (m/s) of the markers' mean position along one axis over time."""
+    with _quiet():
+        c = np.nanmean(x, axis=1)
+    ok = np.isfinite(c)
+    return float(np.polyfit(np.asarray(times_s)[ok], c[ok], 1)[0]) if ok.sum() >= 3 else 0.0
 
 
 def _mirrored(names, med: np.ndarray, right: np.ndarray) -> bool | None:

@@ -55,11 +55,26 @@ def _given_speed(args, notes: list[str]) -> tuple[float | None, str]:
     return v, f"the file name {args.trial}"
 
 
+def overground_speed(tracks, given, notes: list[str]) -> float | None:
+    """The running speed of an overground trial (the body travels over a still ground), else None."""
+    from gaitfit.events import body_travel_mps, is_overground
+    if not is_overground(tracks):
+        return None
+    v = body_travel_mps(tracks)
+    notes.append(f"overground trial: the body travels at {v:.2f} m/s over a still ground (no belt); the contact "
+                 f"point's ground speed is 0" + (f"; the given belt speed {given:g} m/s is not used" if given else ""))
+    return v
+
+
 def belt_speed(args, tracks, ms, notes: list[str]) -> tuple[float, dict]:
     """The belt speed to use and {given, from_markers, sd}: a given speed checked against the feet."""
     from gaitfit.errors import InputError
     from gaitfit.events import belt_speed_from_markers, check_belt_speed
     given, what = _given_speed(args, notes)
+    ground = overground_speed(tracks, given, notes)
+    if ground is not None:
+        return 0.0, {"given": given, "from_markers": None, "sd": None, "overground": True,
+                     "running_speed_mps": ground}
     try:
         est = belt_speed_from_markers(tracks, markerset=ms)
     except InputError:

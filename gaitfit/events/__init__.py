@@ -13,6 +13,9 @@ from gaitfit.events._compare import compare_events as compare_events
 from gaitfit.events._forces import FORCE_THRESHOLD_N as FORCE_THRESHOLD_N
 from gaitfit.events._forces import TreadmillForces as TreadmillForces
 from gaitfit.events._forces import force_contacts as force_contacts
+from gaitfit.events._ground import TRAVEL_MIN_MPS as TRAVEL_MIN_MPS
+from gaitfit.events._ground import body_travel_mps as body_travel_mps
+from gaitfit.events._ground import is_overground as is_overground
 from gaitfit.events._gait import DEFAULT_MARKER_METHOD as DEFAULT_MARKER_METHOD
 from gaitfit.events._gait import MARKER_METHODS as MARKER_METHODS
 from gaitfit.events._gait import GaitEvents as GaitEvents

@@ -163,29 +163,55 @@ def _assign_foot(tracks, markerset, t_mid_s: np.ndarray) -> tuple[np.ndarray, np
     return side, missing[0] | missing[1]
 
 
-def force_events(tracks, forces, *, markerset, belt_speed_mps: float,
-                 threshold_n: float = FORCE_THRESHOLD_N) -> GaitEvents:
-    """Contacts from the vertical force, each given to the foot lower at mid-contact.
-
-    forces: one TreadmillForces (one surface, both feet), or a list of them (one per belt
-    or plate: each plate's contacts are found on its own force, then merged)."""
-    _check_belt(tracks, belt_speed_mps)
-    plates = list(forces) if isinstance(forces, (list, tuple)) else [forces]
-    ons, offs, baselines = [], [], []
+def _plate_contacts(plates, threshold_n):
+    """[(strike_s, toe_off_s, baseline_n, side or None)] of every plate someone stepped on."""
+    out = []
     for plate in plates:
         try:
             on, off, baseline = force_contacts(plate, threshold_n=threshold_n)
         except InputError:
             if len(plates) == 1:
                 raise
-            continue                     # a belt nobody stepped on
-        ons.append(on), offs.append(off), baselines.append(baseline)
-    if not ons:
+            continue                     # a belt or plate nobody stepped on
+        out.append((on, off, baseline, plate.meta.get("side")))
+    if not out:
         raise InputError(f"{plates[0].source}: no contact on any of the {len(plates)} plates")
-    on, off = np.concatenate(ons), np.concatenate(offs)
+    return out
+
+
+def _check_sides(plates, declared: np.ndarray, lower: np.ndarray) -> None:
+    """Per-foot plates must agree with the markers: most contacts on the foot the file names are
+    that foot's (the lower foot at mid-contact); else the columns are swapped (or the trial not this one)."""
+    named = declared != ""
+    if named.sum() >= 2 and np.mean(declared[named] != lower[named]) > 0.5:
+        raise InputError(f"{plates[0].source}: the force file names the foot of {int(named.sum())} contacts, "
+                         f"and for {int(np.sum(declared[named] != lower[named]))} of them the other foot's "
+                         f"markers are the lower ones: R and L columns swapped (or the forces of another trial)")
+
+
+def force_events(tracks, forces, *, markerset, belt_speed_mps: float,
+                 threshold_n: float = FORCE_THRESHOLD_N) -> GaitEvents:
+    """Contacts from the vertical force; each given to the plate's foot when the file names it
+    (OpenSim R_/L_ columns), else to the foot lower at mid-contact.
+
+    forces: one TreadmillForces (one surface, both feet), or a list of them (one per belt,
+    plate or foot: each plate's contacts are found on its own force, then merged)."""
+    _check_belt(tracks, belt_speed_mps)
+    plates = list(forces) if isinstance(forces, (list, tuple)) else [forces]
+    found = _plate_contacts(plates, threshold_n)
+    on = np.concatenate([f[0] for f in found])
+    off = np.concatenate([f[1] for f in found])
+    declared = np.concatenate([np.full(f[0].size, f[3] or "") for f in found])
     inside = (on >= tracks.times_s[0]) & (off <= tracks.times_s[-1])
-    on, off = on[inside], off[inside]
+    if not inside.any():
+        raise InputError(f"{plates[0].source}: its {on.size} contacts ({on.min():.2f}-{off.max():.2f} s) lie outside "
+                         f"the marker trial's {tracks.times_s[0]:.2f}-{tracks.times_s[-1]:.2f} s: the forces of "
+                         f"another trial, or clocks that do not match")
+    on, off, declared = on[inside], off[inside], declared[inside]
     side, gap = _assign_foot(tracks, markerset, 0.5 * (on + off))
+    _check_sides(plates, declared, side)
+    side = np.where(declared != "", declared, side)
+    baselines = [f[2] for f in found]
     return _sorted_events(side, on, off, gap, belt_speed_mps=float(belt_speed_mps), method="force",
                           source=", ".join(p.source for p in plates),
                           meta={"force_baseline_n": baselines[0] if len(plates) == 1 else baselines,

@@ -62,6 +62,21 @@ def _row(path: Path, lineno: int, line: str, n_cols: int) -> list[float]:
     return parse_tab_row(path, lineno, line, n_cols, columns="Frame#, Time, X/Y/Z per marker")
 
 
+def _regular_times(times: np.ndarray, rate_hz: float) -> np.ndarray:
+    """The frame clock t0 + k / rate when the Time column only rounds it (files that print
+    3 decimals at 150 Hz are up to 0.5 ms off), else the column as written."""
+    regular = times[0] + np.arange(times.size) / rate_hz
+    step = 10.0 ** -_decimals(times)
+    return regular if np.all(np.abs(times - regular) <= 0.5 * step + 1e-9) else times
+
+
+def _decimals(times: np.ndarray) -> int:
+    for d in range(1, 10):
+        if np.allclose(times, np.round(times, d), atol=1e-12, rtol=0):
+            return d
+    return 10
+
+
 def load_trc(path) -> MarkerTracks:
     """Marker tracks from an OpenSim TRC file, in metres."""
     path = Path(path)
@@ -81,6 +96,7 @@ def load_trc(path) -> MarkerTracks:
     if np.isnan(times).any():
         k = int(np.flatnonzero(np.isnan(times))[0])
         raise InputError(f"{where(path, data[k][0])}: expected a time in column 2, found an empty field")
+    times = _regular_times(times, head["rate_hz"])
     pos = rows[:, 2:].reshape(len(rows), len(names), 3) * UNIT_TO_M[head["units"]]
     if np.isnan(pos).all():
         raise InputError(f"{path}: every marker sample of the {len(rows)} frames is empty or NaN; "
