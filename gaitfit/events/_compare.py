@@ -44,7 +44,7 @@ def compare_events(test: GaitEvents, reference: GaitEvents, *, tol_s: float = AG
     within_5ms, within_10ms, within_15ms} (differences test - reference), the number of
     reference contacts, the unmatched ones (counted as disagreeing), `agree` = share of
     reference contacts whose strike and toe-off both lie within tol_s, `agree_10ms`
-    likewise within 10 ms, and `support_time` {diff_mean_ms, diff_sd_ms, test_mean_s,
+    likewise within 10 ms, `feet` {R, L: {n_reference, strike, toe_off, agree_10ms}}, and `support_time` {diff_mean_ms, diff_sd_ms, test_mean_s,
     reference_mean_s} over the matched contacts.
     """
     d_on, d_off = _matched_diffs(test, reference)
@@ -57,7 +57,12 @@ def compare_events(test: GaitEvents, reference: GaitEvents, *, tol_s: float = AG
                "diff_sd_ms": float(1e3 * d_sup[ok].std()) if ok.any() else float("nan"),
                "reference_mean_s": float(ref_sup.mean()) if ok.any() else float("nan"),
                "test_mean_s": float((ref_sup + d_sup[ok]).mean()) if ok.any() else float("nan")}
-    return {"n_reference": int(reference.n_contacts), "unmatched": int(np.isnan(d_on).sum()),
+    sides = np.asarray(reference.side)
+    feet = {side: {"n_reference": int(np.sum(sides == side)), "strike": _stats(d_on[sides == side], tol_s),
+                   "toe_off": _stats(d_off[sides == side], tol_s),
+                   "agree_10ms": float(both10[sides == side].mean()) if np.any(sides == side) else float("nan")}
+            for side in ("R", "L")}
+    return {"n_reference": int(reference.n_contacts), "unmatched": int(np.isnan(d_on).sum()), "feet": feet,
             "tol_ms": 1e3 * tol_s, "strike": _stats(d_on, tol_s), "toe_off": _stats(d_off, tol_s),
             "agree": float(both.mean()) if both.size else float("nan"),
             "agree_10ms": float(both10.mean()) if both10.size else float("nan"), "support_time": support,

@@ -77,6 +77,7 @@ class FootSim:
     truth: dict               # side -> (strike_s [n], toe_off_s [n])
     markerset_dict: dict      # a marker-set table for gaitfit.markerset.markerset_from_dict
     belt_speed_mps: float
+    static: MarkerTracks | None = None   # 1 s standing, soles flat on the floor (y = 0), same noise
 
 
 def gait_times(speed_mps: float) -> tuple[float, float]:
@@ -282,6 +283,20 @@ def simulate_feet(*, speed_mps: float, strike: str = "rearfoot", duration_s: flo
     shift = t_frames[0]
     truth = {k: (a - shift, b - shift) for k, (a, b) in truth.items()}
     ms = {"markerset": {"name": "planted-feet"}, "events": {"heel": ["{S}.heel"], "forefoot": ["{S}.toe"],
-                                                            "toe_extension": TOE_EXTENSION},
+                                                            "toe_extension": TOE_EXTENSION, "sole": True},
           "points": {"pelvis": {"mean": ["pelvis"]}}}
-    return FootSim(tracks, truth, ms, speed_mps)
+    return FootSim(tracks, truth, ms, speed_mps, static=_standing(names, marker_height_m, rate_hz, noise_m, rng))
+
+
+def _standing(names, marker_height_m, rate_hz, noise_m, rng) -> MarkerTracks:
+    """1 s of standing with both soles flat on the floor y = 0 (the static trial)."""
+    n = int(rate_hz)
+    pos = []
+    for name in names:
+        side, part = name.split(".") if "." in name else ("", name)
+        z = 0.09 if side == "R" else -0.09
+        m = {"heel": HEEL_MARKER[0], "toe": FORE_MARKER[0]}.get(part)
+        pos.append([0.0, 0.95, 0.0] if m is None else [m, marker_height_m, z])
+    arr = np.broadcast_to(np.array(pos), (n, len(names), 3)) + noise_m * rng.standard_normal((n, len(names), 3))
+    return MarkerTracks(times_s=np.arange(n) / rate_hz, positions_m=arr, names=tuple(names), rate_hz=rate_hz,
+                        source="planted feet static")

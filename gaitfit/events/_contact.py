@@ -1,0 +1,168 @@
+"""Contacts of a calibrated sole with the belt or floor: physical levels, no tuned thresholds (pure numpy).
+
+Per foot, from the sole points of gaitfit.events._sole (heel sole, ball sole, tip):
+
+1. the lowest sole point L(t) and the velocity of each point relative to the ground (the belt
+   surface moves at -v along x; overground v = 0), from a 5-point least-squares line;
+2. resting frames: the sole within FLAT_RAD of level and its lowest point moving with the
+   ground (slower than MATCH_MPS relative to it); the trial's ground level b0 is the median
+   of L over them;
+3. candidate contacts: runs of L <= b0 + BAND_M lasting MIN_CONTACT_S with a resting frame
+   (the second cue: the contact point moves with the ground; a foot skimming the belt in
+   swing does not);
+4. strike: the first frame the sole comes down to b_c + NOISE_K s, interpolated between frames,
+   where b_c is the lowest point's height in the contact's first resting frame (the ground
+   before the load compresses heel pad and midsole; each contact has its own, as a belt's
+   height varies along its length and as it sags) and s the marker noise: the larger of the
+   static trial's jitter and the running trial's own high-frequency noise (1.4826 MAD of
+   the foot markers' second difference / sqrt(6), the noise SD for white noise on a smooth path);
+5. toe-off: the markers follow the rear foot only; the toes (from the MTP joints, under the
+   forefoot markers, to the tip k heel-to-forefoot lengths further on) hinge there and stay
+   on the ground after heel-off, their tip fixed in the ground frame where the rigid tip was
+   in the contact's last resting frame. While the tip is down the forefoot markers keep their
+   distance to it (the toes are one rigid segment whatever their angle); toe-off is the first
+   frame where that distance has grown by more than NOISE_K s_r (interpolated), s_r the larger
+   of the marker noise and the foot's rigid-body misfit (the SD of the 3-D heel-to-forefoot
+   marker distance over the trial: shoe and skin deformation).
+
+Constants (each a physical statement, none chosen against force plates):
+- FLAT_RAD 5 deg: a sole within 5 deg of level is flat (heel-to-ball rise < 2 cm);
+- MATCH_MPS 0.3 m/s: 3x the speed noise of a 2 mm marker noise at 150 Hz through the
+  5-point line (0.095 m/s), and under 10 % of running speeds;
+- BAND_M 0.02 m: deeper than a shoe's midsole and heel pad compress under 3 body weights
+  (10-15 mm), shallower than the foot's lowest swing clearance over a belt (> 3 cm);
+- NOISE_K 3: three SDs of the marker noise (0.1 % one-sided false crossings);
+- MIN_CONTACT_S 0.06 s: shorter than any running contact (sprinters: 80-100 ms);
+- MERGE_FRAMES 2: dips this short inside a contact are noise, not flight.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitfit.events._belt_contact import _smooth_velocity
+from gaitfit.events._markers import _frac_cross, _runs
+from gaitfit.events._sole import POINTS, SoleModel, sole_points
+
+FLAT_RAD = np.deg2rad(5.0)
+MATCH_MPS = 0.3
+BAND_M = 0.02
+NOISE_K = 3.0
+MIN_CONTACT_S = 0.06
+MERGE_FRAMES = 2
+
+
+@dataclass(frozen=True)
+class SoleContacts:
+    """One foot's contacts: fractional frames, the first sole point down, and the levels used."""
+
+    strike_f: np.ndarray
+    toe_off_f: np.ndarray
+    first_point: tuple[str, ...]     # "heel", "ball" or "tip": which sole point reached the ground first
+    ground_m: float
+    tol_m: float
+    noise_m: float
+
+
+def marker_noise_m(*tracks_xy: np.ndarray) -> float:
+    """High-frequency noise SD of marker heights: 1.4826 MAD of the second difference / sqrt(6)."""
+    d2 = np.concatenate([np.diff(p[:, 1], 2) for p in tracks_xy])
+    d2 = d2[np.isfinite(d2)]
+    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0)) if d2.size else float("nan")
+
+
+def _point_velocity(points: np.ndarray, rate_hz: float, ground_speed_mps: float) -> np.ndarray:
+    """[T, P, 2] velocity of each sole point relative to the ground."""
+    v = np.stack([_smooth_velocity(points[:, k], rate_hz) for k in range(points.shape[1])], axis=1)
+    v[..., 0] += ground_speed_mps
+    return v
+
+
+def _lowest(points: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lowest height [T], index of the lowest point [T], resting mask [T])."""
+    y = points[..., 1]
+    finite = np.isfinite(y).all(axis=1)
+    low_k = np.argmin(np.where(np.isfinite(y), y, np.inf), axis=1)
+    low = np.where(finite, np.take_along_axis(y, low_k[:, None], 1)[:, 0], np.nan)
+    d = points[:, 2] - points[:, 0]
+    speed = np.linalg.norm(np.take_along_axis(v, low_k[:, None, None], 1)[:, 0], axis=1)
+    with np.errstate(invalid="ignore"):
+        rest = finite & (np.abs(np.arctan2(d[:, 1], d[:, 0])) < FLAT_RAD) & (speed < MATCH_MPS)
+    return low, low_k, rest
+
+
+def _merge(runs, gap: int):
+    out: list[list[int]] = []
+    for a, b in runs:
+        if out and a - out[-1][1] <= gap:
+            out[-1][1] = b
+        else:
+            out.append([a, b])
+    return out
+
+
+def _strike(low: np.ndarray, a: int, level: float) -> float:
+    """Fractional frame where L first comes down to `level`, searching from the run's start a."""
+    k = a
+    while k < low.size and low[k] > level:
+        k += 1
+    if k == 0 or k >= low.size or not np.isfinite(low[k - 1]):
+        return np.nan
+    return _frac_cross(low, k - 1, level)
+
+
+def _toe_off(tip_point: np.ndarray, hinge: np.ndarray, r: int, b: int, *, level: float, tol: float,
+             ground_speed_mps: float, rate_hz: float) -> float:
+    """Fractional frame the toes leave: the hinge (the forefoot markers, over the MTP joints) farther
+    than tol from where it was, relative to the toe tip, at the last resting frame r (the tip
+    fixed in the ground frame at the rigid tip's place then, on the ground; 3-D where the tracks
+    are); searched up to the run's end b plus half the run."""
+    tip = np.array(tip_point[r], dtype=float)
+    tip[1] = level
+    stop = min(hinge.shape[0] - 1, b + (b - r))
+    k = np.arange(r, stop + 1)
+    tips = np.repeat(tip[None], k.size, axis=0)
+    tips[:, 0] -= ground_speed_mps * (k - r) / rate_hz
+    d = np.linalg.norm(hinge[k] - tips, axis=1)
+    reach = d - d[0] - tol
+    for i in range(1, k.size):
+        if not np.isfinite(reach[i]):
+            return np.nan
+        if reach[i - 1] <= 0 < reach[i]:
+            return float(k[i - 1] + (0 - reach[i - 1]) / (reach[i] - reach[i - 1]))
+    return np.nan
+
+
+def rigid_misfit_m(heel: np.ndarray, fore: np.ndarray) -> float:
+    """SD of the heel-to-forefoot distance over the trial: how far the shoe's markers are from rigid."""
+    return float(np.nanstd(np.linalg.norm(fore - heel, axis=1)))
+
+
+def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_hz: float,
+                  ground_speed_mps: float) -> SoleContacts:
+    """Contacts of one foot (see the module docstring); heel, fore: [T, >=2] points in gaitfit's frame."""
+    pts = sole_points(model, heel, fore)
+    low, low_k, rest = _lowest(pts, _point_velocity(pts, rate_hz, ground_speed_mps))
+    if rest.sum() < 3:
+        raise ValueError(f"the {model.side} foot's sole never rests on the ground "
+                         f"(flat and moving with it at {ground_speed_mps:g} m/s)")
+    ground = float(np.median(low[rest]))
+    noise = np.nanmax([marker_noise_m(heel, fore), model.noise_m])
+    tol = NOISE_K * noise
+    toe_k = float((model.points_m[2, 0] - model.points_m[1, 0]) / max(model.points_m[1, 0] - model.points_m[0, 0], 1e-9))
+    toe_tol = NOISE_K * max(float(noise), rigid_misfit_m(heel, fore))
+    with np.errstate(invalid="ignore"):
+        down = low <= ground + BAND_M
+    runs = [r for r in _merge(_runs(down), MERGE_FRAMES)
+            if r[1] - r[0] >= MIN_CONTACT_S * rate_hz and rest[r[0]:r[1]].any()]
+    on, off, first = [], [], []
+    for a, b in runs:
+        resting = a + np.flatnonzero(rest[a:b])
+        level = float(low[resting[0]]) + tol         # the ground before the load compresses the sole
+        s = _strike(low, a, level)
+        on.append(s if a > 0 else np.nan)
+        first.append(POINTS[int(low_k[min(int(np.ceil(s)), low.size - 1)])] if np.isfinite(s) else "")
+        off.append(_toe_off(fore + toe_k * (fore - heel), fore, int(resting[-1]), b, level=level - tol, tol=toe_tol,
+                            ground_speed_mps=ground_speed_mps, rate_hz=rate_hz))
+    return SoleContacts(np.array(on), np.array(off), tuple(first), ground, tol, float(noise))
