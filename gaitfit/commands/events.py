@@ -26,9 +26,15 @@ def add_arguments(p) -> None:
     p.add_argument("--markerset", metavar="NAME", help="marker set name or .toml (default: detected from the marker names)")
     p.add_argument("--axes", metavar="FWD,UP",
                    help="file axes pointing forward and up, e.g. --axes=-y,+z, or 'detect' (default: the marker set's [axes], else detect)")
-    p.add_argument("--marker-method", choices=("belt", "thresholds"), default="belt",
-                   help="marker events: belt (strike when a foot point moves with the belt, in units of the "
-                        "belt speed; default) or thresholds (the first version's fixed 1.0 m/s)")
+    p.add_argument("--marker-method", choices=("auto", "sole", "belt", "thresholds"), default="auto",
+                   help="marker events: sole (the shoe's sole, placed from the static trial, reaches and leaves "
+                        "the ground), belt (strike when a foot point moves with the belt, in units of the belt "
+                        "speed) or thresholds (the first version's fixed 1.0 m/s); auto (default): sole where the "
+                        "marker set has sole markers, else belt")
+    p.add_argument("--static", metavar="auto|none|FILE", default="auto",
+                   help="standing trial that places each sole under its markers: a marker file; auto (default): "
+                        "the one file named *static* beside the trial that shares its name; none: assume the sole "
+                        "from the flattest stance pose")
     p.add_argument("--compare-forces", action="store_true",
                    help="also detect events from the markers and report their agreement with the force events")
     p.add_argument("--json", action="store_true", help="print JSON (strides, summary, dropped) instead of a table")
@@ -135,15 +141,30 @@ def _print_comparison(c) -> None:
         print(f"  {ev:<8} bias {s['mean_ms']:+.1f} ms  sd {s['sd_ms']:.1f} ms  p95 |d| {s['p95_abs_ms']:.1f} ms  "
               f"max |d| {s['max_abs_ms']:.1f} ms  within 5/10/15 ms {100 * s['within_5ms']:.0f}/"
               f"{100 * s['within_10ms']:.0f}/{100 * s['within_15ms']:.0f}%")
+    for foot, f in c.get("feet", {}).items():
+        for ev in ("strike", "toe_off"):
+            s = f[ev]
+            print(f"  {foot} {ev:<8} bias {s['mean_ms']:+.1f} ms  sd {s['sd_ms']:.1f} ms  p95 |d| {s['p95_abs_ms']:.1f} ms"
+                  f"  within 5/10/15 ms {100 * s['within_5ms']:.0f}/{100 * s['within_10ms']:.0f}/"
+                  f"{100 * s['within_15ms']:.0f}%  (n {s['n']})")
     st = c["support_time"]
     print(f"  support time: markers {1e3 * st['test_mean_s']:.1f} ms, force {1e3 * st['reference_mean_s']:.1f} ms, "
           f"difference {st['diff_mean_ms']:+.1f} ± {st['diff_sd_ms']:.1f} ms")
 
 
-def _print_table(table, summary, notes, comparison) -> None:
+def _contacts(events) -> list[dict]:
+    return [{"foot": str(f), "strike_s": float(a), "toe_off_s": float(b), "support_time_s": float(b - a)}
+            for f, a, b in zip(events.side, events.strike_s, events.toe_off_s)]
+
+
+def _print_table(table, summary, notes, comparison, events=None) -> None:
     from gaitfit.events import SUMMARY_KEYS
     for n in notes:
         print(f"note: {n}")
+    if events is not None and events.meta.get("ground") == "overground":
+        for c in _contacts(events):
+            print(f"contact {c['foot']}  strike {c['strike_s']:.4f} s  toe-off {c['toe_off_s']:.4f} s  "
+                  f"support {c['support_time_s']:.4f} s")
     print(f"events from {table.method}; {len(table.rows)} strides kept; dropped: "
           + (", ".join(f"{k} {v}" for k, v in table.dropped.items()) or "none"))
     print("foot  strike_s  " + "  ".join(SUMMARY_KEYS))
@@ -156,21 +177,58 @@ def _print_table(table, summary, notes, comparison) -> None:
         _print_comparison(comparison)
 
 
-def _gates(args, tracks, ms, belt, forces, events, table) -> list[str]:
+def _static(args, ms, notes: list[str]):
+    """The static trial (in gaitfit's axes) for the sole method, or None (with a note saying what is assumed)."""
+    from gaitfit.io.markers import load_markers, static_beside
+    if not ms.sole or args.static == "none":
+        return None
+    path = static_beside(args.trial) if args.static == "auto" else args.static
+    if path is None:
+        notes.append("no static trial found beside the trial (--static FILE): each sole is placed from its "
+                     "flattest stance pose, assumed parallel to the ground")
+        return None
+    static = _to_gaitfit_axes(load_markers(path), ms, args.axes, [])
+    notes.append(f"soles placed from the static trial {path}")
+    return static
+
+
+def _marker_events(args, tracks, ms, belt, static):
+    from gaitfit.events import detect_events
+    return detect_events(tracks, markerset=ms, belt_speed_mps=belt, marker_method=args.marker_method, static=static)
+
+
+def _during(events, t0: float, t1: float):
+    """The contacts of `events` that strike within [t0, t1]."""
+    from dataclasses import replace
+
+    import numpy as np
+    with np.errstate(invalid="ignore"):
+        keep = (events.strike_s >= t0) & (events.strike_s <= t1)
+    return replace(events, side=events.side[keep], strike_s=events.strike_s[keep],
+                   toe_off_s=events.toe_off_s[keep], gap=events.gap[keep])
+
+
+def _gates(args, tracks, ms, belt, forces, events, table, static=None) -> list[str]:
     """The plausibility gates (gaitfit.checks); raises unless --allow-implausible, else returns the problems."""
+    import numpy as np
+
     from gaitfit.checks import check_events, force_marker_problems, foot_marker_problems, stride_problems
-    from gaitfit.events import marker_events
     problems = foot_marker_problems(tracks, ms)
     if forces is not None and not problems:
-        problems += force_marker_problems(marker_events(tracks, markerset=ms, belt_speed_mps=belt,
-                                                        method=args.marker_method), events)
-    problems += stride_problems(table.rows, table.dropped)
+        markers = _marker_events(args, tracks, ms, belt, static)
+        if events.meta.get("ground") == "overground":     # plates cover part of a walkway: compare there
+            markers = _during(markers, float(np.nanmin(events.strike_s)) - 0.1, float(np.nanmax(events.toe_off_s)))
+        problems += force_marker_problems(markers, events)
+    if events.meta.get("ground") != "overground":       # a walkway holds a few contacts, not 3 strides
+        problems += stride_problems(table.rows, table.dropped)
     return check_events(str(args.trial), problems, allow=args.allow_implausible)
 
 
 def run(args) -> int:
     from gaitfit.errors import InputError
-    from gaitfit.events import compare_events, detect_events, marker_events, stride_csv_text, stride_table
+    from dataclasses import replace
+
+    from gaitfit.events import compare_events, detect_events, stride_csv_text, stride_table
     from gaitfit.events import FORCE_THRESHOLD_N
     from gaitfit.io.atomic import check_outputs, write_atomic
     from gaitfit.io.forces import trial_forces
@@ -188,23 +246,31 @@ def run(args) -> int:
     if args.compare_forces and forces is None:
         raise InputError("--compare-forces needs forces: --forces FILE, or a C3D trial with force plates")
     threshold = FORCE_THRESHOLD_N if args.force_threshold is None else args.force_threshold
-    events = detect_events(tracks, markerset=ms, belt_speed_mps=belt, forces=forces, threshold_n=threshold,
-                           marker_method=args.marker_method)
+    static = _static(args, ms, notes) if forces is None or args.compare_forces else None
+    if forces is None:
+        events = _marker_events(args, tracks, ms, belt, static)
+    else:
+        events = detect_events(tracks, markerset=ms, belt_speed_mps=belt, forces=forces, threshold_n=threshold)
+    if belt_info.get("overground"):
+        events = replace(events, meta={**events.meta, "ground": "overground",
+                                       "running_speed_mps": belt_info["running_speed_mps"]})
     comparison = None
     if args.compare_forces:
-        comparison = compare_events(marker_events(tracks, markerset=ms, belt_speed_mps=belt,
-                                                  method=args.marker_method), events)
+        comparison = compare_events(_marker_events(args, tracks, ms, belt, static), events)
         comparison = {k: v for k, v in comparison.items() if not k.endswith("_diff_s")}
     table = stride_table(events)
-    implausible = _gates(args, tracks, ms, belt, forces, events, table)
+    implausible = _gates(args, tracks, ms, belt, forces, events, table, static)
     summary = table.summary()
     if args.csv:
         write_atomic(args.csv, stride_csv_text(table))
     if args.json:
         out = {"trial": str(args.trial), "belt_speed_mps": {**belt_info, "used": belt}, "method": events.method,
                "markerset": ms.name, "force_threshold_n": threshold if forces is not None else None,
-               "notes": notes, "strides": list(table.rows), "summary": summary, "dropped": table.dropped,
-               "cadence_unit": "steps/min"}
+               "marker_method": events.meta.get("marker_method"), "notes": notes,
+               "contacts": _contacts(events), "strides": list(table.rows), "summary": summary,
+               "dropped": table.dropped, "cadence_unit": "steps/min"}
+        if "feet" in events.meta:
+            out["sole"] = events.meta["feet"]
         if comparison:
             out["comparison"] = comparison
         if implausible:
@@ -212,7 +278,7 @@ def run(args) -> int:
         json.dump(_clean(out), sys.stdout, indent=1)
         print()
     else:
-        _print_table(table, summary, notes, comparison)
+        _print_table(table, summary, notes, comparison, events)
     for p in implausible:
         print(f"gaitfit events: implausible (allowed): {p}", file=sys.stderr)
     return 1 if implausible else 0

@@ -2,7 +2,9 @@
 
 `detect_events(tracks, markerset=..., belt_speed_mps=..., forces=None) -> GaitEvents`,
 `stride_table(events) -> StrideTable` (rows and `.summary()`), and
-`compare_events(test, reference)` for marker-vs-force agreement,
+`compare_events(test, reference)` for marker-vs-force agreement, `sole_events(...)` (contacts
+of each foot's sole placed from the static trial; the default where the marker set has sole
+markers), `is_overground(tracks)` (the body travels over a still ground),
 `belt_speed_from_markers(tracks, markerset=...)` and `check_belt_speed(given, estimate, ...)`.
 """
 from gaitfit.events._belt import BeltSpeedEstimate as BeltSpeedEstimate
@@ -22,6 +24,8 @@ from gaitfit.events._gait import GaitEvents as GaitEvents
 from gaitfit.events._gait import detect_events as detect_events
 from gaitfit.events._gait import force_events as force_events
 from gaitfit.events._gait import marker_events as marker_events
+from gaitfit.events._gait import resolve_marker_method as resolve_marker_method
+from gaitfit.events._sole_events import sole_events as sole_events
 from gaitfit.events._table import ROW_KEYS as ROW_KEYS
 from gaitfit.events._table import SUMMARY_KEYS as SUMMARY_KEYS
 from gaitfit.events._table import StrideTable as StrideTable

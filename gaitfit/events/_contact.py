@@ -10,7 +10,8 @@ Per foot, from the sole points of gaitfit.events._sole (heel sole, ball sole, ti
 3. candidate contacts: runs of L <= b0 + BAND_M lasting MIN_CONTACT_S with a resting frame
    (the second cue: the contact point moves with the ground; a foot skimming the belt in
    swing does not);
-4. strike: the first frame the sole comes down to b_c + NOISE_K s, interpolated between frames,
+4. strike: the first frame the sole comes down to b_c + NOISE_K s, interpolated between frames
+   and carried on over that last band at the sole's descent speed (at most one frame),
    where b_c is the lowest point's height in the contact's first resting frame (the ground
    before the load compresses heel pad and midsole; each contact has its own, as a belt's
    height varies along its length and as it sags) and s the marker noise: the larger of the
@@ -21,13 +22,12 @@ Per foot, from the sole points of gaitfit.events._sole (heel sole, ball sole, ti
    on the ground after heel-off, their tip fixed in the ground frame where the rigid tip was
    in the contact's last resting frame. While the tip is down the forefoot markers keep their
    distance to it (the toes are one rigid segment whatever their angle); toe-off is the first
-   frame where that distance has grown by more than NOISE_K s_r (interpolated), s_r the larger
-   of the marker noise and the foot's rigid-body misfit (the SD of the 3-D heel-to-forefoot
-   marker distance over the trial: shoe and skin deformation).
+   frame where that distance grows faster than MATCH_MPS (the same "moves with the ground"
+   speed as in 2: shoe and skin deformation change it by millimetres over a stance, < 0.05 m/s).
 
 Constants (each a physical statement, none chosen against force plates):
 - FLAT_RAD 5 deg: a sole within 5 deg of level is flat (heel-to-ball rise < 2 cm);
-- MATCH_MPS 0.3 m/s: 3x the speed noise of a 2 mm marker noise at 150 Hz through the
+- MATCH_MPS 0.3 m/s (resting frames, toe-off): 3x the speed noise of a 2 mm marker noise at 150 Hz through the
   5-point line (0.095 m/s), and under 10 % of running speeds;
 - BAND_M 0.02 m: deeper than a shoe's midsole and heel pad compress under 3 body weights
   (10-15 mm), shallower than the foot's lowest swing clearance over a belt (> 3 cm);
@@ -102,41 +102,41 @@ def _merge(runs, gap: int):
     return out
 
 
-def _strike(low: np.ndarray, a: int, level: float) -> float:
-    """Fractional frame where L first comes down to `level`, searching from the run's start a."""
+def _strike(low: np.ndarray, a: int, level: float, tol: float) -> float:
+    """Fractional frame where L reaches the ground: its first crossing of `level` (the ground + tol,
+    searched from the run's start a), carried on over the last tol at the sole's descent speed
+    then (at most one frame: the step only bridges the noise band)."""
     k = a
     while k < low.size and low[k] > level:
         k += 1
     if k == 0 or k >= low.size or not np.isfinite(low[k - 1]):
         return np.nan
-    return _frac_cross(low, k - 1, level)
+    descent = (low[k - 1] - low[k])          # m per frame, > 0 while coming down
+    return _frac_cross(low, k - 1, level) + (min(1.0, tol / descent) if descent > 0 else 0.0)
 
 
-def _toe_off(tip_point: np.ndarray, hinge: np.ndarray, r: int, b: int, *, level: float, tol: float,
+def _toe_off(tip_point: np.ndarray, hinge: np.ndarray, r: int, b: int, *, level: float,
              ground_speed_mps: float, rate_hz: float) -> float:
-    """Fractional frame the toes leave: the hinge (the forefoot markers, over the MTP joints) farther
-    than tol from where it was, relative to the toe tip, at the last resting frame r (the tip
-    fixed in the ground frame at the rigid tip's place then, on the ground; 3-D where the tracks
-    are); searched up to the run's end b plus half the run."""
+    """Fractional frame the toes leave: the hinge (the forefoot markers, over the MTP joints) moves
+    away from the ground-fixed toe tip faster than MATCH_MPS (the tip placed where the rigid tip
+    was at the last resting frame r, on the ground; 3-D where the tracks are); searched from r up
+    to the run's end b plus half the run."""
     tip = np.array(tip_point[r], dtype=float)
     tip[1] = level
     stop = min(hinge.shape[0] - 1, b + (b - r))
     k = np.arange(r, stop + 1)
+    if k.size < 3:
+        return np.nan
     tips = np.repeat(tip[None], k.size, axis=0)
     tips[:, 0] -= ground_speed_mps * (k - r) / rate_hz
     d = np.linalg.norm(hinge[k] - tips, axis=1)
-    reach = d - d[0] - tol
+    rate = _smooth_velocity(d[:, None], rate_hz)[:, 0]
     for i in range(1, k.size):
-        if not np.isfinite(reach[i]):
+        if not np.isfinite(rate[i]):
             return np.nan
-        if reach[i - 1] <= 0 < reach[i]:
-            return float(k[i - 1] + (0 - reach[i - 1]) / (reach[i] - reach[i - 1]))
+        if rate[i - 1] <= MATCH_MPS < rate[i]:
+            return float(k[i - 1] + (MATCH_MPS - rate[i - 1]) / (rate[i] - rate[i - 1]))
     return np.nan
-
-
-def rigid_misfit_m(heel: np.ndarray, fore: np.ndarray) -> float:
-    """SD of the heel-to-forefoot distance over the trial: how far the shoe's markers are from rigid."""
-    return float(np.nanstd(np.linalg.norm(fore - heel, axis=1)))
 
 
 def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_hz: float,
@@ -151,7 +151,6 @@ def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_
     noise = np.nanmax([marker_noise_m(heel, fore), model.noise_m])
     tol = NOISE_K * noise
     toe_k = float((model.points_m[2, 0] - model.points_m[1, 0]) / max(model.points_m[1, 0] - model.points_m[0, 0], 1e-9))
-    toe_tol = NOISE_K * max(float(noise), rigid_misfit_m(heel, fore))
     with np.errstate(invalid="ignore"):
         down = low <= ground + BAND_M
     runs = [r for r in _merge(_runs(down), MERGE_FRAMES)
@@ -160,9 +159,9 @@ def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_
     for a, b in runs:
         resting = a + np.flatnonzero(rest[a:b])
         level = float(low[resting[0]]) + tol         # the ground before the load compresses the sole
-        s = _strike(low, a, level)
+        s = _strike(low, a, level, tol)
         on.append(s if a > 0 else np.nan)
         first.append(POINTS[int(low_k[min(int(np.ceil(s)), low.size - 1)])] if np.isfinite(s) else "")
-        off.append(_toe_off(fore + toe_k * (fore - heel), fore, int(resting[-1]), b, level=level - tol, tol=toe_tol,
+        off.append(_toe_off(fore + toe_k * (fore - heel), fore, int(resting[-1]), b, level=level - tol,
                             ground_speed_mps=ground_speed_mps, rate_hz=rate_hz))
     return SoleContacts(np.array(on), np.array(off), tuple(first), ground, tol, float(noise))

@@ -50,7 +50,7 @@ def _row(ev: GaitEvents, durations: dict, i: int, j: int) -> dict:
     t_c, t_s = durations["cycle"][i], durations["support"][i]
     return {"foot": str(ev.side[i]), "strike_s": float(ev.strike_s[i]), "toe_off_s": float(ev.toe_off_s[i]),
             "next_strike_s": float(ev.strike_s[j]), "cycle_time_s": float(t_c),
-            "stride_length_m": float(ev.belt_speed_mps * t_c), "support_time_s": float(t_s),
+            "stride_length_m": float(ev.meta.get("running_speed_mps", ev.belt_speed_mps) * t_c), "support_time_s": float(t_s),
             "flight_time_s": float(durations["flight"][i]), "step_time_s": float(durations["step"][i]),
             "cadence_spm": float(120.0 / t_c), "duty_factor": float(t_s / t_c)}
 

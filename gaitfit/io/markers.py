@@ -140,3 +140,26 @@ def detect_markerset(tracks: MarkerTracks) -> tuple[MarkerSet, str]:
     raise InputError(f"{tracks.source}: no marker set in configs/markersets fits the file's "
                      f"{len(tracks.names)} marker names (e.g. {list(tracks.names[:4])}); closest: {closest}. "
                      f"Pass --markerset NAME or a .toml describing the lab's set")
+
+
+MARKER_SUFFIXES = (".c3d", ".trc", ".txt", ".csv")
+
+
+def static_beside(trial) -> Path | None:
+    """The standing trial beside a running trial: the one marker file in its folder whose name
+    holds "static" and whose rest (e.g. "RBDS0041" of RBDS0041static.txt, "run" of static_run.trc)
+    starts the trial's name or is one of its words; None when there is none; several is an error."""
+    import re
+    trial = Path(trial)
+    words = {w for w in re.split(r"[^a-z0-9]+", trial.stem.lower()) if w}
+    found = []
+    for p in sorted(trial.parent.iterdir()):
+        stem = p.stem.lower()
+        if p == trial or "static" not in stem or p.suffix.lower() not in MARKER_SUFFIXES or not p.is_file():
+            continue
+        rest = stem.replace("static", "").strip("_-. ")
+        if rest and (trial.stem.lower().startswith(rest) or set(re.split(r"[^a-z0-9]+", rest)) <= words):
+            found.append(p)
+    if len(found) > 1:
+        raise InputError(f"{trial}: several static trials beside it ({[p.name for p in found]}); pass --static FILE")
+    return found[0] if found else None

@@ -80,7 +80,7 @@ def test_markerset_model_for_the_simulator_and_closest_for_unknown(tmp_path):
     csv = save_markers_csv(tmp_path / "markers.csv", sim)
     assert detect_markerset(load_markers(csv))[0].name == "model"
     tracks, _ = synthetic_run(duration_s=1.0)
-    odd = replace(tracks, names=("RHEE", "RTOE", "LHEE", "LTOE"), source="lab.trc")
+    odd = replace(tracks, names=("RFOOT1", "RFOOT2", "LFOOT1", "LFOOT2"), source="lab.trc")
     with pytest.raises(InputError, match=r"lab.trc: no marker set .* fits .* closest: model \(0 % present"):
         detect_markerset(odd)
 

@@ -45,7 +45,8 @@ def test_json_and_csv_on_a_synthetic_trc(tmp_path, capsys):
 
 def test_real_trial_with_forces_and_comparison(rbds_dir, capsys):
     out = _json(capsys, ["events", str(rbds_dir / "RBDS0041runT252.txt"), "--forces",
-                         str(rbds_dir / "RBDS0041runT252forces.txt"), "--compare-forces", "--json"])
+                         str(rbds_dir / "RBDS0041runT252forces.txt"), "--compare-forces", "--json",
+                         "--marker-method", "belt"])       # the belt method's bar, on the trial it was tuned on
     belt = out["belt_speed_mps"]
     assert out["method"] == "force" and belt["given"] == belt["used"] == 2.5
     assert belt["from_markers"] == pytest.approx(2.5, rel=0.01) and 0 < belt["sd"] < 0.2
@@ -55,6 +56,7 @@ def test_real_trial_with_forces_and_comparison(rbds_dir, capsys):
     for ev in ("strike", "toe_off"):     # the shares grow with the bound and p95 lies below the max
         s = c[ev]
         assert s["within_5ms"] <= s["within_10ms"] <= s["within_15ms"] and s["p95_abs_ms"] <= s["max_abs_ms"]
+        assert sum(c["feet"][f][ev]["n"] for f in "RL") == s["n"]      # per foot adds up to the whole
     st = c["support_time"]
     assert st["test_mean_s"] - st["reference_mean_s"] == pytest.approx(st["diff_mean_ms"] / 1e3, abs=1e-9)
     assert 0.7 < out["summary"]["cycle_time_s"]["mean"] < 0.8
