@@ -144,9 +144,8 @@ def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_
     """Contacts of one foot (see the module docstring); heel, fore: [T, >=2] points in gaitfit's frame."""
     pts = sole_points(model, heel, fore)
     low, low_k, rest = _lowest(pts, _point_velocity(pts, rate_hz, ground_speed_mps))
-    if rest.sum() < 3:
-        raise ValueError(f"the {model.side} foot's sole never rests on the ground "
-                         f"(flat and moving with it at {ground_speed_mps:g} m/s)")
+    if rest.sum() < 3:        # never flat on a ground moving at this speed: no contact (the stride gates say so)
+        return SoleContacts(np.zeros(0), np.zeros(0), (), float("nan"), float("nan"), float("nan"))
     ground = float(np.median(low[rest]))
     noise = np.nanmax([marker_noise_m(heel, fore), model.noise_m])
     tol = NOISE_K * noise

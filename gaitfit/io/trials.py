@@ -129,7 +129,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
         if "forces" in opts:
             from gaitfit.io.forces import load_forces
             forces = load_forces(opts["forces"])
-        ge = detect_events(raw, markerset=ms, belt_speed_mps=ev_speed, forces=forces)
+        ge = detect_events(raw, markerset=ms, belt_speed_mps=ev_speed, forces=forces, static=static)
         events, method = events_from_gait_events(ge), ge.method
         problems = gait_event_problems(raw, ms, ge)
     check_events(f"--trial {spec!r}", problems, allow=allowed_problems is not None)

@@ -333,7 +333,7 @@ def test_track_overlay_wrong_extension(w, video, capsys):
     (["events", RBDS / "RBDS0041runT252.txt", "--axes=+z,+y"], ["RBDS0041runT252.txt", "strides kept"]),
     (["events", RBDS / "RBDS0041runT252.txt", "--belt-speed", "3.5"], ["--belt-speed", "3.5 m/s"]),   # the feet's speed
     (["events", RBDS / "RBDS0041runT252.txt", "--belt-speed", "3.5", "--trust-belt-speed"],
-     ["RBDS0041runT252.txt", "form no stride"]),                                           # then the stride gates
+     ["RBDS0041runT252.txt", "strides kept"]),           # then the stride gates (the soles never rest on a 3.5 m/s belt)
     (["events", RBDS / "RBDS0041runT352.txt", "--forces", RBDS / "RBDS0041runT252forces.txt"],
      ["RBDS0041runT352.txt", "force contacts and foot-marker contacts disagree"]),
     (["fit", "--trial", f"{RBDS / 'RBDS0041static.txt'},belt_speed=2.5", "--static", RBDS / "RBDS0041static.txt",
