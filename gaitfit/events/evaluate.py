@@ -97,3 +97,21 @@ def evaluate_simulated(detector, *, strikes=("rearfoot", "midfoot", "forefoot"),
                 out.append({"strike": strike, "speed_mps": v, "seed": seed_offset + k,
                             "comparison": evaluate_events(detector(sim), simulated_reference(sim))})
     return out
+
+
+def evaluate_trial(tracks, forces, *, markerset, ground_speed_mps: float, static=None,
+                   marker_method: str = "auto") -> dict:
+    """Marker events of one lab trial (gaitfit.events.detect_events, no forces) against its plates."""
+    from gaitfit.events._gait import detect_events
+    test = detect_events(tracks, markerset=markerset, belt_speed_mps=ground_speed_mps, marker_method=marker_method,
+                         static=static)
+    return {**evaluate_events(test, reference_events(tracks, forces, markerset=markerset)),
+            "marker_method": test.meta.get("marker_method"), "sole": test.meta.get("feet")}
+
+
+def summary_row(name: str, c: dict) -> str:
+    """One line of the leave-one-runner-out table: bias ± SD and p95 per event, share within 10 ms."""
+    s, o = c["strike"], c["toe_off"]
+    return (f"{name:<34} n {c['n_reference']:>3}  strike {s['mean_ms']:+6.1f} ± {s['sd_ms']:4.1f} (p95 "
+            f"{s['p95_abs_ms']:5.1f})  toe-off {o['mean_ms']:+6.1f} ± {o['sd_ms']:4.1f} (p95 {o['p95_abs_ms']:5.1f})"
+            f"  both <= 10 ms {100 * c['agree_10ms']:5.1f} %  {'passes' if c['passes'] else 'misses'}")
