@@ -15,6 +15,9 @@ from gaitfit.events._compare import compare_events as compare_events
 from gaitfit.events._forces import FORCE_THRESHOLD_N as FORCE_THRESHOLD_N
 from gaitfit.events._forces import TreadmillForces as TreadmillForces
 from gaitfit.events._forces import force_contacts as force_contacts
+from gaitfit.events._quality import EventQuality as EventQuality
+from gaitfit.events._quality import event_quality as event_quality
+from gaitfit.events._quality import quality_floor_s as quality_floor_s
 from gaitfit.events._ground import TRAVEL_MIN_MPS as TRAVEL_MIN_MPS
 from gaitfit.events._ground import body_travel_mps as body_travel_mps
 from gaitfit.events._ground import is_overground as is_overground

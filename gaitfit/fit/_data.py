@@ -39,6 +39,7 @@ class Trial:
     pulses: object | None = None        # PulseLog on the tracks' clock
     name: str = "trial"
     sources: dict = field(default_factory=dict)   # role -> file path, for provenance
+    event_quality: dict | None = None   # gaitfit.events.EventQuality.as_dict() of detected events; None: given
 
     def __post_init__(self):
         if (self.belt_speed_mps is None) == (self.pulses is None):
@@ -77,6 +78,8 @@ class TrialData(eqx.Module):
     belt_v_mps: Array
     points: tuple = eqx.field(static=True)
     name: str = eqx.field(static=True)
+    event_sd_floor_s: float = eqx.field(static=True, default=0.0)   # validated SD of one event time
+    events_caveat: str = eqx.field(static=True, default="")         # why the events are not vouched for
 
 
 def events_from_gait_events(ev) -> dict:
@@ -267,5 +270,17 @@ def trial_data(trial: Trial, *, fit_rate_hz: float, pulse_speed_window_s: float)
                      **_stance_fields(trial.events, t, np.where(valid[..., None], obs, np.nan), names),
                      t0_s=jnp.asarray(t[0]), duration_s=jnp.asarray(t[-1] - t[0]),
                      belt_t_s=jnp.asarray(tb), belt_s_m=jnp.asarray(sb), belt_v_mps=jnp.asarray(vb),
-                     points=tuple(names), name=trial.name)
+                     points=tuple(names), name=trial.name, **_quality_fields(trial))
+
+
+def _quality_fields(trial: Trial) -> dict:
+    """The events' validated SD (a floor for the event terms' SD) and, where the method cannot vouch
+    for them, the reason (gaitfit.events.EventQuality)."""
+    q = trial.event_quality
+    if not q:
+        return {}
+    sd = float(q.get("sd_s", 0.0))
+    caveat = "" if q.get("vouched") else (f"{q.get('method')} events: {q.get('reason')}; systematic error up to "
+                                          f"{1e3 * float(q.get('systematic_s', float('nan'))):.0f} ms")
+    return {"event_sd_floor_s": sd if np.isfinite(sd) else 0.0, "events_caveat": caveat}
 

@@ -17,7 +17,7 @@ from gaitfit.fit._problem import law_prior_sd
 from gaitfit.fit._residuals import Problem, body_of_params, n_data_residuals, params_of
 from gaitfit.fit._settings import FitSettings
 from gaitfit.fit._solve import Pass, raw_residuals
-from gaitfit.fit._status import FitStatus, cycle_residual, lack_of_fit, pose_misfit, strike_wander
+from gaitfit.fit._status import FitStatus, cycle_residual, events_caveat, lack_of_fit, pose_misfit, strike_wander
 from gaitfit.fit._terms import EVENT_TERMS
 from gaitfit.fit._uncertainty import Z95, bread_rows, covariance, jacobian_and_residuals, law_identifiability, predict_with_ci
 
@@ -184,7 +184,11 @@ def _checked(summaries, pb, raw, status, message, settings):
                       for t, d, rk, x in zip(summaries, pb.trials, raw, pose))
     checks = {k: [t[k] for t in summaries] for k in ("strike_wander", "pose_misfit_m", "marker_rmse_all_m")}
     checks["marker_rmse_m"] = checks.pop("marker_rmse_all_m")
-    return (summaries, *lack_of_fit(status, message, [t["name"] for t in summaries], checks, settings))
+    summaries = tuple({**t, "events_vouched": not d.events_caveat, "events_caveat": d.events_caveat}
+                      for t, d in zip(summaries, pb.trials))
+    status, message = lack_of_fit(status, message, [t["name"] for t in summaries], checks, settings)
+    return summaries, status, message + events_caveat([t["name"] for t in summaries],
+                                                      [d.events_caveat for d in pb.trials])
 
 
 def make_result(pb, theta, names, settings, status, message, passes, solve_s, bread=None) -> FitResult:

@@ -192,6 +192,18 @@ def _pose_problem(names, pose, rmse, settings) -> str:
             f"profile does not fit every speed: {each}; {_pose_advice(settings)}")
 
 
+def events_caveat(names, caveats) -> str:
+    """The flag a converged fit carries when its support and flight rest on events the method cannot
+    vouch for (gaitfit.events.EventQuality: no plates, a pattern or marker set outside the validation):
+    their validated SD widens the event terms, but a systematic error is in none of the intervals."""
+    bad = [f"{n}: {c}" for n, c in zip(names, caveats) if c]
+    if not bad:
+        return ""
+    return ("; timing not vouched for: the support and flight times rest on events the method cannot vouch "
+            "for, and their intervals hold none of its systematic error (" + "; ".join(bad) +
+            "); give force plates (forces=) for timing to trust")
+
+
 def lack_of_fit(status, message, names, checks: dict, settings) -> tuple[FitStatus, str]:
     """(status, message): LACK_OF_FIT where a converged fit's strikes wander from its phase or its
     trials' repeating poses differ. checks: per trial lists "strike_wander" (strike_wander's

@@ -177,7 +177,8 @@ class MarkerTerm(AbstractTerm):
 
 
 class AbstractEventTerm(AbstractTerm):
-    """Event-time residuals in seconds; SD = scatter about the group mean, >= sd_factor x MIN_EVENT_SD_S."""
+    """Event-time residuals in seconds; SD = scatter about the group mean, >= sd_factor x MIN_EVENT_SD_S
+    and >= sd_factor x the events' validated SD (TrialData.event_sd_floor_s, gaitfit.events.EventQuality)."""
 
     sd_factor: ClassVar[float]
 
@@ -187,12 +188,13 @@ class AbstractEventTerm(AbstractTerm):
 
     @classmethod
     def start(cls, d, settings):
-        return cls(cls.valid(d) * float(cls.enabled(settings)) / (cls.sd_factor * settings.event_sd_s))
+        sd = max(settings.event_sd_s, d.event_sd_floor_s)       # no tighter than the events' validated SD
+        return cls(cls.valid(d) * float(cls.enabled(settings)) / (cls.sd_factor * sd))
 
     def reweighted(self, d, raw, settings):
         r, v = np.asarray(raw), np.asarray(self.valid(d)) * (np.asarray(self.scale) != 0)
         z = r - _group_mean(r, v)
-        s = _group_sd(z, v, MIN_EVENT_SD_S * self.sd_factor)
+        s = _group_sd(z, v, max(MIN_EVENT_SD_S, d.event_sd_floor_s) * self.sd_factor)
         kind, c = settings.robust_loss, settings.robust_scale
         return type(self)(jnp.asarray(v * np.sqrt(robust_weight(z / s, kind, c)) / s)), bread_factor(z / s, kind, c)
 

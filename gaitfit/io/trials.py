@@ -91,6 +91,12 @@ def check_given_speed(raw, ms, speed_mps: float, what: str, *, trust: bool = Fal
         print(f"note: {warning}", file=sys.stderr)
 
 
+# The fit's marker events: the belt method until a marker method meets the validation bar on
+# runners it has not seen (docs/labdata.md: neither does; `gaitfit events` defaults to the sole
+# method where the marker set has sole markers). Either way the fit flags its timing as not vouched for.
+FIT_MARKER_METHOD = "belt"
+
+
 def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed: bool = False,
                allowed_problems: list | None = None):
     """A gaitfit.fit.Trial from a --trial spec (all file reading happens here).
@@ -98,7 +104,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     Events that fail the plausibility gates (gaitfit.checks) raise, unless `allowed_problems`
     is a list: then the problems are appended to it and the trial is loaded anyway."""
     from gaitfit.checks import check_events, event_file_problems, gait_event_problems
-    from gaitfit.events import detect_events
+    from gaitfit.events import detect_events, event_quality
     from gaitfit.fit import Trial, events_from_gait_events
     from gaitfit.io.markers import detect_markerset, load_markerset
     path, opts = parse_trial(spec)
@@ -122,15 +128,17 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     sources = {"markers": path, **{k: v for k, v in opts.items() if k in ("pulses", "forces", "events")}}
     if "events" in opts:
         from gaitfit.io.simfiles import load_events_csv
-        events, method = load_events_csv(opts["events"]), "file"
+        events, method, quality = load_events_csv(opts["events"]), "file", None
         problems = event_file_problems(events, ev_speed)
     else:
         forces = None
         if "forces" in opts:
             from gaitfit.io.forces import load_forces
             forces = load_forces(opts["forces"])
-        ge = detect_events(raw, markerset=ms, belt_speed_mps=ev_speed, forces=forces, static=static)
+        ge = detect_events(raw, markerset=ms, belt_speed_mps=ev_speed, forces=forces, static=static,
+                           marker_method=FIT_MARKER_METHOD)
         events, method = events_from_gait_events(ge), ge.method
+        quality = event_quality(ge, markerset=ms).as_dict()
         problems = gait_event_problems(raw, ms, ge)
     check_events(f"--trial {spec!r}", problems, allow=allowed_problems is not None)
     if allowed_problems is not None:
@@ -138,7 +146,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     tracks = model_tracks(raw, ms, static) if fmt != "csv" or ms.name != "model" else raw
     name = Path(path).stem
     return Trial(tracks, events, belt_speed_mps=None if pulses is not None else speed, pulses=pulses, name=name,
-                 sources=sources), method
+                 sources=sources, event_quality=quality), method
 
 
 def load_fit_config(path) -> dict:
