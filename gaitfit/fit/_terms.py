@@ -177,10 +177,13 @@ class MarkerTerm(AbstractTerm):
 
 
 class AbstractEventTerm(AbstractTerm):
-    """Event-time residuals in seconds; SD = scatter about the group mean, >= sd_factor x MIN_EVENT_SD_S
-    and >= sd_factor x the events' validated SD (TrialData.event_sd_floor_s, gaitfit.events.EventQuality)."""
+    """Event-time residuals in seconds; SD = scatter about the group mean, >= sd_factor x MIN_EVENT_SD_S;
+    for the support and flight durations (validated_floor) also >= sd_factor x the events' validated
+    SD (TrialData.event_sd_floor_s, gaitfit.events.EventQuality): what eq 3-4 are fitted to is no
+    more certain than the method that measured it. The strikes' phase keeps its own scatter."""
 
     sd_factor: ClassVar[float]
+    validated_floor: ClassVar[bool] = False     # durations whose SD is floored at the events' validated one
 
     @staticmethod
     def enabled(settings) -> bool:
@@ -188,13 +191,17 @@ class AbstractEventTerm(AbstractTerm):
 
     @classmethod
     def start(cls, d, settings):
-        sd = max(settings.event_sd_s, d.event_sd_floor_s)       # no tighter than the events' validated SD
+        sd = max(settings.event_sd_s, cls._floor(d))             # no tighter than the events' validated SD
         return cls(cls.valid(d) * float(cls.enabled(settings)) / (cls.sd_factor * sd))
+
+    @classmethod
+    def _floor(cls, d) -> float:
+        return float(d.event_sd_floor_s) if cls.validated_floor else 0.0
 
     def reweighted(self, d, raw, settings):
         r, v = np.asarray(raw), np.asarray(self.valid(d)) * (np.asarray(self.scale) != 0)
         z = r - _group_mean(r, v)
-        s = _group_sd(z, v, max(MIN_EVENT_SD_S, d.event_sd_floor_s) * self.sd_factor)
+        s = _group_sd(z, v, max(MIN_EVENT_SD_S, self._floor(d)) * self.sd_factor)
         kind, c = settings.robust_loss, settings.robust_scale
         return type(self)(jnp.asarray(v * np.sqrt(robust_weight(z / s, kind, c)) / s)), bread_factor(z / s, kind, c)
 
@@ -223,6 +230,7 @@ class StrikeTerm(AbstractEventTerm):
 class SupportTerm(AbstractEventTerm):
     name: ClassVar[str] = "support"
     sd_factor: ClassVar[float] = float(np.sqrt(2))
+    validated_floor: ClassVar[bool] = True
 
     def raw(self, d, state):
         return _timing(d, state, d.support_t_s).support_time_s - d.support_s
@@ -235,6 +243,7 @@ class SupportTerm(AbstractEventTerm):
 class FlightTerm(AbstractEventTerm):
     name: ClassVar[str] = "flight"
     sd_factor: ClassVar[float] = float(np.sqrt(2))
+    validated_floor: ClassVar[bool] = True
 
     def raw(self, d, state):
         return _timing(d, state, d.flight_t_s).flight_time_s - d.flight_s

@@ -36,9 +36,9 @@ def test_fit_terms_no_tighter_than_the_validated_sd():
     s = FitSettings()
     d = SimpleNamespace(strike_valid=np.ones(4), support_valid=np.ones(4), event_sd_floor_s=0.0)
     assert np.allclose(StrikeTerm.start(d, s).scale, 1 / s.event_sd_s)
-    d.event_sd_floor_s = 0.010          # events validated to 10 ms: weights follow that, not the 4 ms setting
-    assert np.allclose(StrikeTerm.start(d, s).scale, 1 / 0.010)
+    d.event_sd_floor_s = 0.010          # events validated to 10 ms: durations weigh that, not the 4 ms setting
     assert np.allclose(SupportTerm.start(d, s).scale, 1 / (np.sqrt(2) * 0.010))
+    assert np.allclose(StrikeTerm.start(d, s).scale, 1 / s.event_sd_s)        # the phase keeps its scatter
 
 
 def test_unvouched_events_flag_the_fit():
