@@ -179,8 +179,10 @@ def detect_axes(tracks: MarkerTracks) -> dict:
     up: the axis along which the markers' median positions spread most (a runner is
     tall), pointing from the most-moving markers (feet) to the rest; forward: of the
     other two, the axis of the largest foot excursion, signed so that a low foot moves
-    backwards (it rides the belt); right = forward x up. With R./L. names, the right
-    markers must lie to the right; a contradiction is reported as `mirrored`.
+    backwards (it rides the belt), or, where the markers' mean travels along it at 0.5 m/s
+    or more (overground, gaitfit.events._ground), so that the body moves forward;
+    right = forward x up. With R./L. names, the right markers must lie to the right; a
+    contradiction is reported as `mirrored`.
     """
     if tracks.dim != 3 or tracks.positions_m.shape[1] < 4:
         raise InputError(f"{tracks.source}: axis detection needs 3-D tracks of at least 4 markers")

@@ -228,7 +228,7 @@ def run(args) -> int:
     from gaitfit.errors import InputError
     from dataclasses import replace
 
-    from gaitfit.events import compare_events, detect_events, stride_csv_text, stride_table
+    from gaitfit.events import compare_events, detect_events, event_quality, stride_csv_text, stride_table
     from gaitfit.events import FORCE_THRESHOLD_N
     from gaitfit.io.atomic import check_outputs, write_atomic
     from gaitfit.io.forces import trial_forces
@@ -260,13 +260,18 @@ def run(args) -> int:
         comparison = {k: v for k, v in comparison.items() if not k.endswith("_diff_s")}
     table = stride_table(events)
     implausible = _gates(args, tracks, ms, belt, forces, events, table, static)
+    quality = event_quality(events, markerset=ms)
+    if not quality.vouched:
+        notes.append(f"{quality.method} events are not vouched for: {quality.reason} (validated SD "
+                     f"{1e3 * quality.sd_s:.0f} ms, systematic error of support/flight up to "
+                     f"{1e3 * quality.systematic_s:.0f} ms; docs/labdata.md)")
     summary = table.summary()
     if args.csv:
         write_atomic(args.csv, stride_csv_text(table))
     if args.json:
         out = {"trial": str(args.trial), "belt_speed_mps": {**belt_info, "used": belt}, "method": events.method,
                "markerset": ms.name, "force_threshold_n": threshold if forces is not None else None,
-               "marker_method": events.meta.get("marker_method"), "notes": notes,
+               "marker_method": events.meta.get("marker_method"), "event_quality": quality.as_dict(), "notes": notes,
                "contacts": _contacts(events), "strides": list(table.rows), "summary": summary,
                "dropped": table.dropped, "cadence_unit": "steps/min"}
         if "feet" in events.meta:

@@ -197,3 +197,52 @@ def test_grf_of_another_trial_refused(tmp_path):
     ms, _ = detect_markerset(tracks)
     with pytest.raises(InputError, match="another trial"):
         force_events(tracks, load_forces(tmp_path / "other.mot"), markerset=ms, belt_speed_mps=0.0)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(3, 40), sep=st.sampled_from(["\t", " ", "  ", " \t"]), pad=st.integers(0, 22),
+       blank=st.booleans(), prefixes=st.sampled_from([("R_", "L_"), ("",), ("1_", "2_"), ("r_", "l_")]),
+       header=st.lists(st.text(st.characters(whitelist_categories=("Lu", "Ll", "Nd")), min_size=1, max_size=8),
+                       max_size=4), seed=st.integers(0, 2**16))
+def test_mot_reader_property(tmp_path_factory, n, sep, pad, blank, prefixes, header, seed):
+    """Any padding, separator, free header lines and plate prefixes: the values come back as written."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / 250.0
+    cols = {"time": t}
+    for p in prefixes:
+        for k in ("vx", "vy", "vz", "px", "py", "pz"):
+            cols[f"{p}ground_force_{k}"] = rng.normal(size=n)
+        cols[f"{p}ground_force_vy"] = 500.0 + 600.0 * rng.random(n)
+    text = _mot_text(cols, sep=sep, pad=pad, blank=blank)
+    text = "\n".join(header) + ("\n" if header else "") + text
+    path = tmp_path_factory.mktemp("mot") / "g.mot"
+    path.write_text(text)
+    plates = load_mot_forces(path)
+    assert len(plates) == len(prefixes)
+    for p, plate in zip(prefixes, plates):
+        np.testing.assert_allclose(plate.force_n[:, 1], cols[f"{p}ground_force_vy"], atol=1e-7)
+        np.testing.assert_allclose(plate.cop_m[:, 2], cols[f"{p}ground_force_pz"], atol=1e-7)
+        assert plate.meta["side"] == {"R_": "R", "r_": "R", "L_": "L", "l_": "L"}.get(p)
+    assert plates[0].rate_hz == pytest.approx(250.0, rel=1e-6)
+
+
+@needs_bmc
+def test_bmc_cli_no_flags_force_and_markers(capsys):
+    import json
+
+    from gaitfit.cli import main
+    trc = BMC / "motion_capture_run.trc"
+    assert main(["events", str(trc), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "force" and out["markerset"] == "opensim_rajagopal"
+    assert [c["foot"] for c in out["contacts"]] == ["R", "L"] and out["belt_speed_mps"]["overground"]
+    assert 2.0 < out["belt_speed_mps"]["running_speed_mps"] < 4.0 and out["event_quality"]["vouched"]
+    assert main(["events", str(trc), "--forces", "none", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["marker_method"] == "sole" and not out["event_quality"]["vouched"]
+    assert any("static_run.trc" in n for n in out["notes"]) and len(out["contacts"]) >= 2
+    s = out["strides"][0]                          # overground: stride length = travel speed x cycle time
+    assert s["stride_length_m"] == pytest.approx(out["belt_speed_mps"]["running_speed_mps"] * s["cycle_time_s"])
