@@ -32,9 +32,11 @@ def fit_json(result) -> dict:
         trials.append({"name": t["name"], "predicted": result.predict(t["predicted"]["speed_mps"]),
                        "measured": t["measured"], "marker_rmse_m": t["marker_rmse_all_m"],
                        "marker_rmse_per_point_m": t["marker_rmse_m"], "strike_wander": t["strike_wander"],
-                       "pose_misfit_m": t["pose_misfit_m"]})
+                       "pose_misfit_m": t["pose_misfit_m"], "events_vouched": t.get("events_vouched", True),
+                       "events_caveat": t.get("events_caveat", "")})
     allr = [t["marker_rmse_all_m"] ** 2 * t["n_frames"] for t in result.trials]
-    return json_safe({"status": str(result.status), "message": result.message, "laws": _laws_json(result),
+    return json_safe({"status": str(result.status), "message": result.message,
+            "timing_vouched": all(t["events_vouched"] for t in trials), "laws": _laws_json(result),
             "identifiability": {"not_determined": result.identifiability["not_determined"],
                                 "determined": result.identifiability["determined"]},
             "trials": trials,
