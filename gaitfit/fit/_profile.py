@@ -86,6 +86,7 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
     s = result.settings
     p = result.params
     fit = {"fit_format_version": FIT_FORMAT_VERSION, "status": str(result.status), "message": result.message,
+           "timing_vouched": j["timing_vouched"],
            "normalization": result.laws.normalization, "ci95": result.ci95(), "se": result.se(),
            "correlation": result.correlation().tolist(), "identifiability": result.identifiability,
            "marker_rmse_m": result.marker_rmse_m, "marker_rmse_all_m": j["marker_rmse_m"],
