@@ -98,20 +98,21 @@ def belt_speed(args, tracks, ms, notes: list[str]) -> tuple[float, dict]:
     return given, info
 
 
-def _to_gaitfit_axes(tracks, ms, axes_arg, notes: list[str]):
+def _axes_pair(tracks, ms, axes_arg, notes: list[str]) -> tuple[str, str]:
+    """(forward, up) file axes: --axes, else the marker set's [axes], else detected (with a note)."""
     from gaitfit.errors import InputError
-    from gaitfit.tracks import detect_axes, to_gaitfit_frame
+    from gaitfit.tracks import detect_axes
     if axes_arg and axes_arg != "detect":
         parts = axes_arg.split(",")
         if len(parts) != 2:
             raise InputError(f"--axes: expected FWD,UP such as -y,+z or 'detect', got {axes_arg!r}")
-        return to_gaitfit_frame(tracks, forward=parts[0], up=parts[1])
+        return parts[0], parts[1]
     if ms.axes is not None and axes_arg != "detect":
-        return to_gaitfit_frame(tracks, forward=ms.axes[0], up=ms.axes[1])
+        return ms.axes
     found = detect_axes(tracks)
     notes.append(f"axes detected: forward {found['forward']}, up {found['up']}, right {found['right']}"
                  + ("; R/L labels look mirrored" if found["mirrored"] else ""))
-    return to_gaitfit_frame(tracks, forward=found["forward"], up=found["up"])
+    return found["forward"], found["up"]
 
 
 def _clean(x):
@@ -177,9 +178,11 @@ def _print_table(table, summary, notes, comparison, events=None) -> None:
         _print_comparison(comparison)
 
 
-def _static(args, ms, notes: list[str]):
-    """The static trial (in gaitfit's axes) for the sole method, or None (with a note saying what is assumed)."""
+def _static(args, ms, axes: tuple[str, str], notes: list[str]):
+    """The static trial for the sole method, turned by the running trial's axes (a standing trial
+    shows no motion to detect them from), or None (with a note saying what is assumed)."""
     from gaitfit.io.markers import load_markers, static_beside
+    from gaitfit.tracks import to_gaitfit_frame
     if not ms.sole or args.static == "none":
         return None
     path = static_beside(args.trial) if args.static == "auto" else args.static
@@ -187,7 +190,7 @@ def _static(args, ms, notes: list[str]):
         notes.append("no static trial found beside the trial (--static FILE): each sole is placed from its "
                      "flattest stance pose, assumed parallel to the ground")
         return None
-    static = _to_gaitfit_axes(load_markers(path), ms, args.axes, [])
+    static = to_gaitfit_frame(load_markers(path), forward=axes[0], up=axes[1])
     notes.append(f"soles placed from the static trial {path}")
     return static
 
@@ -233,6 +236,7 @@ def run(args) -> int:
     from gaitfit.io.atomic import check_outputs, write_atomic
     from gaitfit.io.forces import trial_forces
     from gaitfit.io.markers import load_markers
+    from gaitfit.tracks import to_gaitfit_frame
 
     check_outputs(args, csv=(".csv",))
     notes: list[str] = []
@@ -240,13 +244,14 @@ def run(args) -> int:
     if "units_warning" in tracks.meta:
         notes.append(tracks.meta["units_warning"])
     ms = _markerset(args, tracks, notes)
-    tracks = _to_gaitfit_axes(tracks, ms, args.axes, notes)
+    axes = _axes_pair(tracks, ms, args.axes, notes)
+    tracks = to_gaitfit_frame(tracks, forward=axes[0], up=axes[1])
     belt, belt_info = belt_speed(args, tracks, ms, notes)
     forces = trial_forces(args.trial, args.forces, belts=args.belts)
     if args.compare_forces and forces is None:
         raise InputError("--compare-forces needs forces: --forces FILE, or a C3D trial with force plates")
     threshold = FORCE_THRESHOLD_N if args.force_threshold is None else args.force_threshold
-    static = _static(args, ms, notes) if forces is None or args.compare_forces else None
+    static = _static(args, ms, axes, notes) if forces is None or args.compare_forces else None
     if forces is None:
         events = _marker_events(args, tracks, ms, belt, static)
     else:
