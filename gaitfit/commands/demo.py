@@ -103,9 +103,11 @@ def measured_strides(speed_mps: float):
     from gaitfit.events import detect_events, stride_table
     from gaitfit.io.markers import load_markerset
     from gaitfit.io.rbds import load_rbds_forces, load_rbds_markers
+    from gaitfit.io.trials import FIT_MARKER_METHOD
     tracks = load_rbds_markers(SAMPLE_DIR / SAMPLE_TRIALS[speed_mps])
     forces = load_rbds_forces(SAMPLE_DIR / SAMPLE_FORCES[speed_mps]) if speed_mps in SAMPLE_FORCES else None
-    events = detect_events(tracks, markerset=load_markerset("rbds"), belt_speed_mps=speed_mps, forces=forces)
+    events = detect_events(tracks, markerset=load_markerset("rbds"), belt_speed_mps=speed_mps, forces=forces,
+                           marker_method=FIT_MARKER_METHOD)        # the strides the fit was given
     return events, stride_table(events).summary()
 
 
