@@ -17,6 +17,10 @@ Per foot, from the sole points of gaitfit.events._sole (heel sole, ball sole, ti
    height varies along its length and as it sags) and s the marker noise: the larger of the
    static trial's jitter and the running trial's own high-frequency noise (1.4826 MAD of
    the foot markers' second difference / sqrt(6), the noise SD for white noise on a smooth path);
+   for the strike, L also takes the sole under each forefoot marker on its own (its static height
+   below the marker, turned by the foot's pitch: `_sole.edge_soles`), as a foot that lands rolled
+   (inverted, lateral edge first: usual in forefoot strikes) touches down under the lower
+   metatarsal marker before the sagittal mean of the two comes down;
 5. toe-off: the markers follow the rear foot only; the toes (from the MTP joints, under the
    forefoot markers, to the tip k heel-to-forefoot lengths further on) hinge there and stay
    on the ground after heel-off, their tip fixed in the ground frame where the rigid tip was
@@ -139,11 +143,20 @@ def _toe_off(tip_point: np.ndarray, hinge: np.ndarray, r: int, b: int, *, level:
     return np.nan
 
 
+def _with_edges(low: np.ndarray, edges: np.ndarray | None) -> np.ndarray:
+    """The lowest of L and the edge soles [T, M] (module docstring, 4), NaN where L is."""
+    if edges is None or edges.size == 0:
+        return low
+    return np.where(np.isfinite(low), np.fmin(low, np.fmin.reduce(edges, axis=1)), np.nan)
+
+
 def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_hz: float,
-                  ground_speed_mps: float) -> SoleContacts:
-    """Contacts of one foot (see the module docstring); heel, fore: [T, >=2] points in gaitfit's frame."""
+                  ground_speed_mps: float, edges: np.ndarray | None = None) -> SoleContacts:
+    """Contacts of one foot (see the module docstring); heel, fore: [T, >=2] points in gaitfit's frame;
+    edges: [T, M] heights of the sole under each forefoot marker (gaitfit.events._sole.edge_soles) or None."""
     pts = sole_points(model, heel, fore)
     low, low_k, rest = _lowest(pts, _point_velocity(pts, rate_hz, ground_speed_mps))
+    first_low = _with_edges(low, edges)
     if rest.sum() < 3:        # never flat on a ground moving at this speed: no contact (the stride gates say so)
         return SoleContacts(np.zeros(0), np.zeros(0), (), float("nan"), float("nan"), float("nan"))
     ground = float(np.median(low[rest]))
@@ -157,8 +170,8 @@ def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_
     on, off, first = [], [], []
     for a, b in runs:
         resting = a + np.flatnonzero(rest[a:b])
-        level = float(low[resting[0]]) + tol         # the ground before the load compresses the sole
-        s = _strike(low, a, level, tol)
+        level = float(first_low[resting[0]]) + tol         # the ground before the load compresses the sole
+        s = _strike(first_low, a, level, tol)
         on.append(s if a > 0 else np.nan)
         first.append(POINTS[int(low_k[min(int(np.ceil(s)), low.size - 1)])] if np.isfinite(s) else "")
         off.append(_toe_off(fore + toe_k * (fore - heel), fore, int(resting[-1]), b, level=level - tol,

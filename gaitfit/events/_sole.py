@@ -47,6 +47,7 @@ class SoleModel:
     points_m: np.ndarray
     noise_m: float
     basis: str
+    floor_m: float = float("nan")     # the static floor's height (lab frame), NaN without a static trial
 
 
 def foot_axes(heel: np.ndarray, fore: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +68,7 @@ def _model(side: str, heel: np.ndarray, fore: np.ndarray, floor_y: float, k: flo
     lab = np.array([[heel[0], floor_y], [fore[0], floor_y], [tip_x, floor_y]])
     theta = np.arctan2(fore[1] - heel[1], fore[0] - heel[0])
     local = (lab - heel[None]) @ _rot(np.array(theta))          # R^T (S - H), row-vector form
-    return SoleModel(side, local, noise, basis)
+    return SoleModel(side, local, noise, basis, floor_y)
 
 
 def sole_from_static(static_heel: np.ndarray, static_fore: np.ndarray, *, side: str, toe_extension: float,
@@ -104,3 +105,16 @@ def sole_points(model: SoleModel, heel: np.ndarray, fore: np.ndarray) -> np.ndar
     """[T, 3, 2] heel sole, ball sole and tip in every frame (NaN where a marker is missing)."""
     origin, theta = foot_axes(heel, fore)
     return origin[:, None, :] + np.einsum("tij,pj->tpi", _rot(theta), model.points_m)
+
+
+def edge_heights_m(model: SoleModel, static_markers: list[np.ndarray]) -> np.ndarray:
+    """[M] heights above the static floor of each forefoot marker [T, >=2] of the static trial (NaN without one)."""
+    return np.array([np.nanmedian(m[:, 1]) - model.floor_m for m in static_markers])
+
+
+def edge_soles(heights_m: np.ndarray, markers: list[np.ndarray], heel: np.ndarray, fore: np.ndarray) -> np.ndarray:
+    """[T, M] height of the sole under each forefoot marker: y_m(t) - h_m cos(theta(t)), theta the foot's pitch
+    (the point h_m below the marker in the standing foot, carried by the pitch; the marker's own height
+    carries the foot's roll, which the sagittal mean of the forefoot markers averages away)."""
+    _, theta = foot_axes(heel, fore)
+    return np.stack([m[:, 1] - h * np.cos(theta) for m, h in zip(markers, heights_m)], axis=1)

@@ -13,7 +13,7 @@ import numpy as np
 from gaitfit.errors import InputError
 from gaitfit.events._contact import FLAT_RAD, MATCH_MPS, sole_contacts
 from gaitfit.events._gait import SIDES, _foot_points, _gap_near, _sorted_events, foot_gaps_s
-from gaitfit.events._sole import sole_from_static, sole_from_stance
+from gaitfit.events._sole import edge_heights_m, edge_soles, sole_from_static, sole_from_stance
 
 SOLE_METHOD = "sole"
 
@@ -28,6 +28,15 @@ def _model(tracks, markerset, side, heel, fore, static):
         low = heel[:, 1] < np.nanpercentile(heel[:, 1], 20)
         flat = low & (np.abs(pitch - np.nanmedian(pitch[low])) < FLAT_RAD)
     return sole_from_stance(heel, fore, side=side, toe_extension=markerset.toe_extension, flat_frames=flat)
+
+
+def _edges(tracks, markerset, side, model, static, heel, fore):
+    """The sole under each forefoot marker (static trial only: its heights); None with one forefoot marker."""
+    names = markerset.foot_markers(side)[1]
+    if static is None or len(names) < 2 or not np.isfinite(model.floor_m):
+        return None
+    h = edge_heights_m(model, [static.marker(n) for n in names])
+    return edge_soles(h, [tracks.marker(n) for n in names], heel, fore) if np.isfinite(h).all() else None
 
 
 def sole_events(tracks, *, markerset, ground_speed_mps: float, static=None):
@@ -45,7 +54,8 @@ def sole_events(tracks, *, markerset, ground_speed_mps: float, static=None):
                              f"are missing in every frame")
         model = _model(tracks, markerset, side, heel, fore, static)
         try:
-            c = sole_contacts(model, heel, fore, rate_hz=tracks.rate_hz, ground_speed_mps=ground_speed_mps)
+            c = sole_contacts(model, heel, fore, rate_hz=tracks.rate_hz, ground_speed_mps=ground_speed_mps,
+                              edges=_edges(tracks, markerset, side, model, static, heel, fore))
         except ValueError as exc:
             raise InputError(f"{tracks.source}: {exc}") from None
         frames = np.arange(t.size)
