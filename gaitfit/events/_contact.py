@@ -96,6 +96,15 @@ def _lowest(points: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     return low, low_k, rest
 
 
+def _first_point(low: np.ndarray, first_low: np.ndarray, low_k: np.ndarray, s: float) -> str:
+    """Which sole point is down at the strike s: heel, ball or tip, "ball" where an edge under a
+    forefoot marker is lower than all three; "" without a strike."""
+    if not np.isfinite(s):
+        return ""
+    k = min(int(np.ceil(s)), low.size - 1)
+    return "ball" if first_low[k] < low[k] else POINTS[int(low_k[k])]
+
+
 def _merge(runs, gap: int):
     out: list[list[int]] = []
     for a, b in runs:
@@ -173,7 +182,7 @@ def sole_contacts(model: SoleModel, heel: np.ndarray, fore: np.ndarray, *, rate_
         level = float(first_low[resting[0]]) + tol         # the ground before the load compresses the sole
         s = _strike(first_low, a, level, tol)
         on.append(s if a > 0 else np.nan)
-        first.append(POINTS[int(low_k[min(int(np.ceil(s)), low.size - 1)])] if np.isfinite(s) else "")
-        off.append(_toe_off(fore + toe_k * (fore - heel), fore, int(resting[-1]), b, level=level - tol,
+        first.append(_first_point(low, first_low, low_k, s))
+        off.append(_toe_off(fore + toe_k * (fore - heel), fore, int(resting[-1]), b, level=float(low[resting[0]]),
                             ground_speed_mps=ground_speed_mps, rate_hz=rate_hz))
     return SoleContacts(np.array(on), np.array(off), tuple(first), ground, tol, float(noise))
