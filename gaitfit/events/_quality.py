@@ -22,8 +22,8 @@ import numpy as np
 # method -> (sd_s, systematic_s, vouched, basis)
 VALIDATED = {
     "force": (0.001, 0.0, True, "force plates: the reference itself (20 N above the flight baseline)"),
-    "sole": (0.004, 0.0164, False, "sole method with a static trial: strike bias -1.7 to +14.2 ms, toe-off -2.2 to "
-                                   "+13.3 ms on the shared runners' plates; support bias up to 16.4 ms"),
+    "sole": (0.004, 0.0113, False, "sole method with a static trial: strike bias -1.5 to +9.8 ms, toe-off -2.2 to "
+                                   "+13.3 ms on the shared runners' plates; support bias up to 11.3 ms"),
     "sole-no-static": (0.007, 0.029, False, "sole method without a static trial: strike bias up to +28.1 ms, "
                                             "support bias up to 29 ms on the shared runners' plates"),
     "belt": (0.006, 0.015, False, "belt method: toe-off bias -2.3 to -12.4 ms, support bias up to 15 ms on the "
