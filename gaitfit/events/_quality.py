@@ -24,8 +24,8 @@ VALIDATED = {
     "force": (0.001, 0.0, True, "force plates: the reference itself (20 N above the flight baseline)"),
     "sole": (0.004, 0.0113, False, "sole method with a static trial: strike bias -1.5 to +9.8 ms, toe-off -2.2 to "
                                    "+13.3 ms on the shared runners' plates; support bias up to 11.3 ms"),
-    "sole-no-static": (0.007, 0.029, False, "sole method without a static trial: strike bias up to +28.1 ms, "
-                                            "support bias up to 29 ms on the shared runners' plates"),
+    "sole-no-static": (0.007, 0.0274, False, "sole method without a static trial: strike bias up to +26.5 ms, "
+                                             "support bias up to 27.4 ms on the shared runners' plates"),
     "belt": (0.006, 0.015, False, "belt method: toe-off bias -2.3 to -12.4 ms, support bias up to 15 ms on the "
                                   "shared runners' plates (tuned on RBDS0041 at 2.5 m/s)"),
 }

@@ -18,24 +18,35 @@ from gaitfit.events._sole import edge_heights_m, edge_soles, sole_from_static, s
 SOLE_METHOD = "sole"
 
 
+def _flat_frames(heel, fore):
+    """No static trial: the frames standing in for it, the lowest fifth of the heel's frames with the
+    foot's pitch within FLAT_RAD of its median there (the foot flat on the ground)."""
+    d = fore[:, :2] - heel[:, :2]
+    pitch = np.arctan2(d[:, 1], d[:, 0])
+    with np.errstate(invalid="ignore"):
+        low = heel[:, 1] < np.nanpercentile(heel[:, 1], 20)
+        return low & (np.abs(pitch - np.nanmedian(pitch[low])) < FLAT_RAD)
+
+
 def _model(tracks, markerset, side, heel, fore, static):
     if static is not None:
         sh, sf = _foot_points(static, markerset, side)
         return sole_from_static(sh, sf, side=side, toe_extension=markerset.toe_extension, source=static.source)
-    d = fore[:, :2] - heel[:, :2]
-    pitch = np.arctan2(d[:, 1], d[:, 0])
-    with np.errstate(invalid="ignore"):        # the lowest fifth of the heel's frames: the foot on the ground
-        low = heel[:, 1] < np.nanpercentile(heel[:, 1], 20)
-        flat = low & (np.abs(pitch - np.nanmedian(pitch[low])) < FLAT_RAD)
-    return sole_from_stance(heel, fore, side=side, toe_extension=markerset.toe_extension, flat_frames=flat)
+    return sole_from_stance(heel, fore, side=side, toe_extension=markerset.toe_extension,
+                            flat_frames=_flat_frames(heel, fore))
 
 
 def _edges(tracks, markerset, side, model, static, heel, fore):
-    """The sole under each forefoot marker (static trial only: its heights); None with one forefoot marker."""
+    """The sole under each forefoot marker, its height below the marker from the static trial (or, without
+    one, from the flat stance frames that placed the sole); None with fewer than two forefoot markers."""
     names = markerset.foot_markers(side)[1]
-    if static is None or len(names) < 2 or not np.isfinite(model.floor_m):
+    if len(names) < 2 or not np.isfinite(model.floor_m):
         return None
-    h = edge_heights_m(model, [static.marker(n) for n in names])
+    if static is not None:
+        h = edge_heights_m(model, [static.marker(n) for n in names])
+    else:
+        flat = _flat_frames(heel, fore)
+        h = edge_heights_m(model, [tracks.marker(n)[flat] for n in names])
     return edge_soles(h, [tracks.marker(n) for n in names], heel, fore) if np.isfinite(h).all() else None
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from gaitfit.events import sole_events
 from gaitfit.events._footsim import simulate_feet
@@ -53,21 +54,21 @@ def _split(tracks, roll_m, truth=None):
     return replace(tracks, positions_m=np.concatenate(pos, axis=1), names=tuple(names), filled=None)
 
 
-def _events(sim, roll_m):
+def _events(sim, roll_m, static=True):
     ms = dict(sim.markerset_dict, events={**sim.markerset_dict["events"], "forefoot": ["{S}.toe_med", "{S}.toe_lat"]})
-    static = _split(sim.static, 0.0)
     return sole_events(_split(sim.tracks, roll_m, sim.truth), markerset=markerset_from_dict(ms),
-                       ground_speed_mps=sim.belt_speed_mps, static=static)
+                       ground_speed_mps=sim.belt_speed_mps, static=_split(sim.static, 0.0) if static else None)
 
 
-def _single(sim):
+def _single(sim, static=True):
     return sole_events(sim.tracks, markerset=markerset_from_dict(sim.markerset_dict),
-                       ground_speed_mps=sim.belt_speed_mps, static=sim.static)
+                       ground_speed_mps=sim.belt_speed_mps, static=sim.static if static else None)
 
 
-def test_level_forefoot_markers_give_the_sagittal_events():
+@pytest.mark.parametrize("static", [True, False])
+def test_level_forefoot_markers_give_the_sagittal_events(static):
     sim = simulate_feet(speed_mps=4.0, strike="forefoot", duration_s=4.0, noise_m=0.001, seed=SEED)
-    one, two = _single(sim), _events(sim, np.zeros(sim.tracks.n_frames))
+    one, two = _single(sim, static), _events(sim, 0.0, static)
     np.testing.assert_allclose(two.strike_s, one.strike_s, atol=1e-9)
     np.testing.assert_allclose(two.toe_off_s, one.toe_off_s, atol=1e-9)
 
