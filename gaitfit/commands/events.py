@@ -26,9 +26,15 @@ def add_arguments(p) -> None:
     p.add_argument("--markerset", metavar="NAME", help="marker set name or .toml (default: detected from the marker names)")
     p.add_argument("--axes", metavar="FWD,UP",
                    help="file axes pointing forward and up, e.g. --axes=-y,+z, or 'detect' (default: the marker set's [axes], else detect)")
-    p.add_argument("--marker-method", choices=("belt", "thresholds"), default="belt",
-                   help="marker events: belt (strike when a foot point moves with the belt, in units of the "
-                        "belt speed; default) or thresholds (the first version's fixed 1.0 m/s)")
+    p.add_argument("--marker-method", choices=("auto", "sole", "belt", "thresholds"), default="auto",
+                   help="marker events: sole (the shoe's sole, placed from the static trial, reaches and leaves "
+                        "the ground), belt (strike when a foot point moves with the belt, in units of the belt "
+                        "speed) or thresholds (the first version's fixed 1.0 m/s); auto (default): sole where the "
+                        "marker set has sole markers, else belt")
+    p.add_argument("--static", metavar="auto|none|FILE", default="auto",
+                   help="standing trial that places each sole under its markers: a marker file; auto (default): "
+                        "the one file named *static* beside the trial that shares its name; none: assume the sole "
+                        "from the flattest stance pose")
     p.add_argument("--compare-forces", action="store_true",
                    help="also detect events from the markers and report their agreement with the force events")
     p.add_argument("--json", action="store_true", help="print JSON (strides, summary, dropped) instead of a table")
@@ -55,11 +61,26 @@ def _given_speed(args, notes: list[str]) -> tuple[float | None, str]:
     return v, f"the file name {args.trial}"
 
 
+def overground_speed(tracks, given, notes: list[str]) -> float | None:
+    """The running speed of an overground trial (the body travels over a still ground), else None."""
+    from gaitfit.events import body_travel_mps, is_overground
+    if not is_overground(tracks):
+        return None
+    v = body_travel_mps(tracks)
+    notes.append(f"overground trial: the body travels at {v:.2f} m/s over a still ground (no belt); the contact "
+                 f"point's ground speed is 0" + (f"; the given belt speed {given:g} m/s is not used" if given else ""))
+    return v
+
+
 def belt_speed(args, tracks, ms, notes: list[str]) -> tuple[float, dict]:
     """The belt speed to use and {given, from_markers, sd}: a given speed checked against the feet."""
     from gaitfit.errors import InputError
     from gaitfit.events import belt_speed_from_markers, check_belt_speed
     given, what = _given_speed(args, notes)
+    ground = overground_speed(tracks, given, notes)
+    if ground is not None:
+        return 0.0, {"given": given, "from_markers": None, "sd": None, "overground": True,
+                     "running_speed_mps": ground}
     try:
         est = belt_speed_from_markers(tracks, markerset=ms)
     except InputError:
@@ -77,20 +98,21 @@ def belt_speed(args, tracks, ms, notes: list[str]) -> tuple[float, dict]:
     return given, info
 
 
-def _to_gaitfit_axes(tracks, ms, axes_arg, notes: list[str]):
+def _axes_pair(tracks, ms, axes_arg, notes: list[str]) -> tuple[str, str]:
+    """(forward, up) file axes: --axes, else the marker set's [axes], else detected (with a note)."""
     from gaitfit.errors import InputError
-    from gaitfit.tracks import detect_axes, to_gaitfit_frame
+    from gaitfit.tracks import detect_axes
     if axes_arg and axes_arg != "detect":
         parts = axes_arg.split(",")
         if len(parts) != 2:
             raise InputError(f"--axes: expected FWD,UP such as -y,+z or 'detect', got {axes_arg!r}")
-        return to_gaitfit_frame(tracks, forward=parts[0], up=parts[1])
+        return parts[0], parts[1]
     if ms.axes is not None and axes_arg != "detect":
-        return to_gaitfit_frame(tracks, forward=ms.axes[0], up=ms.axes[1])
+        return ms.axes
     found = detect_axes(tracks)
     notes.append(f"axes detected: forward {found['forward']}, up {found['up']}, right {found['right']}"
                  + ("; R/L labels look mirrored" if found["mirrored"] else ""))
-    return to_gaitfit_frame(tracks, forward=found["forward"], up=found["up"])
+    return found["forward"], found["up"]
 
 
 def _clean(x):
@@ -120,15 +142,30 @@ def _print_comparison(c) -> None:
         print(f"  {ev:<8} bias {s['mean_ms']:+.1f} ms  sd {s['sd_ms']:.1f} ms  p95 |d| {s['p95_abs_ms']:.1f} ms  "
               f"max |d| {s['max_abs_ms']:.1f} ms  within 5/10/15 ms {100 * s['within_5ms']:.0f}/"
               f"{100 * s['within_10ms']:.0f}/{100 * s['within_15ms']:.0f}%")
+    for foot, f in c.get("feet", {}).items():
+        for ev in ("strike", "toe_off"):
+            s = f[ev]
+            print(f"  {foot} {ev:<8} bias {s['mean_ms']:+.1f} ms  sd {s['sd_ms']:.1f} ms  p95 |d| {s['p95_abs_ms']:.1f} ms"
+                  f"  within 5/10/15 ms {100 * s['within_5ms']:.0f}/{100 * s['within_10ms']:.0f}/"
+                  f"{100 * s['within_15ms']:.0f}%  (n {s['n']})")
     st = c["support_time"]
     print(f"  support time: markers {1e3 * st['test_mean_s']:.1f} ms, force {1e3 * st['reference_mean_s']:.1f} ms, "
           f"difference {st['diff_mean_ms']:+.1f} ± {st['diff_sd_ms']:.1f} ms")
 
 
-def _print_table(table, summary, notes, comparison) -> None:
+def _contacts(events) -> list[dict]:
+    return [{"foot": str(f), "strike_s": float(a), "toe_off_s": float(b), "support_time_s": float(b - a)}
+            for f, a, b in zip(events.side, events.strike_s, events.toe_off_s)]
+
+
+def _print_table(table, summary, notes, comparison, events=None) -> None:
     from gaitfit.events import SUMMARY_KEYS
     for n in notes:
         print(f"note: {n}")
+    if events is not None and events.meta.get("ground") == "overground":
+        for c in _contacts(events):
+            print(f"contact {c['foot']}  strike {c['strike_s']:.4f} s  toe-off {c['toe_off_s']:.4f} s  "
+                  f"support {c['support_time_s']:.4f} s")
     print(f"events from {table.method}; {len(table.rows)} strides kept; dropped: "
           + (", ".join(f"{k} {v}" for k, v in table.dropped.items()) or "none"))
     print("foot  strike_s  " + "  ".join(SUMMARY_KEYS))
@@ -141,25 +178,65 @@ def _print_table(table, summary, notes, comparison) -> None:
         _print_comparison(comparison)
 
 
-def _gates(args, tracks, ms, belt, forces, events, table) -> list[str]:
+def _static(args, ms, axes: tuple[str, str], notes: list[str]):
+    """The static trial for the sole method, turned by the running trial's axes (a standing trial
+    shows no motion to detect them from), or None (with a note saying what is assumed)."""
+    from gaitfit.io.markers import load_markers, static_beside
+    from gaitfit.tracks import to_gaitfit_frame
+    if not ms.sole or args.static == "none":
+        return None
+    path = static_beside(args.trial) if args.static == "auto" else args.static
+    if path is None:
+        notes.append("no static trial found beside the trial (--static FILE): each sole is placed from its "
+                     "flattest stance pose, assumed parallel to the ground")
+        return None
+    static = to_gaitfit_frame(load_markers(path), forward=axes[0], up=axes[1])
+    notes.append(f"soles placed from the static trial {path}")
+    return static
+
+
+def _marker_events(args, tracks, ms, belt, static):
+    from gaitfit.events import detect_events
+    return detect_events(tracks, markerset=ms, belt_speed_mps=belt, marker_method=args.marker_method, static=static)
+
+
+def _during(events, t0: float, t1: float):
+    """The contacts of `events` that strike within [t0, t1]."""
+    from dataclasses import replace
+
+    import numpy as np
+    with np.errstate(invalid="ignore"):
+        keep = (events.strike_s >= t0) & (events.strike_s <= t1)
+    return replace(events, side=events.side[keep], strike_s=events.strike_s[keep],
+                   toe_off_s=events.toe_off_s[keep], gap=events.gap[keep])
+
+
+def _gates(args, tracks, ms, belt, forces, events, table, static=None) -> list[str]:
     """The plausibility gates (gaitfit.checks); raises unless --allow-implausible, else returns the problems."""
+    import numpy as np
+
     from gaitfit.checks import check_events, force_marker_problems, foot_marker_problems, stride_problems
-    from gaitfit.events import marker_events
     problems = foot_marker_problems(tracks, ms)
     if forces is not None and not problems:
-        problems += force_marker_problems(marker_events(tracks, markerset=ms, belt_speed_mps=belt,
-                                                        method=args.marker_method), events)
-    problems += stride_problems(table.rows, table.dropped)
+        markers = _marker_events(args, tracks, ms, belt, static)
+        if events.meta.get("ground") == "overground":     # plates cover part of a walkway: compare there
+            markers = _during(markers, float(np.nanmin(events.strike_s)) - 0.1, float(np.nanmax(events.toe_off_s)))
+        problems += force_marker_problems(markers, events)
+    if events.meta.get("ground") != "overground":       # a walkway holds a few contacts, not 3 strides
+        problems += stride_problems(table.rows, table.dropped)
     return check_events(str(args.trial), problems, allow=args.allow_implausible)
 
 
 def run(args) -> int:
     from gaitfit.errors import InputError
-    from gaitfit.events import compare_events, detect_events, marker_events, stride_csv_text, stride_table
+    from dataclasses import replace
+
+    from gaitfit.events import compare_events, detect_events, event_quality, stride_csv_text, stride_table
     from gaitfit.events import FORCE_THRESHOLD_N
     from gaitfit.io.atomic import check_outputs, write_atomic
     from gaitfit.io.forces import trial_forces
     from gaitfit.io.markers import load_markers
+    from gaitfit.tracks import to_gaitfit_frame
 
     check_outputs(args, csv=(".csv",))
     notes: list[str] = []
@@ -167,29 +244,43 @@ def run(args) -> int:
     if "units_warning" in tracks.meta:
         notes.append(tracks.meta["units_warning"])
     ms = _markerset(args, tracks, notes)
-    tracks = _to_gaitfit_axes(tracks, ms, args.axes, notes)
+    axes = _axes_pair(tracks, ms, args.axes, notes)
+    tracks = to_gaitfit_frame(tracks, forward=axes[0], up=axes[1])
     belt, belt_info = belt_speed(args, tracks, ms, notes)
     forces = trial_forces(args.trial, args.forces, belts=args.belts)
     if args.compare_forces and forces is None:
         raise InputError("--compare-forces needs forces: --forces FILE, or a C3D trial with force plates")
     threshold = FORCE_THRESHOLD_N if args.force_threshold is None else args.force_threshold
-    events = detect_events(tracks, markerset=ms, belt_speed_mps=belt, forces=forces, threshold_n=threshold,
-                           marker_method=args.marker_method)
+    static = _static(args, ms, axes, notes) if forces is None or args.compare_forces else None
+    if forces is None:
+        events = _marker_events(args, tracks, ms, belt, static)
+    else:
+        events = detect_events(tracks, markerset=ms, belt_speed_mps=belt, forces=forces, threshold_n=threshold)
+    if belt_info.get("overground"):
+        events = replace(events, meta={**events.meta, "ground": "overground",
+                                       "running_speed_mps": belt_info["running_speed_mps"]})
     comparison = None
     if args.compare_forces:
-        comparison = compare_events(marker_events(tracks, markerset=ms, belt_speed_mps=belt,
-                                                  method=args.marker_method), events)
+        comparison = compare_events(_marker_events(args, tracks, ms, belt, static), events)
         comparison = {k: v for k, v in comparison.items() if not k.endswith("_diff_s")}
     table = stride_table(events)
-    implausible = _gates(args, tracks, ms, belt, forces, events, table)
+    implausible = _gates(args, tracks, ms, belt, forces, events, table, static)
+    quality = event_quality(events, markerset=ms)
+    if not quality.vouched:
+        notes.append(f"{quality.method} events are not vouched for: {quality.reason} (validated SD "
+                     f"{1e3 * quality.sd_s:.0f} ms, systematic error of support/flight up to "
+                     f"{1e3 * quality.systematic_s:.0f} ms; docs/labdata.md)")
     summary = table.summary()
     if args.csv:
         write_atomic(args.csv, stride_csv_text(table))
     if args.json:
         out = {"trial": str(args.trial), "belt_speed_mps": {**belt_info, "used": belt}, "method": events.method,
                "markerset": ms.name, "force_threshold_n": threshold if forces is not None else None,
-               "notes": notes, "strides": list(table.rows), "summary": summary, "dropped": table.dropped,
-               "cadence_unit": "steps/min"}
+               "marker_method": events.meta.get("marker_method"), "event_quality": quality.as_dict(), "notes": notes,
+               "contacts": _contacts(events), "strides": list(table.rows), "summary": summary,
+               "dropped": table.dropped, "cadence_unit": "steps/min"}
+        if "feet" in events.meta:
+            out["sole"] = events.meta["feet"]
         if comparison:
             out["comparison"] = comparison
         if implausible:
@@ -197,7 +288,7 @@ def run(args) -> int:
         json.dump(_clean(out), sys.stdout, indent=1)
         print()
     else:
-        _print_table(table, summary, notes, comparison)
+        _print_table(table, summary, notes, comparison, events)
     for p in implausible:
         print(f"gaitfit events: implausible (allowed): {p}", file=sys.stderr)
     return 1 if implausible else 0
