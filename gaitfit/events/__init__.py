@@ -21,13 +21,13 @@ from gaitfit.events._quality import quality_floor_s as quality_floor_s
 from gaitfit.events._ground import TRAVEL_MIN_MPS as TRAVEL_MIN_MPS
 from gaitfit.events._ground import body_travel_mps as body_travel_mps
 from gaitfit.events._ground import is_overground as is_overground
+from gaitfit.events._detect import detect_events as detect_events
+from gaitfit.events._detect import resolve_marker_method as resolve_marker_method
 from gaitfit.events._gait import DEFAULT_MARKER_METHOD as DEFAULT_MARKER_METHOD
 from gaitfit.events._gait import MARKER_METHODS as MARKER_METHODS
 from gaitfit.events._gait import GaitEvents as GaitEvents
-from gaitfit.events._gait import detect_events as detect_events
 from gaitfit.events._gait import force_events as force_events
 from gaitfit.events._gait import marker_events as marker_events
-from gaitfit.events._gait import resolve_marker_method as resolve_marker_method
 from gaitfit.events._sole_events import sole_events as sole_events
 from gaitfit.events._table import ROW_KEYS as ROW_KEYS
 from gaitfit.events._table import SUMMARY_KEYS as SUMMARY_KEYS

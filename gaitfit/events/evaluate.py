@@ -102,7 +102,7 @@ def evaluate_simulated(detector, *, strikes=("rearfoot", "midfoot", "forefoot"),
 def evaluate_trial(tracks, forces, *, markerset, ground_speed_mps: float, static=None,
                    marker_method: str = "auto") -> dict:
     """Marker events of one lab trial (gaitfit.events.detect_events, no forces) against its plates."""
-    from gaitfit.events._gait import detect_events
+    from gaitfit.events._detect import detect_events
     test = detect_events(tracks, markerset=markerset, belt_speed_mps=ground_speed_mps, marker_method=marker_method,
                          static=static)
     return {**evaluate_events(test, reference_events(tracks, forces, markerset=markerset)),

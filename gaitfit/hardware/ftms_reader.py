@@ -32,6 +32,7 @@ from gaitfit.hardware.ftms_decode import (
     decode_speed_range,
 )
 from gaitfit.hardware.ftms_pulses import PulsePlacer
+from gaitfit.hardware.process import ReaderProcess
 
 POLL_S = 0.1
 BACKOFF_INITIAL_S = 0.05
@@ -247,8 +248,6 @@ def open_ftms_reader(config: FtmsConfig, *, address=None, replay_capture=None, c
                      live: bool = True):
     """Start the FTMS reader process and wait for its first message: (reader, first).
     live: shift times by the config's display_delay_s (for the avatar; a recording keeps true times)."""
-    from gaitfit.hardware.reader import ReaderProcess
-
     if replay_capture:
         from gaitfit.hardware.ftms_capture import load_capture
 

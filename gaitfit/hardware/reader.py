@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from gaitfit.hardware.config import TreadmillConfig
 from gaitfit.hardware.decoder import CounterDecoder
+from gaitfit.hardware.process import ReaderProcess as _Process
 from gaitfit.hardware.transport import find_device
 
 READ_TIMEOUT_MS = 100
@@ -172,47 +173,11 @@ def _reader_main(spec: ReaderSpec, queue, stop_event) -> None:
         queue.put(("fatal", f"reader failed: {type(exc).__name__}: {exc}"))
 
 
-class ReaderProcess:
-    """The reader in its own process (multiprocessing spawn context)."""
+class ReaderProcess(_Process):
+    """The HID reader in its own process; target: another entry point (the FTMS reader's)."""
 
     def __init__(self, spec, target=None):
-        """target: the process entry point, _reader_main (HID) by default."""
-        import multiprocessing
-
-        ctx = multiprocessing.get_context("spawn")
-        self.queue, self.stop_event = ctx.Queue(), ctx.Event()
-        self.process = ctx.Process(target=target or _reader_main, args=(spec, self.queue, self.stop_event),
-                                   name="gaitfit-treadmill-reader", daemon=True)
-
-    def start(self) -> "ReaderProcess":
-        self.process.start()
-        return self
-
-    def get(self, timeout_s: float):
-        """The next message, or None after timeout_s."""
-        import queue
-
-        try:
-            return self.queue.get(timeout=timeout_s)
-        except queue.Empty:
-            return None
-
-    def stop(self, timeout_s: float = 3.0) -> list:
-        """Ask the reader to stop; return the messages still queued (through its final 'end')."""
-        self.stop_event.set()
-        rest, deadline = [], time.perf_counter() + timeout_s
-        while time.perf_counter() < deadline:
-            msg = self.get(0.05)
-            if msg is not None:
-                rest.append(msg)
-                if msg[0] in ("end", "fatal"):
-                    break
-            elif not self.process.is_alive():
-                break
-        self.process.join(timeout=1.0)
-        if self.process.is_alive():
-            self.process.terminate()
-        return rest
+        super().__init__(spec, target or _reader_main)
 
 
 def open_reader(config, *, serial: str | None = None, replay_reports=None):
