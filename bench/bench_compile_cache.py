@@ -29,8 +29,8 @@ RBDS_SPEEDS = ("252", "352", "452")
 
 
 def simulate(folder: Path) -> list[str]:
-    from gaitfit.cohort import draw_runner, simulate_trials
-    from gaitfit.io.cohort_files import save_cohort_runner
+    from gaitfit.sim.cohort import draw_runner, simulate_trials
+    from gaitfit.intake.cohort_files import save_cohort_runner
     cr = draw_runner(0, 7)
     cr = type(cr)(cr.name, cr.sex, cr.height_m, cr.runner, (3.0, 4.0), cr.seed)
     row = save_cohort_runner(folder, cr, simulate_trials(cr))

@@ -29,7 +29,7 @@ def main():
     from gaitfit.fit._problem import build_problem
     from gaitfit.fit._residuals import residuals
     from gaitfit.fit._solve import solve_lm
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
     sim = simulate_run(sample_runner(3), SpeedSchedule.constant(args.speed), duration_s=args.duration, seed=3,
                        marker_noise_m=0.002)

@@ -33,7 +33,7 @@ def simulate(n: int, seed: int):
 
 
 def _simulate(n: int, seed: int):
-    from gaitfit.cohort import draw_cohort, simulate_trial_events
+    from gaitfit.sim.cohort import draw_cohort, simulate_trial_events
     from gaitfit.population import laws_to_theta, stack_law_data, trial_durations
     crs = draw_cohort(n, seed)
     durs = [[trial_durations(e, v) for v, e in simulate_trial_events(c)] for c in crs]

@@ -94,7 +94,7 @@ def main():
               f"({b['timings']['solve_s'] / g['timings']['solve_s']:.1f}x)")
     if a.json:
         from gaitfit.fit._profile import json_safe
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.atomic import write_atomic
         write_atomic(a.json, json.dumps(json_safe(out), indent=1) + "\n")
 
 

@@ -47,8 +47,8 @@ class JaxPoseModel:
         import jax
         import jax.numpy as jnp
 
-        from gaitfit.motion import speed_pose
-        from gaitfit.skeleton import planar_points
+        from gaitfit.model.motion import speed_pose
+        from gaitfit.model.skeleton import planar_points
 
         self._m, self.name = numpy_model, numpy_model.name + " (JAX per frame)"
         slope = profile.speed_slope
@@ -80,8 +80,8 @@ class WaveOneNumpyModel:
     runtime's evaluation of the core's definitions in the same run."""
 
     def __init__(self, numpy_model):
-        from gaitfit.angles import POSE_ANGLES, PROFILE_JOINTS
-        from gaitfit.skeleton import MODEL_POINTS
+        from gaitfit.model.angles import POSE_ANGLES, PROFILE_JOINTS
+        from gaitfit.model.skeleton import MODEL_POINTS
         self._m, self.name = numpy_model, numpy_model.name + " (wave-1 NumPy copy)"
         j = {name: i for i, name in enumerate(PROFILE_JOINTS)}
         self._A = {name: i for i, name in enumerate(POSE_ANGLES)}
@@ -157,7 +157,7 @@ def with_harmonics(profile, n_harmonics: int):
     of a profile fitted with that many, as configs/fit.toml's 8)."""
     import dataclasses
 
-    from gaitfit.motion import JointProfiles
+    from gaitfit.model.motion import JointProfiles
     pad = 2 * n_harmonics + 1 - profile.profile.angle_coef_rad.shape[1]
     p = profile.profile
     return dataclasses.replace(profile, profile=JointProfiles(np.pad(np.asarray(p.angle_coef_rad), ((0, 0), (0, pad))),
@@ -169,7 +169,7 @@ def sloped_model(profile, geared: bool = False):
     geared by speed or (geared, as a fit's) by eq 1's stride length."""
     import dataclasses
 
-    from gaitfit.motion import JointProfiles, SpeedSlope, StrideGearing
+    from gaitfit.model.motion import JointProfiles, SpeedSlope, StrideGearing
     from gaitfit.runtime.model import RuntimeModel
     p = profile.profile
     slope = SpeedSlope(JointProfiles(np.full(p.angle_coef_rad.shape, np.deg2rad(2.0)), np.full(p.root_coef_m.shape, 0.01)), 3.0,
@@ -192,7 +192,7 @@ def per_frame(profile, model, n=3000) -> dict:
     import jax
     import jax.numpy as jnp
 
-    from gaitfit.motion import pose_points_2d
+    from gaitfit.model.motion import pose_points_2d
 
     phases = np.linspace(0.0, 5.0, n)
     out = {}
@@ -240,7 +240,7 @@ def realtime(profile, model, log, fps, duration_s) -> dict:
 def _true_phase(profile, schedule, t, dt=1e-4):
     import jax.numpy as jnp
 
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
 
     grid = np.arange(0.0, float(np.max(t)) + 2 * dt, dt)
     v = schedule.speed_at(grid)
@@ -251,7 +251,7 @@ def _true_phase(profile, schedule, t, dt=1e-4):
 def _errors(profile, log, schedule, mode, fps, warmup_s=1.0):
     import jax.numpy as jnp
 
-    from gaitfit.motion import pose_angles
+    from gaitfit.model.motion import pose_angles
     from gaitfit.runtime.render import replay_frames
 
     stream, metrics = replay_frames([profile], log, mode=mode, fps=fps)
@@ -263,8 +263,8 @@ def _errors(profile, log, schedule, mode, fps, warmup_s=1.0):
 
 
 def accuracy(profile, runner, fps) -> None:
-    from gaitfit.laws import gait_timing
-    from gaitfit.simulate import SpeedSchedule, simulate_run
+    from gaitfit.model.laws import gait_timing
+    from gaitfit.sim.simulate import SpeedSchedule, simulate_run
 
     v = 3.0
     stride = float(gait_timing(profile.laws, v, profile.body).stride_length_m)
@@ -289,7 +289,7 @@ def accuracy(profile, runner, fps) -> None:
         print(f"  speed steps 2.5 -> 4.0 -> 3.0 m/s at 3 s and 6 s, delta_s 0.01 m, jitter 1e-4 s, {mode:5s}: "
               f"rms {rms:.3f} / max {mx:.3f} deg")
     print("\nfoot sliding per stance (sole midpoint, world frame), exact mode, 8 s at 3 m/s:")
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
     from gaitfit.runtime.render import replay_frames
     log = simulate_run(runner, steady, duration_s=8.0, seed=0, marker_rate_hz=1.0).pulses
     for prof in (profile, paper_default_profile()):
@@ -313,9 +313,9 @@ def main() -> None:
     ap.add_argument("--per-frame", action="store_true", help="only the per-frame pose timings")
     args = ap.parse_args()
 
-    from gaitfit.profile import RunnerProfile
+    from gaitfit.model.profile import RunnerProfile
     from gaitfit.runtime.model import RuntimeModel
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
     r = sample_runner(3)
     profile = RunnerProfile(r.laws, r.skeleton, r.profile, name="simulated runner 3")

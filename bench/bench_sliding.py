@@ -4,7 +4,7 @@ A stance foot should not slide on the belt. This replays profiles from constant-
 logs (delta_s 1 cm) at 2.5, 3.5 and 4.5 m/s without pinning and prints, per stance, in "lt" and
 "exact" modes, mean and max of two measures (gaitfit.runtime.metrics.FootSlide), both in the
 belt frame:
-  contact  the point on the belt (gaitfit.contact.contact_point_slide_m: the heel carried down to
+  contact  the point on the belt (gaitfit.model.contact.contact_point_slide_m: the heel carried down to
            the sole, then the toe, each while it is the lower one): the measure the sliding target
            is judged by. A real foot rolls over its heel and then its forefoot; rolling moves the
            contact point from one to the other without sliding.
@@ -13,7 +13,7 @@ belt frame:
 --lab prints both measures on the shared runner's own heel and toe markers inside its measured
 contacts: the reference a real, non-sliding foot gives.
 
-The runtime replays a profile's speed slope (RunnerProfile.speed_slope, gaitfit.motion.speed_pose),
+The runtime replays a profile's speed slope (RunnerProfile.speed_slope, gaitfit.model.motion.speed_pose),
 as the fit defines it. --fit-rbds fits the shared runner first (configs/fit.toml; the first S
 seconds of each trial; --fit-rate, --stance-sd and --harmonics replace the config's keys) and
 prints the fit's marker RMSE with the sliding; --save keeps that profile.
@@ -40,7 +40,7 @@ DURATION_S = 8.0
 
 
 def constant_log(speed_mps: float):
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.pulses import PulseLog
     n = int(DURATION_S * speed_mps / DELTA_S_M)
     return PulseLog(np.arange(n), np.arange(n) * DELTA_S_M / speed_mps, DELTA_S_M, source=f"constant {speed_mps} m/s")
 
@@ -75,7 +75,7 @@ def lab_sliding(seconds) -> dict:
     """Both measures on the shared runner's own heel and toe markers, per measured contact."""
     from compare_law_forms import load
     from gaitfit.fit._data import contacts, trial_data
-    from gaitfit.contact import contact_point_slide_m
+    from gaitfit.model.contact import contact_point_slide_m
     out = {}
     for trial in load(RBDS, seconds or None).values():
         d = trial_data(trial, fit_rate_hz=trial.tracks.rate_hz, pulse_speed_window_s=0.2)
@@ -132,7 +132,7 @@ def cycle_error(res, trial) -> float:
 
 
 def main():
-    from gaitfit.motion import SLOPE_GEARINGS
+    from gaitfit.model.motion import SLOPE_GEARINGS
     ap = argparse.ArgumentParser()
     ap.add_argument("profiles", nargs="*")
     ap.add_argument("--fit-rbds", action="store_true", help="fit the shared runner first")

@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_speed.py            # prints the tables of docs/treadmill.md
 
-Pulse logs come from the project's simulator (gaitfit.simulate, default 0.1 ms jitter,
+Pulse logs come from the project's simulator (gaitfit.sim.simulate, default 0.1 ms jitter,
 delta_s 0.01 m); the estimator runs with its defaults (1 s window, 50 ms wobble window).
 """
 from __future__ import annotations
@@ -19,9 +19,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
 
 from gaitfit.io.pulselog import load_pulse_log, save_pulse_log  # noqa: E402
-from gaitfit.pulses import PulseLog  # noqa: E402
-from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
-from gaitfit.speed import SpeedEstimator, SpeedSettings, analyse_pulses  # noqa: E402
+from gaitfit.model.pulses import PulseLog  # noqa: E402
+from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
+from gaitfit.model.speed import SpeedEstimator, SpeedSettings, analyse_pulses  # noqa: E402
 
 
 def simulated(schedule, duration_s=20.0, seed=1, **kw) -> PulseLog:

@@ -81,8 +81,8 @@ def main() -> None:
     ap.add_argument("--no-raf", action="store_true", help="skip the 60 Hz requestAnimationFrame run")
     args = ap.parse_args()
 
-    from gaitfit.profile import RunnerProfile, paper_default_profile
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.model.profile import RunnerProfile, paper_default_profile
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     from gaitfit.viewer.browser import find_chromium, unavailable_reason
 
     if unavailable_reason():

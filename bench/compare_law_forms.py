@@ -88,7 +88,7 @@ def main():
     ap.add_argument("--json")
     args = ap.parse_args()
     from gaitfit.fit import settings_from_dict
-    from gaitfit.io.trials import load_fit_config
+    from gaitfit.intake.trials import load_fit_config
     s = settings_from_dict(load_fit_config(Path(__file__).resolve().parents[1] / "configs" / "fit.toml"))
     if args.fit_rate:
         s = dataclasses.replace(s, fit_rate_hz=args.fit_rate)
@@ -105,7 +105,7 @@ def main():
         print_rows(out)
     if args.json:
         from gaitfit.fit._profile import json_safe
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.atomic import write_atomic
         write_atomic(args.json, json.dumps(json_safe({"settings": {"seconds": args.seconds, "fit_rate_hz": s.fit_rate_hz},
                                                       "forms": out}), indent=1) + "\n")
 

@@ -1,6 +1,6 @@
 """Population defaults on a simulated cohort: leave-one-runner-out from body size alone, and one-trial runners.
 
-Each runner's trials are simulated events (gaitfit.cohort, the stated population); the
+Each runner's trials are simulated events (gaitfit.sim.cohort, the stated population); the
 durations go to the population model as `gaitfit defaults` gives it a batch's results.
 Two tables:
 1. every runner predicted by the model of all the others from height and sex alone,
@@ -20,7 +20,7 @@ import numpy as np
 
 
 def cohort(n, seed):
-    from gaitfit.cohort import draw_cohort, simulate_trial_events
+    from gaitfit.sim.cohort import draw_cohort, simulate_trial_events
     from gaitfit.population import RunnerData, trial_durations
     crs = draw_cohort(n, seed)
     durs = [[trial_durations(e, v) for v, e in simulate_trial_events(c)] for c in crs]
@@ -30,7 +30,7 @@ def cohort(n, seed):
 
 
 def own_one_trial_fits(crs, durs, runners):
-    from gaitfit.laws import GaitLaws
+    from gaitfit.model.laws import GaitLaws
     from gaitfit.population import fit_laws_batch, paper_theta, prior_weights, stack_law_data
     data = stack_law_data([d[:1] for d in durs], [r.leg_length_m for r in runners], [r.height_m for r in runners])
     pm = jnp.asarray(paper_theta())

@@ -1,7 +1,7 @@
 """Marker events against true contacts, leave one trial out: the force trial and simulated runners.
 
 Trials: the shared 2.5 m/s trial (truth: vertical force, 20 N above the flight baseline)
-and planted-foot simulated runners (gaitfit.events._footsim: rearfoot, midfoot and
+and planted-foot simulated runners (gaitfit.sim.footsim: rearfoot, midfoot and
 forefoot strikes, 2-6 m/s, marker noise 1 and 2 mm, 150 Hz). Methods: the first
 version's fixed thresholds, the belt method (constants chosen leave-one-trial-out: for
 each trial the strike fraction that does best on the other trials' strikes, then the
@@ -13,7 +13,7 @@ their mean support time within 5 ms, and writes out/eval_events_<push-off>_<sole
     .venv/bin/python bench/eval_events.py [--quick] [--push-off rocker|toe-hinge|toe-roll|mixed]
                                           [--sole-n-per-mm K]
 
---push-off picks the simulated feet's push-off model (gaitfit.events._footsim; mixed: every
+--push-off picks the simulated feet's push-off model (gaitfit.sim.footsim; mixed: every
 simulated runner once with the rocker and once with the toe roll, 60 runners): how much the
 simulated runners' verdict on toe-off depends on it; --sole-n-per-mm the sole's stiffness
 (0: a rigid sole, truth where it touches).
@@ -35,8 +35,8 @@ from _coordinate_events import alvim_events, zeni_events  # noqa: E402
 from _toe_pivot import forefoot_departure_events, toe_pivot_events  # noqa: E402
 
 from gaitfit.events import GaitEvents, compare_events, force_events, marker_events  # noqa: E402
-from gaitfit.events._footsim import HEEL_MARKER, PUSH_OFFS, SOLE_STIFFNESS_N_PER_M, simulate_feet  # noqa: E402
-from gaitfit.markerset import markerset_from_dict  # noqa: E402
+from gaitfit.sim.footsim import HEEL_MARKER, PUSH_OFFS, SOLE_STIFFNESS_N_PER_M, simulate_feet  # noqa: E402
+from gaitfit.model.markerset import markerset_from_dict  # noqa: E402
 
 STRIKE_GRID = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5)
 TOE_GRID = (0.1, 0.15, 0.2, 0.25, 0.3, 0.4)    # m/s, the virtual toe's rise
@@ -57,7 +57,7 @@ def _truth(sim) -> GaitEvents:
 def trials(quick: bool, push_off: str = "rocker", sole_n_per_mm: float = 0.0) -> list[dict]:
     out = []
     if (RBDS / "RBDS0041runT252.txt").exists():
-        from gaitfit.io.markers import load_markers, load_markerset
+        from gaitfit.intake.markers import load_markers, load_markerset
         from gaitfit.io.rbds import load_rbds_forces
         tr = load_markers(RBDS / "RBDS0041runT252.txt")
         ms = load_markerset("rbds")
@@ -80,7 +80,7 @@ def trials(quick: bool, push_off: str = "rocker", sole_n_per_mm: float = 0.0) ->
 def _static_forefoot_height_m(ms) -> float:
     """The forefoot markers' height above the floor in the static trial (both feet): the
     marker-to-sole distance of the toe-pivot method."""
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.markers import load_markers
     st = load_markers(RBDS / "RBDS0041static.txt")
     return float(np.nanmedian([st.marker(n)[:, 1] for side in ("R", "L") for n in ms.foot_markers(side)[1]]))
 

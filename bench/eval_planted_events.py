@@ -21,8 +21,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gaitfit.events import marker_events, stride_table  # noqa: E402
-from gaitfit.io.markers import detect_markerset  # noqa: E402
-from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
+from gaitfit.intake.markers import detect_markerset  # noqa: E402
+from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
 
 DURATION_S = 6.0
 NOISE_M = float(__import__("os").environ.get("NOISE_MM", "2")) / 1e3

@@ -20,8 +20,8 @@ KEYS = ("cycle_time_s", "support_time_s", "flight_time_s", "stride_length_m")
 
 
 def load(data: Path):
-    from gaitfit.io.trials import load_trial
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.trials import load_trial
+    from gaitfit.intake.markers import load_markers
     static = load_markers(data / "RBDS0041static.txt")
     out = {}
     for s in SPEEDS:
@@ -33,13 +33,13 @@ def load(data: Path):
 
 
 def settings():
-    from gaitfit.io.trials import load_fit_config
+    from gaitfit.intake.trials import load_fit_config
     from gaitfit.fit import settings_from_dict
     return settings_from_dict(load_fit_config(Path(__file__).resolve().parents[1] / "configs" / "fit.toml"))
 
 
 def table(res, methods):
-    from gaitfit.laws import GaitLaws, gait_timing
+    from gaitfit.model.laws import GaitLaws, gait_timing
     rows = []
     for t, method in zip(res.trials, methods):
         v, m = t["measured"]["speed_mps"], t["measured"]
@@ -109,7 +109,7 @@ def main():
                 f"{k} {h[k]['predicted']:.3f} vs {h[k]['measured']:.3f} ({h[k]['error_pct']:+.1f}%)" for k in KEYS))
     if args.json:
         from gaitfit.fit._profile import json_safe
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.atomic import write_atomic
         write_atomic(args.json, json.dumps(json_safe(out), indent=1) + "\n")
 
 

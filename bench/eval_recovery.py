@@ -20,7 +20,7 @@ SPEEDS = (2.5, 3.5, 4.5)
 
 def trials_for(runner, seed, duration_s, noise_m, belt=False):
     from gaitfit.fit import Trial
-    from gaitfit.simulate import SpeedSchedule, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, simulate_run
     out = []
     for i, v in enumerate(SPEEDS):
         sim = simulate_run(runner, SpeedSchedule.constant(v), duration_s=duration_s, seed=100 * seed + i,
@@ -37,9 +37,9 @@ def trials_for(runner, seed, duration_s, noise_m, belt=False):
 
 def evaluate(seed, duration_s, noise_m, settings, belt=False):
     from gaitfit.fit import fit
-    from gaitfit.laws import LAW_COEFFICIENTS
-    from gaitfit.motion import pose_angles
-    from gaitfit.simulate import sample_runner
+    from gaitfit.model.laws import LAW_COEFFICIENTS
+    from gaitfit.model.motion import pose_angles
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(seed)
     res = fit(trials_for(runner, seed, duration_s, noise_m, belt), settings)
     truth = {k: float(v) for k, v in runner.laws.coefficients().items()}
@@ -56,8 +56,8 @@ def evaluate(seed, duration_s, noise_m, settings, belt=False):
 def calibration(runner_seed, draws, duration_s, noise_m, settings, belt=False):
     """Error SD / mean SE per law coefficient for one runner under fresh noise (Monte Carlo)."""
     from gaitfit.fit import fit
-    from gaitfit.laws import LAW_COEFFICIENTS
-    from gaitfit.simulate import sample_runner
+    from gaitfit.model.laws import LAW_COEFFICIENTS
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(runner_seed)
     truth = np.array([float(v) for v in runner.laws.coefficients().values()])
     err, se = [], []
@@ -74,7 +74,7 @@ def calibration(runner_seed, draws, duration_s, noise_m, settings, belt=False):
 
 def main():
     from gaitfit.fit import FitSettings
-    from gaitfit.laws import LAW_COEFFICIENTS
+    from gaitfit.model.laws import LAW_COEFFICIENTS
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--duration", type=float, default=8.0)
@@ -106,7 +106,7 @@ def main():
           f"segment lengths: max error {max(r['max_segment_error_mm'] for r in rows):.2f} mm; "
           f"status ok: {sum(r['status'] == 'ok' for r in rows)}/{len(rows)}")
     if args.json:
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.atomic import write_atomic
         write_atomic(args.json, json.dumps(rows, indent=1) + "\n")
 
 

@@ -1,6 +1,6 @@
 """Foot sliding on a simulated runner with known truth (not a test).
 
-A planted simulated runner (gaitfit.simulate, plant_feet: its stance feet stay on the belt by
+A planted simulated runner (gaitfit.sim.simulate, plant_feet: its stance feet stay on the belt by
 construction) runs 8 s at 2.5, 3.5 and 4.5 m/s with 2 mm of marker noise. It is fitted with
 configs/fit.toml's settings (no drift or cadence terms: its cadence is constant) three ways: no
 stance term, the term with the slope geared by speed, the term geared by eq 1's stride length
@@ -20,7 +20,7 @@ import bench_sliding as bs  # noqa: E402
 from eval_rbds import settings  # noqa: E402
 from gaitfit.fit import Trial, fit  # noqa: E402
 from gaitfit.fit._profile import result_to_profile  # noqa: E402
-from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
+from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
 SPEEDS_MPS = (2.5, 3.5, 4.5)                 # fitted
 REPLAY_SPEEDS_MPS = (2.5, 3.0, 3.5, 4.0, 4.5)   # replayed: the fitted ones and between them
 FITS = (("no term", dict(stance_sd_mps=0.0)), ("speed gear", dict(speed_slope_gearing="speed")), ("stride gear", {}))

@@ -27,9 +27,9 @@ sys.path[:0] = [str(ROOT)]
 
 from gaitfit.events import force_events  # noqa: E402
 from gaitfit.events._belt_contact import _smooth_velocity  # noqa: E402
-from gaitfit.events._footsim import HEEL_MARKER, PUSH_OFFS, TOE_EXTENSION, simulate_feet  # noqa: E402
+from gaitfit.sim.footsim import HEEL_MARKER, PUSH_OFFS, TOE_EXTENSION, simulate_feet  # noqa: E402
 from gaitfit.events._gait import _foot_points  # noqa: E402
-from gaitfit.markerset import markerset_from_dict  # noqa: E402
+from gaitfit.model.markerset import markerset_from_dict  # noqa: E402
 
 RBDS = ROOT.parent / "shared" / "data" / "rbds"
 LAGS_MS = np.arange(-40, 31, 5)
@@ -93,7 +93,7 @@ def rear_foot_angle_deg(tracks, static, ms, ref) -> dict:
 def main() -> None:
     print(f"{'':<24} {'lag from toe-off, ms':<22} " + " ".join(f"{lag:+6d}" for lag in LAGS_MS))
     if (RBDS / "RBDS0041runT252.txt").exists():
-        from gaitfit.io.markers import load_markers, load_markerset
+        from gaitfit.intake.markers import load_markers, load_markerset
         from gaitfit.io.rbds import load_rbds_forces
         tr, st, ms = load_markers(RBDS / "RBDS0041runT252.txt"), load_markers(RBDS / "RBDS0041static.txt"), load_markerset("rbds")
         ref = force_events(tr, load_rbds_forces(RBDS / "RBDS0041runT252forces.txt"), markerset=ms, belt_speed_mps=2.5)

@@ -88,7 +88,7 @@ def plane_error(data: Path, trial: str, tracks, ms) -> dict:
     """RMS (mm) of the tracked plane metres against the true landmark positions (x, y) per side."""
     from scipy.interpolate import interp1d
 
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.markers import load_markers
     from gaitfit.vision.landmarks import synthesise_landmarks
     lab = synthesise_landmarks(load_markers(data / f"RBDS0041runT{trial}.txt"),
                                load_markers(data / "RBDS0041static.txt"), ms).select(ms.names)
@@ -104,7 +104,7 @@ def plane_error(data: Path, trial: str, tracks, ms) -> dict:
 
 
 def fit_video(out: Path, fps: float, static, opts: dict):
-    from gaitfit.io.trials import load_trial
+    from gaitfit.intake.trials import load_trial
     trials = []
     for trial in TRIALS:
         stem = out / f"T{trial}_{int(fps)}fps"
@@ -142,7 +142,7 @@ def fit_selected(trials, opts: dict):
 def fit_lab(data: Path, seconds: float, static, opts: dict):
     from dataclasses import replace
 
-    from gaitfit.io.trials import load_trial
+    from gaitfit.intake.trials import load_trial
     trials = []
     for trial in TRIALS:
         spec = str(data / f"RBDS0041runT{trial}.txt")
@@ -156,7 +156,7 @@ def fit_lab(data: Path, seconds: float, static, opts: dict):
 
 
 def settings():
-    from gaitfit.io.trials import load_fit_config
+    from gaitfit.intake.trials import load_fit_config
     from gaitfit.fit import settings_from_dict
     return settings_from_dict(load_fit_config(ROOT / "configs" / "fit.toml"))
 
@@ -184,7 +184,7 @@ class LabSnapshot:
 
     def save(self, path) -> None:
         from gaitfit.fit._profile import json_safe
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.atomic import write_atomic
         write_atomic(path, json.dumps(json_safe(self.d), indent=1) + "\n")
 
     def ci95(self):
@@ -266,7 +266,7 @@ def main():
                          "inverse_speed+step_closure")
     ap.add_argument("--fit-rate", type=float, help="marker frames per second in the fits (default: configs/fit.toml)")
     args = ap.parse_args()
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.markers import load_markers
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     data = data_dir(args.seconds)
@@ -318,7 +318,7 @@ def wait_for_lab(path: Path) -> LabSnapshot:
 
 def save(out: Path, result: dict, name: str) -> None:
     from gaitfit.fit._profile import json_safe
-    from gaitfit.io.atomic import write_atomic
+    from gaitfit.atomic import write_atomic
     write_atomic(out / name, json.dumps(json_safe(result), indent=1) + "\n")
 
 

@@ -36,8 +36,8 @@ LEG_M = 0.9      # only scales the normalised speed of the saturating form's v_s
 def trial_means(seconds: float) -> dict:
     """kind -> (mean s, sd s, n) per trial, from the events the fit uses (force plate at 2.5 m/s)."""
     from gaitfit.fit._data import flights, strides, supports
-    from gaitfit.io.markers import load_markers
-    from gaitfit.io.trials import load_trial
+    from gaitfit.intake.markers import load_markers
+    from gaitfit.intake.trials import load_trial
     d = ROOT.parent / "shared" / "data" / "rbds"
     static = load_markers(d / "RBDS0041static.txt")
     out = {k: [] for k in ("cycle", "support", "flight")}

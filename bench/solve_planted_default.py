@@ -1,15 +1,15 @@
-"""Solves the planted default profile's constants (gaitfit/planted_default.py) and prints them (not a test).
+"""Solves the planted default profile's constants (gaitfit/model/planted_default.py) and prints them (not a test).
 
 The default runner (the paper's laws, its 1.75 m skeleton) gets hip, knee and ankle series and a pelvis
 that carry its stance foot back with the belt at every speed of PLANTED_DEFAULT_SPEEDS_LEG_PER_S, as a
-reference profile plus a speed slope (gaitfit.motion.SpeedSlope, drawn by gaitfit.motion.speed_pose as the
+reference profile plus a speed slope (gaitfit.model.motion.SpeedSlope, drawn by gaitfit.model.motion.speed_pose as the
 runtime draws it). Least squares (optimistix Levenberg-Marquardt) over the 13 speeds of the range, from
-gaitfit.planting's planted profile retimed to the paper's duty factor and scaled to its stance sweep at
-the reference speed. Residuals (gaitfit/planted_default.py's docstring): the rolling contact point's
+gaitfit.model.planting's planted profile retimed to the paper's duty factor and scaled to its stance sweep at
+the reference speed. Residuals (gaitfit/model/planted_default.py's docstring): the rolling contact point's
 steps against the belt and its height in stance (planting.pivot_steps), the swing foot's clearance
 (planting.SWING_CLEARANCE_M away from the contacts, 0 near them), the knee and ankle above JOINT_FLOOR_DEG, and a weak
 pull to the starting course and to a small slope. Prints the fit's worst stance slip per speed
-(planting.stance_slip_m) and the constants as Python, to paste into gaitfit/planted_default.py;
+(planting.stance_slip_m) and the constants as Python, to paste into gaitfit/model/planted_default.py;
 tests/cli/test_planted_default.py then checks them through the runtime.
 
     nice -n 10 .venv/bin/python bench/solve_planted_default.py [--steps 400]
@@ -30,14 +30,14 @@ import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import optimistix as optx  # noqa: E402
 
-from gaitfit import planting  # noqa: E402
-from gaitfit.angles import POSE_ANGLES, PROFILE_JOINTS  # noqa: E402
-from gaitfit.laws import BodySize, GaitLaws, gait_timing  # noqa: E402
-from gaitfit.motion import JointProfiles, SpeedSlope, default_profile, speed_pose  # noqa: E402
-from gaitfit.planted_default import JOINT_FLOOR_DEG, PLANTED_DEFAULT_REF_SPEED_LEG_PER_S as U_REF, \
+from gaitfit.model import planting  # noqa: E402
+from gaitfit.model.angles import POSE_ANGLES, PROFILE_JOINTS  # noqa: E402
+from gaitfit.model.laws import BodySize, GaitLaws, gait_timing  # noqa: E402
+from gaitfit.model.motion import JointProfiles, SpeedSlope, default_profile, speed_pose  # noqa: E402
+from gaitfit.model.planted_default import JOINT_FLOOR_DEG, PLANTED_DEFAULT_REF_SPEED_LEG_PER_S as U_REF, \
     PLANTED_DEFAULT_SPEEDS_LEG_PER_S as U_RANGE, pelvis_harmonics, peaks_from_series  # noqa: E402
-from gaitfit.profile import DEFAULT_HEIGHT_M  # noqa: E402
-from gaitfit.skeleton import MODEL_POINTS, planar_points, skeleton_from_height  # noqa: E402
+from gaitfit.model.profile import DEFAULT_HEIGHT_M  # noqa: E402
+from gaitfit.model.skeleton import MODEL_POINTS, planar_points, skeleton_from_height  # noqa: E402
 
 N_SPEEDS, N_STANCE, N_SWING = 13, 40, 90
 HEEL, TOE = MODEL_POINTS.index("R.heel"), MODEL_POINTS.index("R.toe")
@@ -118,7 +118,7 @@ def solve(steps: int):
 
 
 def constants(pb: Problem, th) -> dict:
-    """The stored constants (gaitfit/planted_default.py's units: degrees, leg lengths, per leg/s)."""
+    """The stored constants (gaitfit/model/planted_default.py's units: degrees, leg lengths, per leg/s)."""
     prof, slope = pb.profiles(jnp.asarray(th))
     a, sa = np.rad2deg(np.asarray(prof.angle_coef_rad)), np.rad2deg(np.asarray(slope.slope.angle_coef_rad)) * pb.leg
     r, sr = np.asarray(prof.root_coef_m) / pb.leg, np.asarray(slope.slope.root_coef_m)
@@ -151,12 +151,12 @@ CHECK_DURATION_S, CHECK_SETTLE_S, CHECK_FPS = 8.0, 1.0, 120.0
 
 
 def check(height_m: float, mode: str):
-    """The stored constants replayed through the runtime (gaitfit.profile.paper_default_profile, constant-speed
+    """The stored constants replayed through the runtime (gaitfit.model.profile.paper_default_profile, constant-speed
     pulses 1 cm apart, no pinning, 120 fps, the first second left out): per speed the contact point's slide
-    per stance (gaitfit.contact, as bench/bench_sliding.py), the stance foot's height, the swing foot's
+    per stance (gaitfit.model.contact, as bench/bench_sliding.py), the stance foot's height, the swing foot's
     lowest point away from its contacts, the pelvis's ranges and the leg joints' ranges."""
-    from gaitfit.profile import paper_default_profile
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.profile import paper_default_profile
+    from gaitfit.model.pulses import PulseLog
     from gaitfit.runtime.pipeline import _HEEL, _TOE
     from gaitfit.runtime.render import replay_frames
     prof = paper_default_profile(height_m)

@@ -220,7 +220,7 @@ def _note_used(path: Path) -> None:
         return
     _used.append(path.name)
     try:
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.atomic import write_atomic
         write_atomic(_recent_path(path.parent.parent), "\n".join(_used) + "\n")
     except OSError:
         pass
@@ -358,7 +358,7 @@ class CachedJit:
     def _store(self, key, entry: _Entry) -> None:
         from jax.experimental.serialize_executable import serialize
 
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.atomic import write_atomic
         t0 = time.time()
         try:
             payload, in_tree, out_tree = serialize(entry.compiled)

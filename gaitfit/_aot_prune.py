@@ -8,7 +8,7 @@ It is safe beside other processes using the same folder:
 - one pruner at a time: an exclusive, non-blocking lock on `executables/.prune.lock` (a
   process that finds it taken skips its turn; the next write prunes again);
 - only finished entries (`NAME-KEY.bin`) are candidates: an entry being written is a temp
-  file (`.NAME-KEY.bin.gaitfit-partial-PID.bin`, gaitfit.io.atomic) and becomes the entry
+  file (`.NAME-KEY.bin.gaitfit-partial-PID.bin`, gaitfit.atomic) and becomes the entry
   by an atomic rename, so a write in progress is never removed or seen half-done;
 - an entry used in the last MIN_IDLE_S seconds is kept even past the cap (another process
   may be loading it, or has it in its list to read back), as are those `keep` names;

@@ -66,7 +66,7 @@ def check_positive(x, name: str, unit: str = ""):
 # --- plausibility gates between stages -------------------------------------------------
 # Running on a treadmill: a duty factor (support / cycle) outside this range is not running
 # (walking has > 0.5 and reaches ~0.75 at its slowest; sprinting reaches ~0.2; 0.15 leaves a margin).
-MAX_SPEED_MPS = 12.5  # fastest human running speeds are ~12.4 m/s (gaitfit.laws re-exports it)
+MAX_SPEED_MPS = 12.5  # fastest human running speeds are ~12.4 m/s (gaitfit.model.laws re-exports it)
 RUNNING_DUTY_FACTOR = (0.15, 0.75)
 MIN_STRIDES = 3
 # Steady treadmill running varies its stride time by 1-3 %; 10 % means missed or doubled events.

@@ -9,7 +9,7 @@ import hashlib
 import json
 
 from gaitfit import __version__
-from gaitfit.io.provenance import file_digest
+from gaitfit.provenance import file_digest
 
 FILE_KEYS = ("pulses", "forces", "events")
 

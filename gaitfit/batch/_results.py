@@ -2,7 +2,7 @@
 
 Columns carry units in their names. Laws are each role's form by name (`stride_form`,
 `support_form`, `flight_form`) and the coefficients of every registered form, named as in
-results and files (gaitfit.laws.coefficient_name: a, b, c1, c0, d1, d0 for the paper's forms,
+results and files (gaitfit.model.laws.coefficient_name: a, b, c1, c0, d1, d0 for the paper's forms,
 `support_k`, ... for others), in the fit's normalisation, with 95 % intervals (`a_lo`,
 `a_hi`, ...); a form's columns are empty where another form was fitted. Timings split
 compile and solve.
@@ -13,8 +13,8 @@ import io
 import math
 from pathlib import Path
 
-from gaitfit.io.atomic import write_atomic
-from gaitfit.laws import LAW_FORMS, LAW_ROLES, coefficient_name
+from gaitfit.atomic import write_atomic
+from gaitfit.model.laws import LAW_FORMS, LAW_ROLES, coefficient_name
 from gaitfit.population._theta import accepts
 
 

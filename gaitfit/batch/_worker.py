@@ -54,12 +54,12 @@ def finished_row(out_dir, name: str, digest: str) -> dict | None:
 
 
 def _fit(row, out: Path, name: str):
-    from gaitfit.io.provenance import provenance_inputs
+    from gaitfit.provenance import provenance_inputs
     from gaitfit.batch._options import runner_settings
     from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit._profile import result_to_profile
-    from gaitfit.io.trials import load_trial
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.trials import load_trial
+    from gaitfit.intake.markers import load_markers
     from gaitfit.io.profile_file import save_profile
     from gaitfit.timing import CompileTimer
     t0 = time.perf_counter()
@@ -81,7 +81,7 @@ def _fit(row, out: Path, name: str):
 
 def fit_runner(row, out_dir: str, *, threads: int = 1, cache: str | None = None) -> dict:
     """Fit one manifest row; writes runners/NAME/profile.json and result.json; returns the row dict."""
-    from gaitfit.io.atomic import write_atomic
+    from gaitfit.atomic import write_atomic
     configure_process(threads, cache)
     out = runner_dir(out_dir, row.name)
     meta = {"worker": f"{socket.gethostname()}:{os.getpid()}", "started_unix_s": time.time()}

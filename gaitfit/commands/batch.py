@@ -29,7 +29,7 @@ def run(args) -> int:
     from gaitfit.compile_cache import cache_dir
     from gaitfit.io.manifest import load_manifest
 
-    from gaitfit.io.atomic import FOLDER, check_outputs
+    from gaitfit.atomic import FOLDER, check_outputs
 
     check_outputs(args, out=FOLDER)
     rows = load_manifest(args.manifest)

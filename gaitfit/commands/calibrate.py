@@ -109,7 +109,7 @@ def _plane(args, calib):
 def run(args) -> int:
     from dataclasses import replace
 
-    from gaitfit.io.atomic import check_output, check_outputs
+    from gaitfit.atomic import check_output, check_outputs
     from gaitfit.io.calibration import load_calibration, save_calibration
     from gaitfit.vision.calibration import calibrate_intrinsics
     from gaitfit.vision.video import VideoReader

@@ -102,7 +102,7 @@ def chosen_forms(law_form: str | None, timing_form: str | None) -> dict:
 
 def population_forms(runner_forms: dict, chosen: dict, table) -> dict:
     """role -> form name of the population model: the chosen one, else the one every runner was fitted with."""
-    from gaitfit.laws import LAW_ROLES
+    from gaitfit.model.laws import LAW_ROLES
     out, mixed = {}, []
     for role in LAW_ROLES:
         groups: dict = {}
@@ -127,9 +127,9 @@ def population_forms(runner_forms: dict, chosen: dict, table) -> dict:
 
 def default_profile_for(model, runners, height_m, sex, extra: dict):
     from gaitfit.fit._profile import json_safe
-    from gaitfit.motion import default_profile
-    from gaitfit.profile import RunnerProfile
-    from gaitfit.skeleton import skeleton_from_height
+    from gaitfit.model.motion import default_profile
+    from gaitfit.model.profile import RunnerProfile
+    from gaitfit.model.skeleton import skeleton_from_height
     skeleton = skeleton_from_height(height_m)
     laws = model.laws(model.theta(height_m, sex))
     fit = {"status": "ok", "kind": "population defaults", "population": model.to_dict(),
@@ -156,12 +156,12 @@ def run(args) -> int:
 
     import numpy as np
 
-    from gaitfit.io.provenance import provenance_inputs
+    from gaitfit.provenance import provenance_inputs
     from gaitfit.fit._profile import json_safe
-    from gaitfit.io.atomic import write_atomic
+    from gaitfit.atomic import write_atomic
     from gaitfit.io.profile_checks import validate_profile
     from gaitfit.io.profile_file import save_profile
-    from gaitfit.io.atomic import FOLDER, check_outputs
+    from gaitfit.atomic import FOLDER, check_outputs
     from gaitfit.population import fit_population, leave_one_out
 
     check_outputs(args, out=(".json",), report=FOLDER)

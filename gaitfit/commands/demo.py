@@ -44,7 +44,7 @@ def _heading(text: str):
 
 
 def laws_table(runner, speeds) -> str:
-    from gaitfit.laws import GaitLaws, gait_timing
+    from gaitfit.model.laws import GaitLaws, gait_timing
     paper = GaitLaws()
     head = (f"{'speed':>6} | {'':8} {'stride m':>9} {'cycle s':>8} {'support s':>9} {'flight s':>8} "
             f"{'cadence steps/min':>17} {'duty':>5} {'closure s':>9}")
@@ -63,7 +63,7 @@ def stride_frames(seed: int, speed_mps: float, n: int = 8):
     runner (its markers: the stance foot on the belt, docs/simulation.md), and that runner."""
     import numpy as np
 
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(speed_mps), duration_s=2.5, seed=seed,
                        plant_feet=True)
     t0, t1 = sim.events["R"]["strike_s"][1:3]
@@ -74,9 +74,9 @@ def stride_frames(seed: int, speed_mps: float, n: int = 8):
 
 
 def stride_figure(seed: int, speed_mps, path: Path):
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
     from gaitfit.plots.stick import save_stride_figure
-    from gaitfit.skeleton import MODEL_POINTS
+    from gaitfit.model.skeleton import MODEL_POINTS
 
     frames, runner = stride_frames(seed, speed_mps)
     t = gait_timing(runner.laws, speed_mps, runner.body)
@@ -86,8 +86,8 @@ def stride_figure(seed: int, speed_mps, path: Path):
 
 
 def step_laws(out: Path):
-    from gaitfit.laws import DEFAULT_NORMALIZATION
-    from gaitfit.simulate import sample_runner
+    from gaitfit.model.laws import DEFAULT_NORMALIZATION
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(DEMO_SEED)
     _heading(f"1. The paper's gait laws (eq 1-4, normalisation {DEFAULT_NORMALIZATION!r}) next to a simulated "
              f"runner (seed {DEMO_SEED}, height {float(runner.skeleton.height_m):.2f} m, "
@@ -101,7 +101,7 @@ def step_laws(out: Path):
 def measured_strides(speed_mps: float):
     """Events and stride summary of one embedded trial (force events where the sample has forces)."""
     from gaitfit.events import detect_events, stride_table
-    from gaitfit.io.markers import load_markerset
+    from gaitfit.intake.markers import load_markerset
     from gaitfit.io.rbds import load_rbds_forces, load_rbds_markers
     tracks = load_rbds_markers(SAMPLE_DIR / SAMPLE_TRIALS[speed_mps])
     forces = load_rbds_forces(SAMPLE_DIR / SAMPLE_FORCES[speed_mps]) if speed_mps in SAMPLE_FORCES else None
@@ -110,7 +110,7 @@ def measured_strides(speed_mps: float):
 
 
 def step_real_strides(fitted):
-    from gaitfit.laws import GaitLaws, gait_timing
+    from gaitfit.model.laws import GaitLaws, gait_timing
     _heading("4. The real runner's strides (RBDS0041, 10 s per belt speed, CC BY 4.0) against the fitted laws "
              "and the paper's, at the same speeds (the paper's for the fitted leg length):")
     cols = ("cycle_time_s", "support_time_s", "flight_time_s", "cadence_spm")
@@ -146,8 +146,8 @@ def step_video(out: Path):
 
 def step_pulses(out: Path, runner):
     from gaitfit.io.pulselog import save_pulse_log
-    from gaitfit.simulate import SpeedSchedule, simulate_run
-    from gaitfit.speed import analyse_log, summarise
+    from gaitfit.sim.simulate import SpeedSchedule, simulate_run
+    from gaitfit.model.speed import analyse_log, summarise
     sim = simulate_run(runner, SpeedSchedule.constant(REPLAY_SPEED_MPS), duration_s=REPLAY_DURATION_S,
                        seed=DEMO_SEED, stance_slowdown=0.02)
     path = save_pulse_log(out / "pulses.csv", sim.pulses)
@@ -178,7 +178,7 @@ def step_fit(out: Path):
 
 
 def step_replay(out: Path, fitted, log):
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
     from gaitfit.runtime.render import render_side_by_side, write_bvh
     paper = paper_default_profile(float(fitted.skeleton.height_m))
     mp4, summaries = render_side_by_side(fitted, paper, log, out / "replay.mp4",
@@ -210,7 +210,7 @@ def step_video_fit(out: Path, lab):
     from gaitfit.cli import main as cli
     from gaitfit.defaults import config_dir
     from gaitfit.io.profile_file import load_profile
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
     _heading(f"8. Video only: each trial rendered with the landmark set (video_sagittal, {VIDEO_FIT_SECONDS:g} s, "
              f"{VIDEO_FPS:g} fps), tracked with automatic labels, fitted from the video tracks and pulse logs alone:")
     trials = [a for v in SAMPLE_TRIALS for a in ("--trial", _video_trial(out, v))]
@@ -237,7 +237,7 @@ def step_video_fit(out: Path, lab):
 
 
 def step_viewer(out: Path, fitted, log):
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
     from gaitfit.viewer.browser import screenshot_replay, unavailable_reason
     _heading("7. The same pulses in the browser viewer (gaitfit view):")
     why = unavailable_reason()
@@ -254,7 +254,7 @@ def step_viewer(out: Path, fitted, log):
 
 def run(args) -> int:
     from gaitfit.defaults import DEMO_OUT_DIR
-    from gaitfit.io.atomic import FOLDER, check_outputs
+    from gaitfit.atomic import FOLDER, check_outputs
     if args.out == DEMO_OUT_DIR:
         Path(DEMO_OUT_DIR).parent.mkdir(exist_ok=True)      # the git-ignored out/ of a fresh clone
     check_outputs(args, out=FOLDER)

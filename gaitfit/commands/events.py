@@ -79,7 +79,7 @@ def belt_speed(args, tracks, ms, notes: list[str]) -> tuple[float, dict]:
 
 def _to_gaitfit_axes(tracks, ms, axes_arg, notes: list[str]):
     from gaitfit.errors import InputError
-    from gaitfit.tracks import detect_axes, to_gaitfit_frame
+    from gaitfit.model.tracks import detect_axes, to_gaitfit_frame
     if axes_arg and axes_arg != "detect":
         parts = axes_arg.split(",")
         if len(parts) != 2:
@@ -104,7 +104,7 @@ def _clean(x):
 
 
 def _markerset(args, tracks, notes: list[str]):
-    from gaitfit.io.markers import detect_markerset, load_markerset
+    from gaitfit.intake.markers import detect_markerset, load_markerset
     if args.markerset:
         return load_markerset(args.markerset)
     ms, note = detect_markerset(tracks)
@@ -157,9 +157,9 @@ def run(args) -> int:
     from gaitfit.errors import InputError
     from gaitfit.events import compare_events, detect_events, marker_events, stride_csv_text, stride_table
     from gaitfit.events import FORCE_THRESHOLD_N
-    from gaitfit.io.atomic import check_outputs, write_atomic
+    from gaitfit.atomic import check_outputs, write_atomic
     from gaitfit.io.forces import trial_forces
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.markers import load_markers
 
     check_outputs(args, csv=(".csv",))
     notes: list[str] = []

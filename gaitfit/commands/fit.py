@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sys
 
-from gaitfit.io.trials import (  # noqa: F401  (moved to io; names kept here for callers)
+from gaitfit.intake.trials import (  # noqa: F401  (moved to io; names kept here for callers)
     TRIAL_KEYS, VIDEO_SUFFIXES, check_given_speed, load_fit_config, load_trial, parse_trial)
 
 HELP = "fit a runner's gait laws (eq 1-4), skeleton and joint profiles to marker tracks, events and pulses"
@@ -92,12 +92,12 @@ def run(args) -> int:
     from gaitfit.compile_cache import enable_compile_cache
     from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit._profile import fit_json, result_to_profile
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.markers import load_markers
     from gaitfit.io.profile_file import save_profile
-    from gaitfit.io.provenance import provenance_inputs
+    from gaitfit.provenance import provenance_inputs
     from gaitfit.timing import CompileTimer
 
-    from gaitfit.io.atomic import FOLDER, check_outputs
+    from gaitfit.atomic import FOLDER, check_outputs
     check_outputs(args, out=(".json",), report=FOLDER)
     enable_compile_cache(enabled=not args.no_compile_cache)
     settings = load_settings(args)

@@ -45,7 +45,7 @@ def run(args) -> int:
         write_metrics,
     )
     from gaitfit.hardware.config import load_treadmill_config
-    from gaitfit.io.atomic import check_outputs
+    from gaitfit.atomic import check_outputs
     from gaitfit.runtime.loop import render_realtime
     from gaitfit.runtime.metrics import RunMetrics, format_summary
     from gaitfit.runtime.render import (
@@ -56,7 +56,7 @@ def run(args) -> int:
         make_runtimes,
     )
     from gaitfit.runtime.sources import LiveReader
-    from gaitfit.speed import SpeedSettings
+    from gaitfit.model.speed import SpeedSettings
 
     check_outputs(args, out=OUTPUT_SUFFIXES, metrics_json=(".json",))
     runner = load_runner(args.profile)

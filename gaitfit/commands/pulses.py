@@ -19,7 +19,7 @@ def add_arguments(parser) -> None:
 
 def settings_for(log, args):
     """SpeedSettings from the log's own recording settings, overridden by the command line."""
-    from gaitfit.speed import SpeedSettings
+    from gaitfit.model.speed import SpeedSettings
 
     debounce = args.debounce if args.debounce is not None else log.meta.get("debounce_s")
     infer = {"on": True, "off": False}.get(args.dropouts, bool(log.meta.get("infer_dropouts", True)))
@@ -41,7 +41,7 @@ def _text(summary: dict, log) -> str:
 
 def run(args) -> int:
     from gaitfit.io.pulselog import load_pulse_log
-    from gaitfit.speed import analyse_log, summarise
+    from gaitfit.model.speed import analyse_log, summarise
 
     log = load_pulse_log(args.log)
     summary = summarise(analyse_log(log, settings=settings_for(log, args)), gaps=log.gaps)

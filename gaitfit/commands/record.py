@@ -106,7 +106,7 @@ def run(args) -> int:
     from gaitfit.errors import InputError
     from gaitfit.hardware.config import load_treadmill_config
 
-    from gaitfit.io.atomic import FOLDER, check_outputs
+    from gaitfit.atomic import FOLDER, check_outputs
 
     check_outputs(args, out=FOLDER if args.camera is not None else (), save_reports=())
     config = load_treadmill_config(args.treadmill)
@@ -143,7 +143,7 @@ def run(args) -> int:
 
 def _record(args, config, reader, identity, t0, stop, camera=None) -> int:
     from gaitfit.io.pulselog import PulseLogWriter
-    from gaitfit.speed import SpeedEstimator, SpeedSettings
+    from gaitfit.model.speed import SpeedEstimator, SpeedSettings
 
     try:
         writer = PulseLogWriter(args.out, delta_s_m=config.delta_s_m, meta=_meta(config, identity, t0),

@@ -40,16 +40,16 @@ def run(args) -> int:
 
     from gaitfit.errors import InputError
     from gaitfit.io.calibration import save_calibration
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.markers import load_markers
     from gaitfit.io.video_tracks import labels_text, load_video_markerset, save_video_tracks
-    from gaitfit.io.atomic import write_atomic
+    from gaitfit.atomic import write_atomic
     from gaitfit.vision.calibration import Calibration, plane_of_camera
     from gaitfit.vision.evaluate import labels_from_truth
     from gaitfit.vision.render import RenderSettings, render_truth, truth_tracks
     from gaitfit.vision.scene import FramePainter
     from gaitfit.vision.video import SUFFIX, VideoWriter
 
-    from gaitfit.io.atomic import check_outputs
+    from gaitfit.atomic import check_outputs
     check_outputs(args, out=(SUFFIX,))
     w, h = _size(args.size)
     if not (1 <= args.fps <= 1000) or not args.seconds > 0:

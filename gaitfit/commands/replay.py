@@ -26,8 +26,8 @@ def add_runtime_arguments(parser) -> None:
 
 
 def add_export_arguments(parser) -> None:
-    """Options of the .bvh / .glb humanoid animation (gaitfit.io.humanoid; one home for the defaults)."""
-    from gaitfit.io import humanoid_options as h
+    """Options of the .bvh / .glb humanoid animation (gaitfit.export.humanoid; one home for the defaults)."""
+    from gaitfit.export import humanoid_options as h
 
     g = parser.add_argument_group("animation export (.bvh, .glb)")
     g.add_argument("--names", choices=tuple(h.NAMINGS), default=h.DEFAULT_NAMING,
@@ -46,7 +46,7 @@ def add_export_arguments(parser) -> None:
 
 
 def export_options(args):
-    from gaitfit.io.humanoid_options import HumanoidOptions
+    from gaitfit.export.humanoid_options import HumanoidOptions
 
     return HumanoidOptions(naming=args.names, rest_pose=args.rest_pose, units=args.units,
                            root_motion=args.root_motion, floor_contact=args.floor_contact)
@@ -83,7 +83,7 @@ def add_arguments(parser) -> None:
 
 
 def load_runner(path):
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
 
     if path is None:
         return paper_default_profile()
@@ -95,7 +95,7 @@ def load_runner(path):
 def write_metrics(path, summaries) -> None:
     import json
 
-    from gaitfit.io.atomic import write_atomic
+    from gaitfit.atomic import write_atomic
 
     write_atomic(path, json.dumps(summaries, indent=2, allow_nan=False) + "\n")
 
@@ -103,7 +103,7 @@ def write_metrics(path, summaries) -> None:
 def run(args) -> int:
     from gaitfit.io.pulselog import load_pulse_log
     from gaitfit.runtime.metrics import format_summary
-    from gaitfit.io.atomic import check_outputs
+    from gaitfit.atomic import check_outputs
     from gaitfit.runtime.render import OUTPUT_SUFFIXES, replay_to_file
     check_outputs(args, out=OUTPUT_SUFFIXES, metrics_json=(".json",))      # --fps, --speedup: ranges in argparse
     runner = load_runner(args.profile)

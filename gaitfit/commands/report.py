@@ -10,7 +10,7 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from gaitfit.io.atomic import FOLDER, check_outputs
+    from gaitfit.atomic import FOLDER, check_outputs
     from gaitfit.io.profile_file import load_profile
     check_outputs(args, out=FOLDER)
     from gaitfit.plots.report import FIGURES, write_report

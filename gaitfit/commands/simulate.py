@@ -33,7 +33,7 @@ def add_arguments(p):
                         "it as a real runner's (docs/simulation.md)")
     p.add_argument("--plant-feet", action="store_true", help="the planted runner (the default; kept for older scripts)")
     p.add_argument("--cohort", type=number_in(1, 100000, kind=int), metavar="N",
-                   help="N runners from gaitfit.cohort.POPULATION at 2-4 speeds each, a manifest for "
+                   help="N runners from gaitfit.sim.cohort.POPULATION at 2-4 speeds each, a manifest for "
                         "`gaitfit batch` and the population truth (--speed/--schedule not used)")
     p.add_argument("--cohort-trials", default="2:4", metavar="MIN:MAX",
                    help="with --cohort: trials (distinct speeds) per runner, from MIN to MAX (default 2:4)")
@@ -41,7 +41,7 @@ def add_arguments(p):
 
 
 def parse_schedule(text: str, ramp: bool):
-    from gaitfit.simulate import SpeedSchedule
+    from gaitfit.sim.simulate import SpeedSchedule
     try:
         pairs = [tuple(map(float, item.split(":"))) for item in text.split(",")]
         times, speeds = zip(*pairs)
@@ -52,9 +52,9 @@ def parse_schedule(text: str, ramp: bool):
 
 def run(args) -> int:
     from gaitfit import defaults as d
-    from gaitfit.io.simfiles import save_simulation, truth_dict
-    from gaitfit.io.atomic import FOLDER, check_outputs
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.intake.simfiles import save_simulation, truth_dict
+    from gaitfit.atomic import FOLDER, check_outputs
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
     if args.paper_kinematics and args.plant_feet:
         raise InputError("--plant-feet and --paper-kinematics exclude each other: the planted runner is the default")
@@ -92,8 +92,8 @@ def parse_trial_range(text: str) -> dict:
 
 def run_cohort(args) -> int:
     from gaitfit import defaults as d
-    from gaitfit.cohort import POPULATION, draw_cohort, runner_truth, simulate_trials
-    from gaitfit.io.cohort_files import save_cohort_index, save_cohort_runner
+    from gaitfit.sim.cohort import POPULATION, draw_cohort, runner_truth, simulate_trials
+    from gaitfit.intake.cohort_files import save_cohort_index, save_cohort_runner
 
     if args.speed is not None or args.schedule is not None:
         raise InputError("--cohort draws each runner's speeds: leave out --speed and --schedule")

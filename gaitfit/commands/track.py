@@ -34,7 +34,7 @@ def run(args) -> int:
     from gaitfit.io.video_tracks import load_video_markerset, save_video_tracks, track_to_tracks
     from gaitfit.vision.video import VideoReader
 
-    from gaitfit.io.atomic import check_outputs
+    from gaitfit.atomic import check_outputs
     from gaitfit.vision.video import SUFFIX
     check_outputs(args, out=(".csv", ".trc"), overlay=(SUFFIX,))
     ms = load_video_markerset(args.markerset)

@@ -34,7 +34,7 @@ def add_arguments(p) -> None:
 
 def _profiles(args):
     from gaitfit.commands.replay import load_runner
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
 
     runners = [load_runner(p) for p in args.profiles]
     labels = [r.name for r in runners]

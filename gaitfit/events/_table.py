@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitfit.events._gait import GAP_MARGIN_S, GaitEvents
-from gaitfit.strides import GaitStrides
+from gaitfit.model.strides import GaitStrides
 
 SUMMARY_KEYS = ("cycle_time_s", "stride_length_m", "support_time_s", "flight_time_s",
                 "step_time_s", "cadence_spm", "duty_factor")

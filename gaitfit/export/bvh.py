@@ -1,4 +1,4 @@
-"""BVH motion files of the avatar: the humanoid skeleton of gaitfit.io.humanoid.
+"""BVH motion files of the avatar: the humanoid skeleton of gaitfit.export.humanoid.
 
 Axes X the runner's left, Y up, Z forward; units metres or centimetres; frame time =
 1 / render rate; rest pose (all rotation channels 0) T- or A-pose. The root (Hips) has
@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.io.atomic import write_atomic
-from gaitfit.io.humanoid import HumanoidAnimation
+from gaitfit.atomic import write_atomic
+from gaitfit.export.humanoid import HumanoidAnimation
 
 EULER_ORDERS = ("ZXY", "ZYX", "XYZ", "XZY", "YXZ", "YZX")   # preference order among equally safe ones
 ROOT_POSITION = "Xposition Yposition Zposition"

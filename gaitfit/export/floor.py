@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.skeleton import MODEL_POINTS
 
 _FOOT_POINTS = {foot: [MODEL_POINTS.index(f"{foot}.{p}") for p in ("heel", "toe")] for foot in "RL"}
 

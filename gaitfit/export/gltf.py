@@ -1,4 +1,4 @@
-"""glTF 2.0 binary (.glb) of the avatar: the humanoid of gaitfit.io.humanoid as a skin,
+"""glTF 2.0 binary (.glb) of the avatar: the humanoid of gaitfit.export.humanoid as a skin,
 a thin box per bone skinned to it (so viewers show a body), and one animation.
 
 glTF's own conventions: metres, Y up, the asset's front facing +Z (the runner runs along
@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.io.atomic import write_atomic
-from gaitfit.io.humanoid import HumanoidAnimation
+from gaitfit.atomic import write_atomic
+from gaitfit.export.humanoid import HumanoidAnimation
 
 BONE_BOX_HALF_WIDTH_M = 0.02     # half thickness of each bone's box
 _FLOAT, _UINT, _UBYTE = 5126, 5125, 5121   # glTF component types

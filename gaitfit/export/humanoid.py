@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.io.humanoid_options import (
+from gaitfit.export.humanoid_options import (
     A_POSE_DROP_DEG,
     DEFAULT_REST_POSE,
     NAMINGS,
@@ -98,7 +98,7 @@ def rest_offsets(model, rest_pose: str = DEFAULT_REST_POSE) -> dict:
 
 
 def _pt(name: str) -> int:
-    from gaitfit.skeleton import (
+    from gaitfit.model.skeleton import (
         MODEL_POINTS,  # not at import: the command line's parser reads this module
     )
 
@@ -156,7 +156,7 @@ class HumanoidAnimation:
 def pose_humanoid(frames, model, *, fps: float, options: HumanoidOptions | None = None) -> HumanoidAnimation:
     """The humanoid posed at every runtime Frame (a list), with floor contact if options say so
     (options: HumanoidOptions, default HumanoidOptions())."""
-    from gaitfit.io.floor import floor_shift_m, swing_below_floor_m
+    from gaitfit.export.floor import floor_shift_m, swing_below_floor_m
 
     options = options or HumanoidOptions()
     frames = list(frames)

@@ -1,7 +1,7 @@
 """Options of the humanoid animation export, and the bone names of each naming convention.
 
 Kept free of NumPy so that the command line's parser can read the choices and defaults
-(gaitfit.io.humanoid poses the skeleton).
+(gaitfit.export.humanoid poses the skeleton).
 """
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ DEFAULT_ROOT_MOTION = "track"
 class HumanoidOptions:
     """naming: 'mixamo' | 'cmu'; rest_pose: 'T' | 'A'; units: 'm' | 'cm';
     root_motion: 'track' (moves forward at belt speed) | 'treadmill' (stays over the belt);
-    floor_contact: shift the body vertically so the stance foot touches the floor (gaitfit.io.floor)."""
+    floor_contact: shift the body vertically so the stance foot touches the floor (gaitfit.export.floor)."""
 
     naming: str = DEFAULT_NAMING
     rest_pose: str = DEFAULT_REST_POSE

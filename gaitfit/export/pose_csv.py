@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitfit.angles import POSE_ANGLES
+from gaitfit.model.angles import POSE_ANGLES
 from gaitfit.errors import InputError
-from gaitfit.io.atomic import write_atomic
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.atomic import write_atomic
+from gaitfit.model.skeleton import MODEL_POINTS
 
 BASE_COLUMNS = ("frame", "t [s]", "phase [strides]", "distance [m]", "speed [m/s]", "stride [m]",
                 "cadence [steps/min]", "pin offset [m]", "R contact", "L contact")

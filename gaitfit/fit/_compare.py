@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitfit.laws import NORMALIZATIONS, GaitLaws, gait_timing, normalization_units
+from gaitfit.model.laws import NORMALIZATIONS, GaitLaws, gait_timing, normalization_units
 
 TIMING_KEYS = ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s")
 

@@ -18,8 +18,8 @@ from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit.errors import InputError
-from gaitfit.skeleton import MODEL_POINTS
-from gaitfit.strides import GaitStrides
+from gaitfit.model.skeleton import MODEL_POINTS
+from gaitfit.model.strides import GaitStrides
 
 EVENT_PAD = 16
 MIN_STRIKES = 3
@@ -69,7 +69,7 @@ class TrialData(eqx.Module):
     cycle_valid: Array
     stance_valid: Array                  # [interval, foot R/L]: 1 where frames k and k+1 both lie in one contact
     stance_point: Array                  # [interval, R.heel R.toe L.heel L.toe]: which contact point is on the belt
-    heel_sole_m: Array                   # [foot R/L, 2]: heel point -> its contact point (gaitfit.contact)
+    heel_sole_m: Array                   # [foot R/L, 2]: heel point -> its contact point (gaitfit.model.contact)
     t0_s: Array
     duration_s: Array
     belt_t_s: Array                      # the belt (s_m, v_mps) on a grid reaching CLOCK_REACH_S beyond the
@@ -138,14 +138,14 @@ def stance_intervals(events: dict | GaitStrides, t: np.ndarray) -> np.ndarray:
 
 def stance_points(events: dict | GaitStrides, t: np.ndarray, obs_m, names) -> tuple[np.ndarray, np.ndarray]:
     """Which of a stance foot's contact points is on the belt over each frame interval inside a
-    contact (stance_intervals), from the observed heel and toe (gaitfit.contact): the one that is
+    contact (stance_intervals), from the observed heel and toe (gaitfit.model.contact): the one that is
     the lower at the interval's end (where they swap, the point taking over: at push-off the
     forefoot is down while the heel rises), as
     [interval, R.heel R.toe L.heel L.toe]; and per foot the median offset from the heel point to
     its contact point over the contacts, [foot, 2]. An interval with a frame of heel or toe missing
     holds neither; without an observed heel and toe at all a foot's intervals weigh both points 0.5
     and its offset is 0 (the heel point itself)."""
-    from gaitfit.contact import heel_down, heel_sole_offset
+    from gaitfit.model.contact import heel_down, heel_sole_offset
     point = np.zeros((max(t.size - 1, 0), 4))
     offsets = {"R": [np.full(2, np.nan)], "L": [np.full(2, np.nan)]}
     for side, on, off in contacts(events):
@@ -181,7 +181,7 @@ def _belt(trial: Trial, t: np.ndarray, window_s: float):
     if trial.pulses is None:
         v = float(trial.belt_speed_mps)
         return v * (t - t[0]), np.full(t.shape, v)
-    from gaitfit.speed import analyse_log
+    from gaitfit.model.speed import analyse_log
     a = analyse_log(trial.pulses)
     if a.t_s.size < 2:
         raise InputError(f"{trial.pulses.source or trial.name}: fewer than 2 usable pulses")
@@ -203,7 +203,7 @@ def _belt_reach(trial: Trial, t: np.ndarray, window_s: float):
     if trial.pulses is None:
         v = float(trial.belt_speed_mps)
         return tb, v * (tb - t[0]), np.full(tb.shape, v)
-    from gaitfit.speed import analyse_log
+    from gaitfit.model.speed import analyse_log
     a = analyse_log(trial.pulses)
     tq = np.clip(tb, a.t_s[0], a.t_s[-1])
     s = lambda q: np.interp(q, a.t_s, a.dist_m)  # noqa: E731

@@ -11,12 +11,12 @@ import numpy as np
 import optimistix as optx
 from jax.flatten_util import ravel_pytree
 
-from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.model.angles import PROFILE_JOINTS
 from gaitfit.errors import InputError
-from gaitfit.laws import BodySize, GaitLaws, gait_timing, normalization_units
-from gaitfit.motion import DEFAULT_PROFILE_DEG, fourier_basis, series_from_peaks
-from gaitfit.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEG
-from gaitfit.strides import GaitStrides
+from gaitfit.model.laws import BodySize, GaitLaws, gait_timing, normalization_units
+from gaitfit.model.motion import DEFAULT_PROFILE_DEG, fourier_basis, series_from_peaks
+from gaitfit.model.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEG
+from gaitfit.model.strides import GaitStrides
 from gaitfit.fit._params import LENGTH_PARAMS
 
 MIN_SPEED_SPREAD_MPS = 0.2

@@ -20,10 +20,10 @@ error, to the trials' mean support and flight times against their mean cycle tim
 three-coefficient eq 1 passes through those at three speeds, so this is what the joint
 fit must reconcile); chi2 of both lines together on 2 (k - 2) degrees of freedom. The
 paper's form is kept unless the means reject it at 5 %; then the speed form
-t = k / v + t0 (gaitfit.laws.InverseSpeed, a line in 1 / v in any normalisation) is used
+t = k / v + t0 (gaitfit.model.laws.InverseSpeed, a line in 1 / v in any normalisation) is used
 where it fits the same means better, else the paper's form stays.
 
-Eq 4 may then be the stride's closure t_f = T_c / 2 - t_s (gaitfit.laws.StepClosure, no
+Eq 4 may then be the stride's closure t_f = T_c / 2 - t_s (gaitfit.model.laws.StepClosure, no
 coefficients): where the speed form is chosen, each trial's closure residual
 c_i = 2 (t_s + t_f) - T_c of its mean times, with the standard error
 se_i = sqrt(4 se_s^2 + 4 se_f^2 + se_T^2) (the three means' own SEs, taken as independent),
@@ -101,7 +101,7 @@ def stride_form_by_lack_of_fit(trials) -> tuple[str, LackOfFit]:
 
 
 TIMING_FORMS = ("linear_in_cycle", "inverse_speed")     # the paper's eq 3-4 first: kept unless rejected
-CLOSURE_FORM = "step_closure"                           # eq 4 as T_c / 2 - t_s (gaitfit.laws.StepClosure)
+CLOSURE_FORM = "step_closure"                           # eq 4 as T_c / 2 - t_s (gaitfit.model.laws.StepClosure)
 
 
 @dataclass(frozen=True)

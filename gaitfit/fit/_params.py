@@ -14,10 +14,10 @@ from jax.flatten_util import ravel_pytree
 from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.angles import PROFILE_JOINTS
-from gaitfit.laws import GaitLaws
-from gaitfit.motion import JointProfiles
-from gaitfit.skeleton import PAPER_EXTRAS, Skeleton
+from gaitfit.model.angles import PROFILE_JOINTS
+from gaitfit.model.laws import GaitLaws
+from gaitfit.model.motion import JointProfiles
+from gaitfit.model.skeleton import PAPER_EXTRAS, Skeleton
 
 # shared (left = right) length parameters, metres
 LENGTH_PARAMS = ("trunk", "upper_arm", "forearm", "thigh", "shank", "foot", "head", "heel_back", "heel_down")
@@ -120,7 +120,7 @@ def slope_of(p: FitParams) -> JointProfiles:
 
 def lengths_from_skeleton(sk: Skeleton) -> np.ndarray:
     L = np.asarray(sk.lengths_m)
-    from gaitfit.skeleton import SEG
+    from gaitfit.model.skeleton import SEG
     pick = {"trunk": "trunk", "upper_arm": "r_upper_arm", "forearm": "r_forearm", "thigh": "r_thigh",
             "shank": "r_shank", "foot": "r_foot", "head": "head"}
     vals = [L[SEG[pick[n]]] for n in LENGTH_PARAMS[:7]]

@@ -4,9 +4,9 @@ from __future__ import annotations
 import jax
 import numpy as np
 
-from gaitfit.angles import PROFILE_JOINTS, table1_range_deg
+from gaitfit.model.angles import PROFILE_JOINTS, table1_range_deg
 
-from gaitfit.laws import BodySize, GaitLaws
+from gaitfit.model.laws import BodySize, GaitLaws
 from gaitfit.fit._init import initial_laws, initial_lengths, initial_phase, initial_profile
 from gaitfit._aot import cached_jit
 from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten_np, param_names

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit import __version__
-from gaitfit.motion import SpeedSlope
-from gaitfit.profile import RunnerProfile
+from gaitfit.model.motion import SpeedSlope
+from gaitfit.model.profile import RunnerProfile
 from gaitfit.fit._params import slope_of
 from gaitfit.fit._residuals import gearing_of
 from gaitfit.fit._compare import compare_normalizations

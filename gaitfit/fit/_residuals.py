@@ -19,9 +19,9 @@ import numpy as np
 from jaxtyping import Array
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.laws import BodySize, GaitLaws, gait_timing
-from gaitfit.motion import SpeedSlope, StrideGearing, speed_pose
-from gaitfit.skeleton import planar_points
+from gaitfit.model.laws import BodySize, GaitLaws, gait_timing
+from gaitfit.model.motion import SpeedSlope, StrideGearing, speed_pose
+from gaitfit.model.skeleton import planar_points
 from gaitfit.fit._terms import TrialState
 from gaitfit.fit._params import FitParams, laws_of, profile_of, skeleton_of, slope_of, template, unflatten
 
@@ -81,7 +81,7 @@ def drift_basis(d, n_drift: int):
 
 
 def speed_slope_of(p: FitParams, pb: Problem) -> SpeedSlope:
-    """The profile's speed slope at parameters p, geared by pb.slope_gearing (gaitfit.motion.SpeedSlope).
+    """The profile's speed slope at parameters p, geared by pb.slope_gearing (gaitfit.model.motion.SpeedSlope).
     By stride length: eq 1 as the pass started (pb.gearing), constant within the pass, so that the
     markers do not pull eq 1 through the gearing (eq 1 is fitted to the strides); before any pass,
     eq 1 of p's laws and skeleton."""

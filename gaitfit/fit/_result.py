@@ -8,9 +8,9 @@ import jax
 import numpy as np
 
 from gaitfit._aot import cached_jit
-from gaitfit.laws import BodySize, GaitLaws, gait_timing
-from gaitfit.motion import JointProfiles
-from gaitfit.skeleton import MODEL_POINTS, Skeleton
+from gaitfit.model.laws import BodySize, GaitLaws, gait_timing
+from gaitfit.model.motion import JointProfiles
+from gaitfit.model.skeleton import MODEL_POINTS, Skeleton
 from gaitfit.fit._init import stride_points
 from gaitfit.fit._params import FitParams, constrain_jacobian, law_vector, laws_of, profile_of, skeleton_of
 from gaitfit.fit._problem import law_prior_sd

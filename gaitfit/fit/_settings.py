@@ -7,7 +7,7 @@ from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 
 from gaitfit.errors import InputError
 
-DEFAULT_LAW_FORM = "power"   # eq 1 as the paper writes it (gaitfit.laws.LAW_FORMS lists the others)
+DEFAULT_LAW_FORM = "power"   # eq 1 as the paper writes it (gaitfit.model.laws.LAW_FORMS lists the others)
 DEFAULT_TIMING_FORM = "linear_in_cycle"   # eq 3-4 as the paper writes them (linear in the cycle time)
 
 
@@ -16,7 +16,7 @@ class FitSettings:
     """Settings of one fit. Times in s, lengths in m, angles in degrees at this edge."""
 
     normalization: str = "leg"
-    law_form: str = DEFAULT_LAW_FORM     # eq 1's form, by name (gaitfit.laws.LAW_FORMS)
+    law_form: str = DEFAULT_LAW_FORM     # eq 1's form, by name (gaitfit.model.laws.LAW_FORMS)
     timing_form: str = DEFAULT_TIMING_FORM  # eq 3-4's form by name: "NAME" (support and flight) or
                                          # "SUPPORT+FLIGHT" (e.g. inverse_speed+step_closure)
     n_harmonics: int = 4                 # Fourier harmonics of the joint and pelvis profiles
@@ -47,15 +47,15 @@ class FitSettings:
     slope_prior_sd_deg: float = 10.0     # per m/s, for the speed-dependent profile
     speed_slope_gearing: str = "stride_length"  # what the speed-dependent profile follows: eq 1's stride
                                          # length ("stride_length") or the belt speed ("speed");
-                                         # gaitfit.motion.SpeedSlope
+                                         # gaitfit.model.motion.SpeedSlope
     pulse_speed_window_s: float = 0.2    # centred window of the belt speed from pulses
     trial_cadence_sd: float = 0.0        # >0: each trial's cadence may leave eq 1-2 by this relative SD
     stance_sd_mps: float = 0.0           # >0: a stance foot's contact point moves with the belt, SD of its
                                          # world velocity (m/s) between strike and toe-off (0 = no stance term)
 
     def __post_init__(self):
-        from gaitfit.laws import NORMALIZATIONS
-        from gaitfit.motion import SLOPE_GEARINGS
+        from gaitfit.model.laws import NORMALIZATIONS
+        from gaitfit.model.motion import SLOPE_GEARINGS
         _check_types(self)
         if self.normalization not in NORMALIZATIONS:
             raise InputError(f"fit settings: normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
@@ -127,7 +127,7 @@ def _check_ranges(s: FitSettings):
 
 def known_coefficients() -> list[str]:
     """Every coefficient name a law_prior_sd key may have (a, b, c1, ..., support_k, ...)."""
-    from gaitfit.laws import coefficient_name
+    from gaitfit.model.laws import coefficient_name
     roles = {"stride": stride_forms(), "support": timing_forms(), "flight": timing_forms()}
     return sorted({coefficient_name(r, k) for r, forms in roles.items() for c in forms.values() for k in c.field_names()})
 
@@ -142,7 +142,7 @@ def _check_law_prior_sd(d: dict):
 
 
 def _forms_of(base: str) -> dict:
-    import gaitfit.laws as laws
+    import gaitfit.model.laws as laws
     return {k: c for k, c in laws.LAW_FORMS.items() if issubclass(c, getattr(laws, base))}
 
 

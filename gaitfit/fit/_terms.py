@@ -19,7 +19,7 @@ The stance term is a constraint of physics, not a measurement: its SD is the sta
 stance_sd_mps, not re-estimated (its scatter would only say how well the profile can follow it),
 with robust weights about it. A foot rolls: it lands on its heel and pushes off over its
 forefoot, so its heel and toe cannot both stand still. The term holds one contact point at a
-time (gaitfit.contact): the heel's (the heel point carried down to the sole) while the observed
+time (gaitfit.model.contact): the heel's (the heel point carried down to the sole) while the observed
 markers have it the lower, then the toe point; both axes, for the point on the belt neither
 slides nor lifts. Which one is on the belt is the markers' (TrialData.stance_point), as fixed as
 a validity mask, so the residual stays smooth in the parameters.
@@ -52,10 +52,10 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.contact import carry_heel
-from gaitfit.laws import BodySize, GaitLaws, gait_timing
-from gaitfit.motion import StrideGearing
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.contact import carry_heel
+from gaitfit.model.laws import BodySize, GaitLaws, gait_timing
+from gaitfit.model.motion import StrideGearing
+from gaitfit.model.skeleton import MODEL_POINTS
 
 MIN_MARKER_SD_M = 5e-4
 MIN_EVENT_SD_S = 1e-3
@@ -302,12 +302,12 @@ class StanceTerm(AbstractTerm):
 
 def eq1_stride_m(d, laws: GaitLaws, body: BodySize):
     """[time] eq 1's stride length at the trial's belt speed per frame, m: the replay's phase rate
-    (gaitfit.motion.StrideGearing's, the runtime's eq 1 in metres)."""
+    (gaitfit.model.motion.StrideGearing's, the runtime's eq 1 in metres)."""
     return StrideGearing(laws, body).stride_length_m(d.v_mps)
 
 
 def stance_contact_points(d, model_points_m):
-    """[time, STANCE_POINTS, 2]: each heel carried to its contact point (gaitfit.contact.carry_heel,
+    """[time, STANCE_POINTS, 2]: each heel carried to its contact point (gaitfit.model.contact.carry_heel,
     TrialData.heel_sole_m), each toe as it is."""
     p = model_points_m[:, _STANCE_IDX, :]
     heels = [carry_heel(p[:, 2 * f], p[:, 2 * f + 1], d.heel_sole_m[f], xp=jnp) for f in range(2)]
@@ -376,7 +376,7 @@ class Table1Hinge(eqx.Module):
     name: ClassVar[str] = "table1_hinge"
 
     def whitened(self, full, p):
-        from gaitfit.motion import fourier_basis
+        from gaitfit.model.motion import fourier_basis
         grid = jnp.arange(self.n_phases) / self.n_phases
         ang = fourier_basis(grid, p.angle_coef_rad.shape[1] // 2) @ p.angle_coef_rad[1:].T   # [phase, joint] (no trunk)
         return ((jax.nn.relu(self.lo_rad - ang) + jax.nn.relu(ang - self.hi_rad)) * self.scale).ravel()

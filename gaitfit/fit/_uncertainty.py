@@ -19,7 +19,7 @@ import numpy as np
 
 from jax.flatten_util import ravel_pytree
 
-from gaitfit.laws import GaitLaws, gait_timing
+from gaitfit.model.laws import GaitLaws, gait_timing
 from gaitfit._aot import cached_jit
 from gaitfit.fit._residuals import n_data_residuals, residuals
 

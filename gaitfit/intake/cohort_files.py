@@ -2,7 +2,7 @@
 
     DIR/manifest.toml                  one row per runner (gaitfit.io.manifest), for `gaitfit batch`
     DIR/population.json                the stated population and every runner's true laws and body
-    DIR/<runner>/v<speed>/...          each trial as `gaitfit simulate` writes it (gaitfit.io.simfiles)
+    DIR/<runner>/v<speed>/...          each trial as `gaitfit simulate` writes it (gaitfit.intake.simfiles)
 """
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import json
 from pathlib import Path
 
 from gaitfit import __version__
-from gaitfit.io.atomic import write_atomic
+from gaitfit.atomic import write_atomic
 from gaitfit.io.manifest import manifest_toml
-from gaitfit.io.simfiles import save_simulation
+from gaitfit.intake.simfiles import save_simulation
 
 
 def trial_spec(folder: str, speed_mps: float) -> str:

@@ -16,8 +16,8 @@ import numpy as np
 
 from gaitfit.errors import InputError
 from gaitfit.io.config_files import read_named_toml
-from gaitfit.markerset import MarkerSet, markerset_from_dict
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.markerset import MarkerSet, markerset_from_dict
+from gaitfit.model.tracks import MarkerTracks
 
 FORMATS = ("c3d", "trc", "rbds", "gaitfit-csv")
 BODY_EXTENT_M = (0.05, 10.0)    # plausible spread of a runner's markers in one frame

@@ -6,7 +6,7 @@
     DIR/events.csv      true gait events: foot,event,t_s (event = strike | toe_off)
     DIR/truth.json      the true parameters (laws, body, skeleton, profile, schedule, settings)
 
-truth.json's "laws" holds every coefficient by name (a, b, c1, ...: gaitfit.laws.coefficient_name),
+truth.json's "laws" holds every coefficient by name (a, b, c1, ...: gaitfit.model.laws.coefficient_name),
 the normalisation and "forms" (role -> form name); files written before forms were stored
 are the paper's forms (`laws_from_truth` reads both).
 """
@@ -18,14 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit import __version__
-from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.model.angles import PROFILE_JOINTS
 from gaitfit.errors import InputError, where
 from gaitfit.io.text import read_text
-from gaitfit.io.atomic import write_atomic
+from gaitfit.atomic import write_atomic
 from gaitfit.io.markers_csv import save_markers_csv
 from gaitfit.io.pulselog import save_pulse_log
-from gaitfit.laws import LAW_FORMS, GaitLaws, gait_timing
-from gaitfit.skeleton import SEGMENTS
+from gaitfit.model.laws import LAW_FORMS, GaitLaws, gait_timing
+from gaitfit.model.skeleton import SEGMENTS
 
 EVENT_KINDS = ("strike", "toe_off")
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from gaitfit.errors import InputError
-from gaitfit.io.video_trial import VIDEO_SUFFIXES
+from gaitfit.intake.video_trial import VIDEO_SUFFIXES
 
 TRIAL_KEYS = ("pulses", "belt_speed", "forces", "events", "markerset", "calibration")
 
@@ -55,15 +55,15 @@ def _load_tracks(path: str):
         head = f.read(len(MAGIC))
     if head.decode("utf-8", "replace") == MAGIC:
         return load_markers_csv(path), "csv"
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.markers import load_markers
     tracks = load_markers(path)
     return tracks, tracks.meta.get("format", "")
 
 
 def model_tracks(raw, markerset, static):
     """Model points of a trial (joint centres of the marker set); the hip centres stand for O."""
-    from gaitfit.markerset import joint_centres
-    from gaitfit.skeleton import MODEL_POINTS
+    from gaitfit.model.markerset import joint_centres
+    from gaitfit.model.skeleton import MODEL_POINTS
     names = [n for n in markerset.points if n in MODEL_POINTS]
     if "R.hip" in names and "pelvis" in names:
         names.remove("pelvis")          # the model's root O is the hip centre, not the pelvis markers' mean
@@ -79,7 +79,7 @@ def check_given_speed(raw, ms, speed_mps: float, what: str, *, trust: bool = Fal
     import sys
 
     from gaitfit.events import belt_speed_from_markers, check_belt_speed
-    from gaitfit.tracks import FILE_AXES
+    from gaitfit.model.tracks import FILE_AXES
     if raw.axes == FILE_AXES:
         return
     try:
@@ -100,10 +100,10 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     from gaitfit.checks import check_events, event_file_problems, gait_event_problems
     from gaitfit.events import detect_events
     from gaitfit.fit import Trial, events_from_gait_events
-    from gaitfit.io.markers import detect_markerset, load_markerset
+    from gaitfit.intake.markers import detect_markerset, load_markerset
     path, opts = parse_trial(spec)
     if _is_video_trial(path):
-        from gaitfit.io.video_trial import load_video_trial
+        from gaitfit.intake.video_trial import load_video_trial
         return load_video_trial(path, opts, spec=spec, static=static, allowed_problems=allowed_problems)
     raw, fmt = _load_tracks(path)
     ms = load_markerset(markerset_name) if markerset_name else detect_markerset(raw)[0]
@@ -121,7 +121,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     check_given_speed(raw, ms, ev_speed, f"--trial {spec!r}", trust=trust_belt_speed)
     sources = {"markers": path, **{k: v for k, v in opts.items() if k in ("pulses", "forces", "events")}}
     if "events" in opts:
-        from gaitfit.io.simfiles import load_events_csv
+        from gaitfit.intake.simfiles import load_events_csv
         events, method = load_events_csv(opts["events"]), "file"
         problems = event_file_problems(events, ev_speed)
     else:

@@ -59,7 +59,7 @@ def foot_markers(ms, key: str, side: str) -> list[str]:
 def event_markerset(ms):
     """The lab-style MarkerSet that gaitfit.events reads the video feet from (heel points and toe tips
     made by with_toe_tips)."""
-    from gaitfit.markerset import MarkerSet
+    from gaitfit.model.markerset import MarkerSet
     for side in ("R", "L"):
         foot_markers(ms, "heel", side), foot_markers(ms, "forefoot", side)
     return MarkerSet(name=ms.name, points={}, heel=(HEEL,), forefoot=(TOE_TIP,), toe_extension=0.0)
@@ -67,7 +67,7 @@ def event_markerset(ms):
 
 def with_toe_tips(tracks, ms):
     """Video tracks plus each side's heel point and virtual toe tip (forefoot + k (forefoot - heel), k per side)."""
-    from gaitfit.tracks import MarkerTracks
+    from gaitfit.model.tracks import MarkerTracks
     cols, names = [tracks.positions_m], list(tracks.names)
     for side in ("R", "L"):
         heel = np.mean([tracks.marker(n) for n in foot_markers(ms, "heel", side)], axis=0)
@@ -118,7 +118,7 @@ def _events(landmarks, ms, opts: dict, speed_mps: float):
     from gaitfit.events import detect_events
     from gaitfit.fit import events_from_gait_events
     if "events" in opts:
-        from gaitfit.io.simfiles import load_events_csv
+        from gaitfit.intake.simfiles import load_events_csv
         events = load_events_csv(opts["events"])
         return events, "file", event_file_problems(events, speed_mps)
     forces = None
@@ -143,7 +143,7 @@ def static_offsets(static, ms):
     """Landmark-to-joint-centre offsets measured on a lab standing trial (rbds names), else None."""
     if static is None:
         return None
-    from gaitfit.io.markers import load_markerset
+    from gaitfit.intake.markers import load_markerset
     from gaitfit.vision.landmarks import offsets_from_static
     return offsets_from_static(static, ms, load_markerset("rbds"))
 
@@ -151,7 +151,7 @@ def static_offsets(static, ms):
 def load_video_trial(path: str, opts: dict, *, spec: str, static=None, allowed_problems: list | None = None):
     """(gaitfit.fit.Trial of model points, event method) from a video or its tracks. Events that
     fail the plausibility gates raise gaitfit.checks.ImplausibleEvents, unless `allowed_problems`
-    is a list: then the problems are appended to it (as gaitfit.io.trials.load_trial)."""
+    is a list: then the problems are appended to it (as gaitfit.intake.trials.load_trial)."""
     from gaitfit.checks import check_events
     from gaitfit.fit import Trial
     from gaitfit.io.video_tracks import load_video_markerset

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.tracks import FILE_AXES, MarkerTracks
+from gaitfit.model.tracks import FILE_AXES, MarkerTracks
 
 UNIT_TO_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1}
 _BLOCK = 512

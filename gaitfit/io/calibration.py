@@ -27,7 +27,7 @@ import numpy as np
 
 from gaitfit.errors import InputError
 from gaitfit.io.text import read_text
-from gaitfit.io.atomic import write_atomic
+from gaitfit.atomic import write_atomic
 
 FORMAT_VERSION = 1
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from gaitfit.errors import InputError, where
 from gaitfit.io.text import read_text
-from gaitfit.io.atomic import write_atomic
-from gaitfit.tracks import MarkerTracks
+from gaitfit.atomic import write_atomic
+from gaitfit.model.tracks import MarkerTracks
 
 MAGIC = "# gaitfit markers"
 AXES = ("x", "y", "z")

@@ -36,7 +36,7 @@ def speed_range_mps(fit: dict) -> tuple[float, float]:
 
 
 def _law_problems(profile, speeds) -> list[str]:
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
     t = gait_timing(profile.laws, speeds, profile.body, validate=False)
     checks = (("support time", np.asarray(t.support_time_s), 0.0, np.inf, "s"),
               ("flight time", np.asarray(t.flight_time_s), -DOUBLE_SUPPORT_MARGIN_S, np.inf, "s"),
@@ -53,7 +53,7 @@ def _law_problems(profile, speeds) -> list[str]:
 
 
 def _skeleton_problems(profile) -> list[str]:
-    from gaitfit.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, STANDING_HEIGHT_UNITS
+    from gaitfit.model.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, STANDING_HEIGHT_UNITS
     sk = profile.skeleton
     items = list(zip(SEGMENTS, PAPER_LENGTHS, np.asarray(sk.lengths_m, float)))
     items += [(f"{k}_m", v, float(getattr(sk, f"{k}_m"))) for k, v in PAPER_EXTRAS.items()]

@@ -13,9 +13,9 @@
                                  "root_coef_m_per_mps": [[...], [...]]}},   (optional)
      "fit": {...}, "provenance": {...}}
 
-Each law is stored as its form's name (gaitfit.laws.LAW_FORMS) and the form's coefficients.
+Each law is stored as its form's name (gaitfit.model.laws.LAW_FORMS) and the form's coefficients.
 Version 1 files (laws as the flat a, b, c1, c0, d1, d0 of the paper's forms) are still read.
-The optional speed slope (gaitfit.motion.SpeedSlope: the profile at speed v is the profile plus
+The optional speed slope (gaitfit.model.motion.SpeedSlope: the profile at speed v is the profile plus
 dv(v) x the slope) is replayed by the runtime. Its "gearing" says what dv follows: "stride_length"
 (eq 1 of the file's own laws and skeleton) or "speed" (v - reference). Version 3 added it; older
 files (and files without it) are geared by speed, as they were written; files written before the
@@ -30,15 +30,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from gaitfit import __version__
-from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.model.angles import PROFILE_JOINTS
 from gaitfit.errors import InputError
 from gaitfit.io.profile_checks import speed_range_mps, validate_profile
 from gaitfit.io.text import read_text
-from gaitfit.io.atomic import write_atomic
-from gaitfit.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, BodySize, GaitLaws
-from gaitfit.motion import SLOPE_GEARINGS, JointProfiles, SpeedSlope, StrideGearing
-from gaitfit.profile import RunnerProfile
-from gaitfit.skeleton import SEGMENTS, skeleton_from_lengths
+from gaitfit.atomic import write_atomic
+from gaitfit.model.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, BodySize, GaitLaws
+from gaitfit.model.motion import SLOPE_GEARINGS, JointProfiles, SpeedSlope, StrideGearing
+from gaitfit.model.profile import RunnerProfile
+from gaitfit.model.skeleton import SEGMENTS, skeleton_from_lengths
 
 FORMAT = "gaitfit-profile"
 FORMAT_VERSION = 3

@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError, where
-from gaitfit.io.atomic import write_atomic
-from gaitfit.pulses import PULSE_LOG_FORMAT_VERSION, PulseGap, PulseLog
+from gaitfit.atomic import write_atomic
+from gaitfit.model.pulses import PULSE_LOG_FORMAT_VERSION, PulseGap, PulseLog
 
 MAGIC = "# gaitfit pulse log"
 COLUMNS = "seq,t_s"

@@ -19,7 +19,7 @@ import numpy as np
 from gaitfit.errors import InputError, where
 from gaitfit.io._tabular import parse_tab_row
 from gaitfit.events import TreadmillForces
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 RBDS_MARKER_RATE_HZ = 150.0
 RBDS_FORCE_RATE_HZ = 300.0

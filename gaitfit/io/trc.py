@@ -20,8 +20,8 @@ import numpy as np
 
 from gaitfit.errors import InputError, where
 from gaitfit.io._tabular import parse_tab_row
-from gaitfit.io.atomic import write_atomic
-from gaitfit.tracks import FILE_AXES, MarkerTracks
+from gaitfit.atomic import write_atomic
+from gaitfit.model.tracks import FILE_AXES, MarkerTracks
 
 UNIT_TO_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1}
 HEADER_KEYS = ("DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units",

@@ -26,8 +26,8 @@ import numpy as np
 from gaitfit.io.config_files import read_named_toml
 from gaitfit.errors import InputError, where
 from gaitfit.io.text import read_text
-from gaitfit.io.atomic import write_atomic
-from gaitfit.tracks import MarkerTracks
+from gaitfit.atomic import write_atomic
+from gaitfit.model.tracks import MarkerTracks
 
 MAGIC = "# gaitfit video tracks"
 FIELDS = ("u_px", "v_px", "x_m", "y_m", "filled")

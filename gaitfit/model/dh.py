@@ -2,7 +2,7 @@
 
 A_i(theta, d, a, twist) = Rot_z(theta) Trans_z(d) Trans_x(a) Rot_x(twist); T_n = A_1 ... A_n.
 All joint axes are the body's lateral axis (+z, the runner's right), so every twist is 0
-and the sagittal (x, y) of each point equals the planar chain (gaitfit.skeleton); the
+and the sagittal (x, y) of each point equals the planar chain (gaitfit.model.skeleton); the
 hips and shoulders sit at +-half-width along z through the first link's offset d.
 This module is written independently of the planar chain so that each checks the other.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.skeleton import ANG, MODEL_POINTS, Skeleton
+from gaitfit.model.skeleton import ANG, MODEL_POINTS, Skeleton
 
 
 def dh_transform(theta, d, a, twist=0.0):

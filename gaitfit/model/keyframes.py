@@ -17,7 +17,7 @@ from jaxtyping import Array, ArrayLike, Float
 
 from gaitfit import _jax  # noqa: F401
 from gaitfit.checks import check_positive, check_range
-from gaitfit.motion import JointProfiles, SpeedSlope, speed_pose
+from gaitfit.model.motion import JointProfiles, SpeedSlope, speed_pose
 
 
 class Keyframe(eqx.Module):
@@ -33,7 +33,7 @@ class Keyframe(eqx.Module):
 def keyframe_at(profile: JointProfiles, phase: ArrayLike, distance_m: ArrayLike, t_s: ArrayLike,
                 slope: SpeedSlope | None = None, speed_mps: ArrayLike = 0.0) -> Keyframe:
     """The keyframe at a phase after `distance_m` of belt travel, at time t_s (and belt speed,
-    with the profile's speed slope: gaitfit.motion.speed_pose)."""
+    with the profile's speed slope: gaitfit.model.motion.speed_pose)."""
     theta, root = speed_pose(profile, slope, phase, speed_mps)
     return Keyframe(t_s=jnp.asarray(t_s, dtype=jnp.float64),
                     L_m=jnp.asarray(distance_m, dtype=jnp.float64) + root[..., 0],

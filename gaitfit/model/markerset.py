@@ -1,6 +1,6 @@
 """Marker sets: which lab markers define each model joint point, and joint centres from them.
 
-A marker set (configs/markersets/<name>.toml, read by gaitfit.io.markers.load_markerset)
+A marker set (configs/markersets/<name>.toml, read by gaitfit.intake.markers.load_markerset)
 names model points ("R.knee", "pelvis", ...) and says how each is made:
 
 - `mean = [markers]`: the mean of those markers in every frame (NaN if one is missing);
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 SIDES = ("R", "L")
 MIN_CLUSTER_MARKERS = 3

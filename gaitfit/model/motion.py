@@ -15,11 +15,11 @@ import numpy as np
 from jaxtyping import Array, ArrayLike, Float
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.angles import POSE_ANGLES, PROFILE_JOINTS
+from gaitfit.model.angles import POSE_ANGLES, PROFILE_JOINTS
 from gaitfit.checks import check_positive
-from gaitfit.laws import MIN_LAW_SPEED_MPS, BodySize, GaitLaws, gait_timing
-from gaitfit.skeleton import AnyArray, Skeleton, planar_points
-from gaitfit.dh import dh_points
+from gaitfit.model.laws import MIN_LAW_SPEED_MPS, BodySize, GaitLaws, gait_timing
+from gaitfit.model.skeleton import AnyArray, Skeleton, planar_points
+from gaitfit.model.dh import dh_points
 
 DEFAULT_HARMONICS = 4
 # Default running profile (degrees; right side; phi from right foot strike), inside

@@ -1,12 +1,12 @@
 """The default runner's planted joint profile: the paper's laws, a stance foot that stays on the belt.
 
 What `gaitfit replay`, the viewer, the exports and the demo draw when no fitted profile is given
-(gaitfit.profile.paper_default_profile). The runtime draws a profile as it is, with no pelvis shift
-(unlike the simulator, gaitfit.planting.plant_offsets), so the profile itself must carry the stance
+(gaitfit.model.profile.paper_default_profile). The runtime draws a profile as it is, with no pelvis shift
+(unlike the simulator, gaitfit.model.planting.plant_offsets), so the profile itself must carry the stance
 foot back with the belt: over a stance the lower of heel and toe moves back v t_s = L duty against the
 pelvis and stays at height 0. With the paper's laws L and duty change with speed (3.15 m and 0.142 at
 2.5 m/s, 4.22 m and 0.176 at 4.5 m/s for the paper's 1.75 m runner), and one profile over phase plants
-the foot at one stride only (gaitfit.planting), so the profile has a speed slope (gaitfit.motion.
+the foot at one stride only (gaitfit.model.planting), so the profile has a speed slope (gaitfit.model.motion.
 SpeedSlope): its hip, knee and ankle series and the pelvis (fore-aft and height) are a reference
 profile plus (v - v_ref) times a slope, held at the ends of PLANTED_DEFAULT_SPEEDS_LEG_PER_S.
 
@@ -16,7 +16,7 @@ skeleton scales with its height, so one set of constants plants every height (th
 2.5-4.5 m/s at the default 1.75 m, and scales with the leg: 2.29-4.11 m/s at 1.60 m).
 
 The constants were solved offline by `bench/solve_planted_default.py` (least squares, optimistix
-Levenberg-Marquardt), starting from gaitfit.planting's planted profile retimed to the paper's duty
+Levenberg-Marquardt), starting from gaitfit.model.planting's planted profile retimed to the paper's duty
 factor and scaled to its stance sweep (planting.retime, planting.swing_scale), against:
 - at 13 speeds over the range: the stance foot's rolling contact point (planting's pivot steps, the
   lower of heel and toe) moving with the belt and at height 0 over [0, duty];
@@ -25,19 +25,19 @@ factor and scaled to its stance sweep (planting.retime, planting.swing_scale), a
 - the knee and ankle above JOINT_FLOOR_DEG (no straight knee, no plantarflexion beyond a running
   toe-off's); a pull to the starting profile's course (the pelvis's fore-aft swing held closest), and
   the slope kept small (a weak prior).
-The trunk, arms (gaitfit.motion.DEFAULT_PROFILE_DEG, inside Table 1) and the laws stay the paper's.
+The trunk, arms (gaitfit.model.motion.DEFAULT_PROFILE_DEG, inside Table 1) and the laws stay the paper's.
 Where it leaves Table 1 (hip extension, plantarflexion, knee below 30 deg) and why: docs/simulation.md.
 tests/cli/test_planted_default.py replays the stored constants through the runtime and checks that
-they still plant the foot (contact point, gaitfit.contact) and clear the belt.
+they still plant the foot (contact point, gaitfit.model.contact) and clear the belt.
 """
 from __future__ import annotations
 
 import jax.numpy as jnp
 import numpy as np
 
-from gaitfit.angles import PROFILE_JOINTS
-from gaitfit.motion import DEFAULT_HARMONICS, JointProfiles, SpeedSlope, default_profile, series_from_peaks
-from gaitfit.planting import SWING_JOINTS
+from gaitfit.model.angles import PROFILE_JOINTS
+from gaitfit.model.motion import DEFAULT_HARMONICS, JointProfiles, SpeedSlope, default_profile, series_from_peaks
+from gaitfit.model.planting import SWING_JOINTS
 
 # Solved by bench/solve_planted_default.py; (mean, [(harmonic, amplitude, peak phase), ...]) as DEFAULT_PROFILE_DEG.
 # Leg joints at the reference speed (degrees) and their change per leg length per second (degrees per leg/s).
@@ -76,7 +76,7 @@ def pelvis_harmonics(n_harmonics: int = DEFAULT_HARMONICS) -> list[int]:
 
 def planted_default(skeleton, n_harmonics: int = DEFAULT_HARMONICS) -> tuple[JointProfiles, SpeedSlope]:
     """(profile at the reference speed, its SpeedSlope) of the planted default for a skeleton:
-    trunk and arms as gaitfit.motion.default_profile, leg joints and pelvis from the constants above."""
+    trunk and arms as gaitfit.model.motion.default_profile, leg joints and pelvis from the constants above."""
     leg = float(skeleton.leg_length_m)
     ang = np.asarray(default_profile(skeleton, n_harmonics).angle_coef_rad).copy()
     slope = np.zeros_like(ang)

@@ -23,10 +23,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from gaitfit.angles import PROFILE_JOINTS
-from gaitfit.motion import DEFAULT_HARMONICS, JointProfiles, default_profile, fourier_basis, pose_points_2d, \
+from gaitfit.model.angles import PROFILE_JOINTS
+from gaitfit.model.motion import DEFAULT_HARMONICS, JointProfiles, default_profile, fourier_basis, pose_points_2d, \
     series_from_peaks
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.skeleton import MODEL_POINTS
 
 # Leg profile solved for (docs/simulation.md) so that the typical runner (TYPICAL_RUNNER_LAWS at
 # 3 m/s, the paper's proportions) keeps its stance foot on the belt: the lower of heel and toe stays

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from gaitfit.laws import BodySize, GaitLaws
-from gaitfit.motion import JointProfiles, SpeedSlope, default_profile
-from gaitfit.planted_default import planted_default
-from gaitfit.skeleton import Skeleton, skeleton_from_height
+from gaitfit.model.laws import BodySize, GaitLaws
+from gaitfit.model.motion import JointProfiles, SpeedSlope, default_profile
+from gaitfit.model.planted_default import planted_default
+from gaitfit.model.skeleton import Skeleton, skeleton_from_height
 
 DEFAULT_HEIGHT_M = 1.75  # height of the paper's default runner when no profile is given
 
@@ -36,9 +36,9 @@ class RunnerProfile:
 
 def paper_default_profile(height_m: float = DEFAULT_HEIGHT_M, *, planted: bool = True) -> RunnerProfile:
     """The paper's runner: its coefficients and proportions, and a joint profile whose stance foot stays
-    on the belt (gaitfit.planted_default: leg joints and pelvis with a speed slope, beyond Table 1 where
+    on the belt (gaitfit.model.planted_default: leg joints and pelvis with a speed slope, beyond Table 1 where
     planting needs it; the trunk and arms gaitfit's default). planted=False: gaitfit's default joint
-    profile inside Table 1 (gaitfit.motion.default_profile), whose replayed stance foot slides ~19 cm
+    profile inside Table 1 (gaitfit.model.motion.default_profile), whose replayed stance foot slides ~19 cm
     per stance at 3 m/s."""
     skeleton = skeleton_from_height(height_m)
     if not planted:

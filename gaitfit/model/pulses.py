@@ -76,7 +76,7 @@ class PulseLog:
     @property
     def distance_m(self) -> float:
         """Belt distance covered between the first and the last pulse (counted pulses only;
-        see gaitfit.speed for dropout-corrected distance)."""
+        see gaitfit.model.speed for dropout-corrected distance)."""
         return max(self.n_pulses - 1, 0) * self.delta_s_m
 
     @property

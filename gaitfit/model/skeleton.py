@@ -6,7 +6,7 @@ B, C, F, G, H are on the right, D, E, I, J, K on the left. gaitfit adds a heel p
 each foot and lateral half-widths for hips and shoulders, which only the 3D chain uses.
 
 Rotation-angle chain: each segment's direction is its parent's plus a relative angle
-alpha (see gaitfit.angles for how alpha relates to joint angles):
+alpha (see gaitfit.model.angles for how alpha relates to joint angles):
 
     trunk    alpha = pi/2 - trunk_lean          (from the +x axis)
     thigh    alpha = pi + hip                   (from the trunk)
@@ -26,7 +26,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.angles import POSE_ANGLES
+from gaitfit.model.angles import POSE_ANGLES
 from gaitfit.checks import check_positive
 
 SEGMENTS = ("trunk", "r_upper_arm", "r_forearm", "l_upper_arm", "l_forearm", "r_thigh",

@@ -187,7 +187,7 @@ def analyse_pulses(seq, t_s, *, delta_s_m: float, gaps=(), settings: SpeedSettin
 
 
 def analyse_log(log, *, settings: SpeedSettings = SpeedSettings()) -> PulseAnalysis:
-    """analyse_pulses for a gaitfit.pulses.PulseLog."""
+    """analyse_pulses for a gaitfit.model.pulses.PulseLog."""
     return analyse_pulses(log.seq, log.t_s, delta_s_m=log.delta_s_m, gaps=log.gaps, settings=settings)
 
 

@@ -1,7 +1,7 @@
 """MP4 of the running avatar: stick figure(s) on a moving belt with speed, cadence, stride
 and phase overlaid. Matplotlib draws (Agg canvas to an array), OpenCV writes: H.264 ('avc1',
 which browsers play) where the OpenCV build has an H.264 encoder, else MPEG-4 Part 2 ('mp4v').
-The video goes to a temp file in the target folder, renamed when complete (gaitfit.io.atomic)."""
+The video goes to a temp file in the target folder, renamed when complete (gaitfit.atomic)."""
 from __future__ import annotations
 
 import contextlib
@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.io.atomic import clean_stale_partials, commit_partial, partial_path
+from gaitfit.atomic import clean_stale_partials, commit_partial, partial_path
 from gaitfit.plots.stick import STICK_LINES
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.skeleton import MODEL_POINTS
 
 FOURCCS = ("avc1", "mp4v")  # preferred first; opencv-python-headless's bundled FFmpeg has only mp4v
 CODEC_NAMES = {"avc1": "H.264", "mp4v": "MPEG-4 Part 2"}

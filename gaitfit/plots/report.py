@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitfit.io.atomic import save_figure, write_atomic
+from gaitfit.atomic import save_figure, write_atomic
 
 FIGURES = ("markers_cycle.png", "joint_angles.png", "laws_vs_speed.png", "residuals_time.png", "marker_rmse.png")
 
@@ -46,8 +46,8 @@ def _frozen_joints(profile) -> set[str]:
 
 
 def angles_figure(plt, profile, rep):
-    from gaitfit.angles import PROFILE_JOINTS, table1_range_deg
-    from gaitfit.motion import fourier_basis
+    from gaitfit.model.angles import PROFILE_JOINTS, table1_range_deg
+    from gaitfit.model.motion import fourier_basis
     phase = np.linspace(0, 1, 101)
     fitted = np.rad2deg(np.asarray(fourier_basis(phase, profile.profile.n_harmonics)) @ np.asarray(profile.profile.angle_coef_rad).T)
     fig, axes = plt.subplots(2, 3, figsize=(12, 6.6))
@@ -76,7 +76,7 @@ LAW_AXES = {"stride_length_m": "stride length [m]", "cycle_time_s": "cycle time 
 
 
 def laws_figure(plt, profile):
-    from gaitfit.laws import GaitLaws, gait_timing
+    from gaitfit.model.laws import GaitLaws, gait_timing
     fit = profile.fit
     speeds = [t["predicted"]["speed_mps"] for t in fit["trials"]]
     v = np.linspace(max(1.5, min(speeds) - 1.0), max(speeds) + 1.0, 60)
@@ -129,8 +129,8 @@ def rmse_figure(plt, rmse):
 
 def table1_lines(profile) -> list[str]:
     """Where the fitted profile leaves Table 1's running ranges, and by how much (priors, not clamps)."""
-    from gaitfit.angles import PROFILE_JOINTS, range_excess_deg, table1_range_deg
-    from gaitfit.motion import fourier_basis
+    from gaitfit.model.angles import PROFILE_JOINTS, range_excess_deg, table1_range_deg
+    from gaitfit.model.motion import fourier_basis
     phase = np.linspace(0, 1, 200, endpoint=False)
     ang = np.rad2deg(np.asarray(fourier_basis(phase, profile.profile.n_harmonics)) @ np.asarray(profile.profile.angle_coef_rad).T)
     out = ["Table 1 running ranges (gaitfit convention, deg) vs the fitted profile:"]

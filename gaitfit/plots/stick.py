@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitfit.io.atomic import write_atomic
+from gaitfit.atomic import write_atomic
 
 # Lines drawn between model points (sagittal view from the runner's right).
 STICK_LINES = (("pelvis", "neck"), ("neck", "head"), ("neck", "R.elbow"), ("R.elbow", "R.wrist"),

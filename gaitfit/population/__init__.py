@@ -1,6 +1,6 @@
 """Many runners' laws: vmapped law-only fits from events, and empirical-Bayes population defaults.
 
-Both work for any of gaitfit.laws' forms: a runner's coefficients are one vector theta laid
+Both work for any of gaitfit.model.laws' forms: a runner's coefficients are one vector theta laid
 out by its forms (gaitfit.population._theta). Pure computation (JAX and NumPy); `gaitfit
 defaults` is the command, and the figure is gaitfit.population.figure (imports matplotlib
 when called).

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.laws import BodySize, normalization_units
+from gaitfit.model.laws import BodySize, normalization_units
 from gaitfit.population._theta import law_forms, role_slices
 
 MEASURED = {"stride": "cycle_s", "support": "support_s", "flight": "flight_s"}

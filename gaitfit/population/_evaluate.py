@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitfit.laws import PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing
+from gaitfit.model.laws import PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing
 from gaitfit.population._design import leg_of
 from gaitfit.population._model import RunnerData, fit_population, shrunken_theta
 

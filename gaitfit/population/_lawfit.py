@@ -7,7 +7,7 @@ For each runner, Gauss-Newton (Levenberg-damped, a fixed number of steps, so it 
     r_flight  = (t_f(v) - t_f,measured) / sd_flight_s                  one per flight
     r_prior   = (theta - prior_mean) / prior_sd                        weak, optional
 
-with T_c, t_s, t_f from gaitfit.laws.gait_timing and theta the forms' coefficients in their
+with T_c, t_s, t_f from gaitfit.model.laws.gait_timing and theta the forms' coefficients in their
 unconstrained coordinates (gaitfit.population._theta; (log a, b, c1, c0, d1, d0) for the
 paper's forms). Padded entries have zero weight. `fit_laws_batch` is one jitted vmap over
 runners, for any forms (one compile per set of forms and pad size).
@@ -20,7 +20,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.laws import BodySize, gait_timing
+from gaitfit.model.laws import BodySize, gait_timing
 from gaitfit.population._theta import form_names, law_forms, theta_names, theta_to_laws
 
 N_STEPS = 6          # eq 1-4 are nearly linear in theta: Gauss-Newton converges in 3-4 steps

@@ -70,7 +70,7 @@ class RunnerData:
 @dataclass(frozen=True)
 class PopulationModel:
     normalization: str
-    forms: dict                        # role -> law form name (gaitfit.laws.LAW_FORMS)
+    forms: dict                        # role -> law form name (gaitfit.model.laws.LAW_FORMS)
     female_share: float
     leg_ratio: float                   # median leg length / height
     B: np.ndarray                      # [P, 3] theta = B z

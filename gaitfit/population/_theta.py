@@ -1,10 +1,10 @@
-"""A runner's eq 1-4 coefficients as one flat vector theta, for any law forms (gaitfit.laws).
+"""A runner's eq 1-4 coefficients as one flat vector theta, for any law forms (gaitfit.model.laws).
 
 theta holds every role's coefficients in the form's unconstrained coordinates (the fit's:
 log a, not a), roles in LAW_ROLES order, each form's fields in field order; their names are
 GaitLaws.internal_names() (log_a, b, c1, c0, d1, d0 for the paper's forms). The forms are
 `forms`: role -> form class, as FitSettings.law_forms() gives them; files store them by name
-(role -> gaitfit.laws.LAW_FORMS name). Nothing here knows how many coefficients a form has:
+(role -> gaitfit.model.laws.LAW_FORMS name). Nothing here knows how many coefficients a form has:
 each form's fields say it.
 """
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.laws import LAW_FORMS, LAW_ROLES, AbstractStrideLaw, GaitLaws
+from gaitfit.model.laws import LAW_FORMS, LAW_ROLES, AbstractStrideLaw, GaitLaws
 
 
 def law_forms(forms=None) -> dict:

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitfit.laws import PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing
+from gaitfit.model.laws import PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing
 from gaitfit.population._evaluate import predict_timing
 
 N_DRAWS = 2000
@@ -48,7 +48,7 @@ def write_population_figure(path, model, runners, *, height_m: float, sex=None) 
     forms = ", ".join(f"{r} {n}" for r, n in model.forms.items())
     fig.suptitle(f"population defaults ({model.normalization} normalisation, {model.n_runners} runners; {forms})")
     fig.tight_layout()
-    from gaitfit.io.atomic import save_figure
+    from gaitfit.atomic import save_figure
     try:
         return save_figure(fig, path, dpi=110)          # atomic, as every result file
     finally:

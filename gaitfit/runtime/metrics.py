@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from gaitfit.contact import contact_point_slide_m
+from gaitfit.model.contact import contact_point_slide_m
 from gaitfit.runtime.pipeline import _HEEL, _TOE, Frame, Runtime
 
 
@@ -25,7 +25,7 @@ def _stats_ms(values, within_s: float | None = None) -> dict:
 class FootSlide:
     """Per stance (the model's contact, from its duty factor), in the belt frame: the range of the
     sole midpoint's x, raw pose and pinned pose, and the contact point's slide
-    (gaitfit.contact.contact_point_slide_m) of the raw pose."""
+    (gaitfit.model.contact.contact_point_slide_m) of the raw pose."""
 
     def __init__(self):
         self._open: dict = {}

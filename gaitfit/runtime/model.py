@@ -1,8 +1,8 @@
 """A small NumPy evaluation of one runner for the render loop (no per-frame JAX dispatch).
 
-eq 1-4 are the profile's own law objects evaluated on plain floats (gaitfit.laws.evaluate_laws);
-the joint profiles use gaitfit.motion's Fourier basis and side mapping (left side half a
-cycle later) and the model points gaitfit.skeleton's rotation-angle chain (eq 10-12), each
+eq 1-4 are the profile's own law objects evaluated on plain floats (gaitfit.model.laws.evaluate_laws);
+the joint profiles use gaitfit.model.motion's Fourier basis and side mapping (left side half a
+cycle later) and the model points gaitfit.model.skeleton's rotation-angle chain (eq 10-12), each
 with numpy as its array namespace: one definition, no per-frame JAX dispatch.
 """
 from __future__ import annotations
@@ -13,10 +13,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from gaitfit.laws import MIN_LAW_SPEED_MPS, GaitLaws, evaluate_laws, normalization_units
-from gaitfit.profile import RunnerProfile
-from gaitfit.motion import angles_from_series, fourier_basis, stride_geared_offset
-from gaitfit.skeleton import SEGMENTS, chain_points, link_lengths
+from gaitfit.model.laws import MIN_LAW_SPEED_MPS, GaitLaws, evaluate_laws, normalization_units
+from gaitfit.model.profile import RunnerProfile
+from gaitfit.model.motion import angles_from_series, fourier_basis, stride_geared_offset
+from gaitfit.model.skeleton import SEGMENTS, chain_points, link_lengths
 
 
 class _PlainForm:
@@ -65,7 +65,7 @@ class RuntimeModel:
     heel_down_m: float
     hip_half_width_m: float
     shoulder_half_width_m: float
-    link_lengths_m: np.ndarray   # gaitfit.skeleton.LINKS order
+    link_lengths_m: np.ndarray   # gaitfit.model.skeleton.LINKS order
     angle_slope_rad: np.ndarray | None = None   # per m/s of dv about reference_speed_mps (RunnerProfile.speed_slope)
     root_slope_m: np.ndarray | None = None
     reference_speed_mps: float = 0.0
@@ -90,7 +90,7 @@ class RuntimeModel:
         return (self.angle_coef_rad.shape[1] - 1) // 2
 
     def timing(self, speed_mps: float) -> tuple[float, float, float, float]:
-        """Eq 1-4 (gaitfit.laws.evaluate_laws) at MIN_LAW_SPEED_MPS or faster: stride m, cycle, support, flight s."""
+        """Eq 1-4 (gaitfit.model.laws.evaluate_laws) at MIN_LAW_SPEED_MPS or faster: stride m, cycle, support, flight s."""
         v = max(float(speed_mps), MIN_LAW_SPEED_MPS)
         return evaluate_laws(self.laws, v, self.length_unit_m, self.time_unit_s)
 
@@ -104,8 +104,8 @@ class RuntimeModel:
         return min(max(support_s / cycle_s, 0.0), 1.0)
 
     def coef_at(self, speed_mps: float | None) -> tuple[np.ndarray, np.ndarray]:
-        """(angle, root) coefficients at a belt speed: gaitfit.motion.speed_pose's profile plus
-        dv(v) x slope (gaitfit.motion.speed_offset_mps), here on the coefficients (the series are
+        """(angle, root) coefficients at a belt speed: gaitfit.model.motion.speed_pose's profile plus
+        dv(v) x slope (gaitfit.model.motion.speed_offset_mps), here on the coefficients (the series are
         linear in them), kept for the last speed asked. None, or a profile without a slope: the
         profile itself."""
         if self.angle_slope_rad is None or speed_mps is None:
@@ -118,7 +118,7 @@ class RuntimeModel:
         return cache[1], cache[2]
 
     def _speed_offset_mps(self, v: float) -> float:
-        """gaitfit.motion.speed_offset_mps at a speed already clipped to the slope's range."""
+        """gaitfit.model.motion.speed_offset_mps at a speed already clipped to the slope's range."""
         v_ref = self.reference_speed_mps
         if self.slope_gearing is None:
             return v - v_ref

@@ -20,11 +20,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.keyframes import lt_lerp
+from gaitfit.model.keyframes import lt_lerp
 from gaitfit.runtime.model import RuntimeModel
 from gaitfit.runtime.phase import PhaseIntegrator, PhaseSettings
-from gaitfit.skeleton import MODEL_POINTS
-from gaitfit.speed import SpeedEstimator, SpeedSettings
+from gaitfit.model.skeleton import MODEL_POINTS
+from gaitfit.model.speed import SpeedEstimator, SpeedSettings
 
 MODES = ("lt", "exact")
 DEFAULT_MODE = "lt"

@@ -6,8 +6,8 @@ from pathlib import Path
 from typing import Iterator, Sequence
 
 from gaitfit.errors import InputError
-from gaitfit.profile import RunnerProfile
-from gaitfit.pulses import PulseLog
+from gaitfit.model.profile import RunnerProfile
+from gaitfit.model.pulses import PulseLog
 from gaitfit.runtime.loop import render_offline, render_realtime, wall_clock_note
 from gaitfit.runtime.metrics import RunMetrics
 from gaitfit.runtime.model import RuntimeModel
@@ -84,20 +84,20 @@ def export_summary(anim) -> dict:
 
 def export_animation(out: Path, frames, profile: RunnerProfile, fps: float, export=None):
     """Pose the humanoid at the frames and write it as .bvh or .glb: (path, HumanoidAnimation)."""
-    from gaitfit.io.humanoid import HumanoidOptions, pose_humanoid
+    from gaitfit.export.humanoid import HumanoidOptions, pose_humanoid
 
     anim = pose_humanoid(frames, RuntimeModel.from_profile(profile), fps=fps, options=export or HumanoidOptions())
     if out.suffix.lower() == ".glb":
-        from gaitfit.io.gltf import save_glb
+        from gaitfit.export.gltf import save_glb
         return save_glb(out, anim), anim
-    from gaitfit.io.bvh import save_bvh
+    from gaitfit.export.bvh import save_bvh
     return save_bvh(out, anim), anim
 
 
 def _write(out: Path, stream, profiles, labels, fps, export=None):
     suffix = out.suffix.lower()
     if suffix == ".csv":
-        from gaitfit.io.pose_csv import save_pose_csv
+        from gaitfit.export.pose_csv import save_pose_csv
         return save_pose_csv(out, _first(stream))
     if suffix in ANIMATION_SUFFIXES:
         return export_animation(out, list(_first(stream)), profiles[0], fps, export)
@@ -118,7 +118,7 @@ def render_side_by_side(profile_a: RunnerProfile, profile_b: RunnerProfile, log:
 
 def write_bvh(profile: RunnerProfile, log: PulseLog, out_bvh, *, fps: float = DEFAULT_FPS, mode: str = DEFAULT_MODE,
               pin_feet: bool = False, export=None) -> tuple[Path, dict]:
-    """A humanoid BVH (or .glb) of one runner replaying a pulse log (gaitfit.io.humanoid, options `export`)."""
+    """A humanoid BVH (or .glb) of one runner replaying a pulse log (gaitfit.export.humanoid, options `export`)."""
     out = Path(out_bvh)
     if out.suffix.lower() not in ANIMATION_SUFFIXES:
         raise InputError(f"{out}: expected a path ending in one of {ANIMATION_SUFFIXES}")

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from gaitfit.pulses import PulseLog
+from gaitfit.model.pulses import PulseLog
 
 
 def log_events(log: PulseLog) -> list[tuple]:
@@ -59,7 +59,7 @@ class PacedLog:
 
 def simulated_log(profile, *, speed_mps: float = 3.0, duration_s: float = 10.0, seed: int = 0, **kw) -> PulseLog:
     """Pulses of the simulator for a runner profile (constant speed unless schedule= is given)."""
-    from gaitfit.simulate import Runner, SpeedSchedule, simulate_run
+    from gaitfit.sim.simulate import Runner, SpeedSchedule, simulate_run
 
     schedule = kw.pop("schedule", None) or SpeedSchedule.constant(speed_mps)
     runner = Runner(profile.laws, profile.skeleton, profile.profile)

@@ -4,7 +4,7 @@ The population (POPULATION, in the "leg" normalisation of eq 1-4):
 
     sex        female with probability female_share, else male
     height     normal per sex (mean, SD), clipped to [1.45, 2.10] m; segments as
-               gaitfit.simulate.sample_skeleton (3 % SD per segment type), so leg length
+               gaitfit.sim.simulate.sample_skeleton (3 % SD per segment type), so leg length
                follows height with its own scatter
     laws       theta = mean + height_slope * (height - ref) / height_unit + female_shift * F + u,
                u ~ N(0, diag(sd^2)), theta = (log a, b, c1, c0); d1 = 1/2 - c1, d0 = -c0
@@ -12,7 +12,7 @@ The population (POPULATION, in the "leg" normalisation of eq 1-4):
     trials     2-4 distinct speeds from `speeds_mps`, each `duration_s` long; markers with
                `marker_noise_m` SD, event times with `event_noise_s` SD
 
-Pure computation: the files are gaitfit.io.cohort_files.
+Pure computation: the files are gaitfit.intake.cohort_files.
 """
 from __future__ import annotations
 
@@ -65,13 +65,13 @@ class CohortRunner:
     name: str
     sex: str
     height_m: float
-    runner: object          # gaitfit.simulate.Runner (true laws, skeleton, profile)
+    runner: object          # gaitfit.sim.simulate.Runner (true laws, skeleton, profile)
     speeds_mps: tuple
     seed: int
 
 
 def laws_from_terms(terms: dict, normalization: str):
-    from gaitfit.laws import GaitLaws
+    from gaitfit.model.laws import GaitLaws
     values = dict(a=float(np.exp(terms["log_a"])), b=terms["b"], c1=terms["c1"], c0=terms["c0"],
                   d1=0.5 - terms["c1"], d0=-terms["c0"])
     return GaitLaws.from_coefficients(values, normalization=normalization)
@@ -79,7 +79,7 @@ def laws_from_terms(terms: dict, normalization: str):
 
 def draw_runner(index: int, seed: int, population: Population = POPULATION) -> CohortRunner:
     """Runner `index` of the cohort `seed`: the same pair always gives the same runner."""
-    from gaitfit.simulate import Runner, sample_profile, sample_skeleton
+    from gaitfit.sim.simulate import Runner, sample_profile, sample_skeleton
     p = population.params
     rng = np.random.default_rng([seed, index, 15])
     sex = "F" if rng.random() < p["female_share"] else "M"
@@ -105,8 +105,8 @@ def _noisy(events: dict, sd_s: float, rng) -> dict:
 
 def simulate_trials(cr: CohortRunner, population: Population = POPULATION, *, duration_s: float | None = None,
                     marker_rate_hz: float | None = None) -> list:
-    """One gaitfit.simulate.Simulation per speed, with noisy markers and noisy event times."""
-    from gaitfit.simulate import DEFAULT_MARKER_RATE_HZ, SpeedSchedule, simulate_run
+    """One gaitfit.sim.simulate.Simulation per speed, with noisy markers and noisy event times."""
+    from gaitfit.sim.simulate import DEFAULT_MARKER_RATE_HZ, SpeedSchedule, simulate_run
     p = population.params
     out = []
     for k, v in enumerate(cr.speeds_mps):
@@ -121,7 +121,7 @@ def simulate_trials(cr: CohortRunner, population: Population = POPULATION, *, du
 def simulate_trial_events(cr: CohortRunner, population: Population = POPULATION, *,
                           duration_s: float | None = None) -> list[tuple[float, dict]]:
     """(speed, noisy events) per trial: the same events as `simulate_trials`, without markers."""
-    from gaitfit.simulate import SpeedSchedule, simulate_events
+    from gaitfit.sim.simulate import SpeedSchedule, simulate_events
     p = population.params
     return [(v, _noisy(simulate_events(cr.runner, SpeedSchedule.constant(v), duration_s=duration_s or p["duration_s"]),
                        p["event_noise_s"], np.random.default_rng([cr.seed, k, 99])))
@@ -129,7 +129,7 @@ def simulate_trial_events(cr: CohortRunner, population: Population = POPULATION,
 
 
 def runner_truth(cr: CohortRunner) -> dict:
-    from gaitfit.io.simfiles import laws_truth
+    from gaitfit.intake.simfiles import laws_truth
     sk = cr.runner.skeleton
     return {"name": cr.name, "sex": cr.sex, "height_m": cr.height_m, "leg_length_m": float(sk.leg_length_m),
             "skeleton_height_m": float(sk.height_m), "speeds_mps": list(cr.speeds_mps), "laws": laws_truth(cr.runner.laws)}

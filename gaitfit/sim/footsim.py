@@ -49,7 +49,7 @@ from functools import partial
 import numpy as np
 
 from gaitfit.events._forces import FORCE_THRESHOLD_N
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 FOOT_LENGTH_M = 0.24
 HEEL_MARKER = np.array([-0.01, 0.03])      # in the foot frame (x along the sole, y up from it)
@@ -75,7 +75,7 @@ FINE_DT_S = 2.5e-4
 class FootSim:
     tracks: MarkerTracks
     truth: dict               # side -> (strike_s [n], toe_off_s [n])
-    markerset_dict: dict      # a marker-set table for gaitfit.markerset.markerset_from_dict
+    markerset_dict: dict      # a marker-set table for gaitfit.model.markerset.markerset_from_dict
     belt_speed_mps: float
 
 

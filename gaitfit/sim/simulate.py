@@ -2,7 +2,7 @@
 
 The simulated runner is physically consistent: d1 = 1/2 - c1 and d0 = -c0, so that
 2 (t_s + t_f) = T_c. Strikes are at phase n (right) and n + 1/2 (left), toe-offs a
-duty factor t_s / T_c later. Pure computation: writing files is gaitfit.io.simfiles.
+duty factor t_s / T_c later. Pure computation: writing files is gaitfit.intake.simfiles.
 """
 from __future__ import annotations
 
@@ -13,15 +13,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from gaitfit import _jax, defaults  # noqa: F401
-from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.model.angles import PROFILE_JOINTS
 from gaitfit.checks import check_positive
-from gaitfit.laws import BodySize, GaitLaws, check_speed, gait_timing
-from gaitfit.motion import JointProfiles, default_profile, pose_points_3d
-from gaitfit.planting import place_feet, plant_offsets, planted_at, planted_profile
-from gaitfit.pulses import PulseLog
-from gaitfit.skeleton import MODEL_POINTS, PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, Skeleton, \
+from gaitfit.model.laws import BodySize, GaitLaws, check_speed, gait_timing
+from gaitfit.model.motion import JointProfiles, default_profile, pose_points_3d
+from gaitfit.model.planting import place_feet, plant_offsets, planted_at, planted_profile
+from gaitfit.model.pulses import PulseLog
+from gaitfit.model.skeleton import MODEL_POINTS, PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, Skeleton, \
     STANDING_HEIGHT_UNITS, skeleton_from_lengths
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 # A typical recreational runner in the "leg" normalisation (stride ~2.2 m, cadence
 # ~165 steps/min, duty ~0.34 at 3 m/s); each simulated runner is drawn around it.
@@ -80,7 +80,7 @@ def sample_skeleton(rng: np.random.Generator, height_m: float) -> Skeleton:
 
 
 def sample_profile(rng: np.random.Generator, skeleton: Skeleton, *, planted: bool = False) -> JointProfiles:
-    """gaitfit's default joint profile (or, planted, gaitfit.planting's) with 2 degrees (SD) on each of
+    """gaitfit's default joint profile (or, planted, gaitfit.model.planting's) with 2 degrees (SD) on each of
     the first five coefficients."""
     base = planted_profile(skeleton) if planted else default_profile(skeleton)
     jitter = np.zeros(base.angle_coef_rad.shape)
@@ -93,7 +93,7 @@ def sample_profile(rng: np.random.Generator, skeleton: Skeleton, *, planted: boo
 def sample_runner(seed: int, *, planted: bool = False) -> Runner:
     """A personal runner drawn around TYPICAL_RUNNER_LAWS and the paper's proportions.
 
-    planted: start from gaitfit.planting's profile (a stance foot that can stay on the belt,
+    planted: start from gaitfit.model.planting's profile (a stance foot that can stay on the belt,
     for simulate_run(plant_feet=True)) instead of the default profile inside Table 1."""
     rng = np.random.default_rng([seed, 7])
     skeleton = sample_skeleton(rng, rng.uniform(1.60, 1.90))
@@ -171,7 +171,7 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
                  marker_noise_m: float = 0.0, plant_feet: bool = False) -> Simulation:
     """Simulate `duration_s` of treadmill running; deterministic for a seed.
 
-    plant_feet: keep each stance foot on the moving belt (gaitfit.planting; use a runner from
+    plant_feet: keep each stance foot on the moving belt (gaitfit.model.planting; use a runner from
     sample_runner(seed, planted=True)): the leg joints' excursions are scaled per speed so the
     stance sweep matches the belt, the pelvis is shifted for what is left, and the feet are moved
     (rigid legs) to leave and meet the belt as a real runner's (planting.place_feet). At a constant
@@ -245,7 +245,7 @@ PLANT_TAIL_S = 0.5
 
 def _planted_points(runner, schedule, by_speed, duration_s, stance_slowdown, t_m, rate_hz):
     """(points [frame, point, 3], pelvis shift [frame, 2]) of the planted runner at t_m: the stance feet
-    planted (`_plant`) and every foot placed (gaitfit.planting.place_feet) over a run PLANT_TAIL_S longer,
+    planted (`_plant`) and every foot placed (gaitfit.model.planting.place_feet) over a run PLANT_TAIL_S longer,
     so that the contacts the end cuts move as whole ones (the same phase and belt up to the end)."""
     t, v, phase, duty = _phase_grid(runner, schedule, duration_s + PLANT_TAIL_S)
     belt_m = _belt_distance(t, v, phase, duty, stance_slowdown)

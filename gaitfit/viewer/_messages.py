@@ -21,8 +21,8 @@ import math
 
 import numpy as np
 
-from gaitfit.angles import POSE_ANGLES
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.angles import POSE_ANGLES
+from gaitfit.model.skeleton import MODEL_POINTS
 
 PROTOCOL_VERSION = 1
 STOPPED_BELOW_MPS = 0.05          # the same threshold as `gaitfit live`'s status line
@@ -46,7 +46,7 @@ class TimingTable:
     def __init__(self, profile):
         import jax.numpy as jnp
 
-        from gaitfit.laws import gait_timing
+        from gaitfit.model.laws import gait_timing
 
         g = gait_timing(profile.laws, jnp.asarray(_TABLE_SPEEDS_MPS), profile.body, validate=False)
         self.support_s = np.asarray(g.support_time_s, dtype=float)

@@ -16,7 +16,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
-from gaitfit.pulses import PulseLog
+from gaitfit.model.pulses import PulseLog
 from gaitfit.runtime.loop import render_offline, render_realtime
 from gaitfit.runtime.metrics import RunMetrics
 from gaitfit.runtime.model import RuntimeModel
@@ -184,7 +184,7 @@ def open_reader(spec: StreamSpec):
 def stream_live(spec: StreamSpec, emit, stop: threading.Event, reader, first, on_hello) -> str:
     """The treadmill for every client (blocking; run it in a thread). on_hello(text) gets the
     hello message, which each client that joins later is sent first."""
-    from gaitfit.speed import SpeedSettings
+    from gaitfit.model.speed import SpeedSettings
 
     cfg = spec.treadmill
     runtimes = _runtimes(spec, emit, cfg.delta_s_m,

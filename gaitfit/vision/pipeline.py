@@ -137,7 +137,7 @@ def to_marker_tracks(result: VideoTrackResult, calibration=None, depths_m=None):
     depths_m: per marker, its plane's depth behind the calibrated one (landmark sets: the
     far side; see gaitfit.vision.landmarks); default all in the calibrated plane.
     """
-    from gaitfit.tracks import MarkerTracks
+    from gaitfit.model.tracks import MarkerTracks
     from gaitfit.vision.landmarks import pixels_to_planes
     n = result.pixels.shape[0]
     metric = calibration is not None and calibration.plane_h is not None

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from gaitfit.errors import InputError
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 from gaitfit.vision.body import build_capsules, hidden_mask, own_capsules
 from gaitfit.vision.camera import Camera, look_at_side
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.io.atomic import clean_stale_partials, commit_partial, partial_path
+from gaitfit.atomic import clean_stale_partials, commit_partial, partial_path
 
 FOURCC = "MJPG"
 SUFFIX = ".avi"
@@ -96,7 +96,7 @@ class VideoReader:
 class VideoWriter:
     """Write BGR uint8 frames to an MJPG .avi; the file is complete after close().
 
-    Frames go to a temp file in the target folder (gaitfit.io.atomic), renamed over the
+    Frames go to a temp file in the target folder (gaitfit.atomic), renamed over the
     target by close(); leaving the `with` block by an error or Ctrl-C removes it instead,
     so the target name never holds a partial video."""
 

@@ -36,10 +36,10 @@ def test_six_runners_fitted_and_three_corrupt_reported(batch_run):
 
 def test_results_match_the_truth_and_tables_agree(batch_run, other_form_runners):
     from gaitfit.batch import read_table
-    from gaitfit.io.cohort_files import load_population
+    from gaitfit.intake.cohort_files import load_population
     from gaitfit.io.profile_file import load_profile
-    from gaitfit.io.simfiles import laws_from_truth
-    from gaitfit.laws import BodySize, gait_timing
+    from gaitfit.intake.simfiles import laws_from_truth
+    from gaitfit.model.laws import BodySize, gait_timing
     work, manifest, _ = batch_run
     out = work / "out"
     csv_rows = {r["runner"]: r for r in read_table(out / "results.csv")}

@@ -11,7 +11,7 @@ from gaitfit.cli import main
 @pytest.fixture(scope="module")
 def sim_cohort():
     """60 simulated runners, events only (no markers): their durations and body sizes."""
-    from gaitfit.cohort import draw_cohort, simulate_trial_events
+    from gaitfit.sim.cohort import draw_cohort, simulate_trial_events
     from gaitfit.population import trial_durations
     crs = draw_cohort(60, 11)
     return crs, [[trial_durations(e, v) for v, e in simulate_trial_events(c)] for c in crs]
@@ -34,7 +34,7 @@ def _fit(durs, crs, prior_w=None):
 
 
 def test_law_only_fit_recovers_noise_free_laws():
-    from gaitfit.cohort import POPULATION, draw_cohort, simulate_trial_events
+    from gaitfit.sim.cohort import POPULATION, draw_cohort, simulate_trial_events
     from gaitfit.population import laws_to_theta, trial_durations
     exact = POPULATION.with_overrides(event_noise_s=0.0)
     crs = draw_cohort(5, 4, exact)
@@ -48,7 +48,7 @@ def test_law_only_fit_recovers_noise_free_laws():
 
 
 def test_population_model_recovers_the_stated_population(sim_cohort):
-    from gaitfit.cohort import POPULATION
+    from gaitfit.sim.cohort import POPULATION
     from gaitfit.population import fit_population
     model = fit_population(_runner_data(*sim_cohort))
     p = POPULATION.params
@@ -60,7 +60,7 @@ def test_population_model_recovers_the_stated_population(sim_cohort):
 
 
 def test_one_trial_shrinkage_beats_own_fit_and_defaults_beat_the_paper(sim_cohort):
-    from gaitfit.laws import GaitLaws
+    from gaitfit.model.laws import GaitLaws
     from gaitfit.population import leave_one_out, one_trial, prior_weights
     crs, durs = (x[:40] for x in sim_cohort)
     runners = _runner_data(crs, durs)
@@ -74,7 +74,7 @@ def test_one_trial_shrinkage_beats_own_fit_and_defaults_beat_the_paper(sim_cohor
 
 def test_defaults_command_on_batch_results(batch_run, other_form_runners, tmp_path, capsys):
     from gaitfit.io.profile_file import load_profile
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
     work, _, _ = batch_run
     out = tmp_path / "default.json"
     # the batch fitted OTHER_FORM_RUNNERS with another eq 3-4 form: refused, naming the runners of each form
@@ -101,7 +101,7 @@ def test_defaults_command_on_batch_results(batch_run, other_form_runners, tmp_pa
 
 def test_defaults_in_another_form_store_it_by_name(batch_run, tmp_path):
     from gaitfit.io.profile_file import load_profile
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
     from gaitfit.population import PopulationModel
     work, _, _ = batch_run
     paper, other = tmp_path / "paper.json", tmp_path / "other.json"

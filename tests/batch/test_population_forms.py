@@ -1,4 +1,4 @@
-"""The population model and the law-only fits in law forms other than the paper's (gaitfit.laws)."""
+"""The population model and the law-only fits in law forms other than the paper's (gaitfit.model.laws)."""
 from __future__ import annotations
 
 import dataclasses
@@ -15,8 +15,8 @@ K_MEAN, K_SLOPE, K_SD, T0_MEAN, T0_SD = 0.55, 0.03, 0.03, 0.10, 0.005   # suppor
 
 def _inverse_speed_cohort(n, seed, population=None):
     """Cohort runners whose support time is k / V_R + t0 (k with a height trend) and flight the closure."""
-    from gaitfit.cohort import POPULATION, draw_cohort
-    from gaitfit.laws import InverseSpeed, StepClosure
+    from gaitfit.sim.cohort import POPULATION, draw_cohort
+    from gaitfit.model.laws import InverseSpeed, StepClosure
     population = population or POPULATION
     rng = np.random.default_rng(seed)
     out = []
@@ -29,7 +29,7 @@ def _inverse_speed_cohort(n, seed, population=None):
 
 
 def _durations(crs, population=None):
-    from gaitfit.cohort import POPULATION, simulate_trial_events
+    from gaitfit.sim.cohort import POPULATION, simulate_trial_events
     from gaitfit.population import trial_durations
     return [[trial_durations(e, v) for v, e in simulate_trial_events(c, population or POPULATION)] for c in crs]
 
@@ -45,7 +45,7 @@ def inverse_cohort():
 
 
 def test_design_read_off_the_forms_is_the_papers_algebra():
-    from gaitfit.laws import LAW_FORMS
+    from gaitfit.model.laws import LAW_FORMS
     from gaitfit.population._design import affine_design
     v_r, tc, ts = np.array([2.5, 3.7, 5.1]), np.array([0.71, 0.66, 0.60]), np.array([0.25, 0.21, 0.18])
     X, g0 = affine_design("stride", LAW_FORMS["power"], v_r, tc, ts)           # log a + b log V_R
@@ -104,7 +104,7 @@ def test_model_file_round_trip_and_older_files():
 
 
 def test_law_only_fit_takes_the_forms():
-    from gaitfit.cohort import POPULATION
+    from gaitfit.sim.cohort import POPULATION
     from gaitfit.population import fit_laws_batch, laws_to_theta, prior_theta, stack_law_data
     exact = POPULATION.with_overrides(event_noise_s=0.0)
     crs = _inverse_speed_cohort(5, 4, exact)
@@ -138,7 +138,7 @@ def test_the_defaults_forms_are_the_runners_or_named():
 
 
 def test_stacked_blocks_in_froude_units_match_the_hand_written_design():
-    from gaitfit.laws import GRAVITY_MPS2
+    from gaitfit.model.laws import GRAVITY_MPS2
     from gaitfit.population import RunnerData
     from gaitfit.population._design import stack_blocks
     r = RunnerData("r", 1.8, 0.95, "M", np.array([3.0, 4.0]), np.array([0.70, 0.62]), np.array([0.25, 0.21]),

@@ -14,7 +14,7 @@ from pathlib import Path
 import cv2
 import pytest
 
-from gaitfit.io.atomic import PARTIAL_TAG
+from gaitfit.atomic import PARTIAL_TAG
 
 RBDS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "rbds" / "RBDS0041runT252.txt"
 DELAYS_S = (0.0, 0.05, 0.15, 0.4, 1.0)   # after the first temp file appears

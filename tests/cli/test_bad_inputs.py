@@ -14,7 +14,7 @@ import pytest
 
 from gaitfit.cli import main
 from gaitfit.io.profile_file import profile_to_dict
-from gaitfit.profile import paper_default_profile
+from gaitfit.model.profile import paper_default_profile
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "rbds"
 RBDS = next((p for p in (Path("data/rbds"), SHARED) if (p / "RBDS0041runT252.txt").exists()), SHARED)
@@ -30,7 +30,7 @@ def run_cli(argv, capsys):
     return code, cap.out, cap.err
 
 
-# profiles with the law forms that landed after the issue (gaitfit.laws: InverseSpeed, StepClosure, the
+# profiles with the law forms that landed after the issue (gaitfit.model.laws: InverseSpeed, StepClosure, the
 # saturating eq 1): each form's outputs are checked over the profile's speeds (2-6 m/s without fitted trials)
 FORM_PROFILES = {
     # support = leg x (k / V_R + t0) falls below 0 as the speed rises
@@ -92,7 +92,7 @@ def video(w):
 @pytest.fixture(scope="module")
 def one_foot_nan(tmp_path_factory):
     """The real running trial with the left foot's markers deleted, as TRC."""
-    from gaitfit.io.markers import load_markers, load_markerset
+    from gaitfit.intake.markers import load_markers, load_markerset
     from gaitfit.io.trc import save_trc
     tracks = load_markers(RBDS / "RBDS0041runT252.txt")
     ms = load_markerset("rbds")

@@ -79,12 +79,12 @@ def test_the_lab_config_on_the_same_runner_passes_the_checks(tmp_path, capsys):
 
 def _check_planted(path):
     """The config's stance term: the fitted profile, replayed from constant-speed pulses without
-    pinning, slides its stance foot's contact point (gaitfit.contact) under 2 cm per stance at each
+    pinning, slides its stance foot's contact point (gaitfit.model.contact) under 2 cm per stance at each
     fitted speed (1.5 cm is the target on the whole trials, bench/bench_sliding.py; this sample's fit
     slides at most 0.63 / 1.26 / 1.49 cm; without the term 3.84 / 3.37 / 2.71 cm)."""
     import numpy as np
     from gaitfit.io.profile_file import load_profile
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.pulses import PulseLog
     from gaitfit.runtime.render import replay_frames
     profile = load_profile(path)
     for v in (2.5, 3.5, 4.5):
@@ -101,8 +101,8 @@ def _check_stride_gearing(path):
     """The fitted speed slope is geared by eq 1 of the profile's own laws and skeleton (as the fit's
     residuals were): dv(v) = (L_c(v) - L_c(v_ref)) / L_c(v_ref) * v_ref by gait_timing."""
     from gaitfit.io.profile_file import load_profile
-    from gaitfit.laws import gait_timing
-    from gaitfit.motion import speed_offset_mps
+    from gaitfit.model.laws import gait_timing
+    from gaitfit.model.motion import speed_offset_mps
     p = load_profile(path)
     assert json.loads(path.read_text())["profile"]["speed_slope"]["gearing"] == "stride_length"
     v_ref = float(p.speed_slope.reference_speed_mps)

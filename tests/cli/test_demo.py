@@ -6,8 +6,8 @@ import cv2
 from gaitfit.cli import main
 from gaitfit.commands.demo import REPLAY_DURATION_S, REPLAY_FPS
 from gaitfit.io.profile_file import load_profile
-from gaitfit.laws import GaitLaws, gait_timing
-from gaitfit.simulate import sample_runner
+from gaitfit.model.laws import GaitLaws, gait_timing
+from gaitfit.sim.simulate import sample_runner
 
 
 def test_demo_runs_the_whole_path(tmp_path, capsys):

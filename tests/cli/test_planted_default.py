@@ -1,15 +1,15 @@
-"""The default runner (gaitfit.profile.paper_default_profile: the paper's laws, gaitfit.planted_default's
+"""The default runner (gaitfit.model.profile.paper_default_profile: the paper's laws, gaitfit.model.planted_default's
 profile) replayed through the runtime from constant-speed pulses, as `gaitfit replay` draws it without a
-fitted profile: its stance foot stays on the belt (the contact point, gaitfit.contact, judged per stance
+fitted profile: its stance foot stays on the belt (the contact point, gaitfit.model.contact, judged per stance
 as bench/bench_sliding.py does) and its swing foot clears the belt. The Table 1 profile it replaces slides."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from gaitfit.planting import CLEAR_AWAY_S, SWING_CLEARANCE_M
-from gaitfit.profile import DEFAULT_HEIGHT_M, paper_default_profile
-from gaitfit.pulses import PulseLog
+from gaitfit.model.planting import CLEAR_AWAY_S, SWING_CLEARANCE_M
+from gaitfit.model.profile import DEFAULT_HEIGHT_M, paper_default_profile
+from gaitfit.model.pulses import PulseLog
 from gaitfit.runtime.model import RuntimeModel
 from gaitfit.runtime.pipeline import _HEEL, _TOE
 from gaitfit.runtime.render import replay_frames
@@ -85,9 +85,9 @@ def test_retime_to_the_papers_duty_moves_the_toe_off_without_folding_the_phase()
     through mid-swing, e = 0.24): the retimed leg at 0.15 is the planted leg at 0.345, at 0 (the strike) the
     planted leg at 0, and each joint keeps its number of peaks over the stride (a folded warp adds peaks:
     3, 3 and 4 instead of 2). 12 harmonics, so that projecting the warped series back loses little."""
-    from gaitfit.motion import pose_angles
-    from gaitfit.planting import DESIGN_DUTY_FACTOR, planted_profile, retime
-    from gaitfit.skeleton import skeleton_from_height
+    from gaitfit.model.motion import pose_angles
+    from gaitfit.model.planting import DESIGN_DUTY_FACTOR, planted_profile, retime
+    from gaitfit.model.skeleton import skeleton_from_height
     prof = planted_profile(skeleton_from_height(DEFAULT_HEIGHT_M), n_harmonics=12)
     timed = retime(prof, 0.15)
     for at, was in ((0.15, DESIGN_DUTY_FACTOR), (0.0, 0.0)):

@@ -9,7 +9,7 @@ import pytest
 
 from gaitfit.cli import main
 from gaitfit.io.markers_csv import load_markers_csv
-from gaitfit.io.simfiles import load_events_csv
+from gaitfit.intake.simfiles import load_events_csv
 
 SPEED = 3.0
 
@@ -76,7 +76,7 @@ PHYSICAL_CASES = [(1, 3.0), (4, 3.0), (10, 3.0), (11, 3.0), (17, 3.0), (18, 3.0)
 @pytest.fixture(scope="module", params=PHYSICAL_CASES, ids=lambda c: f"seed{c[0]}-{c[1]:g}mps")
 def clean_run(request):
     """A noise-free planted run at 1 kHz (velocities by differences are then close to the true ones)."""
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     seed, speed = request.param
     sim = simulate_run(sample_runner(seed, planted=True), SpeedSchedule.constant(speed), duration_s=2.5, seed=seed,
                        plant_feet=True, marker_rate_hz=1000.0)
@@ -91,7 +91,7 @@ def test_the_toe_leaves_the_belt_as_a_real_toe(clean_run):
     """At each true toe-off followed by a flight the toe tip is rising at 0.2-0.5 m/s (the real toe: 0.2 at the
     force's toe-off, 0.29 10-20 ms later, by the same estimate; before this, drawn toes left at up to 1.8 m/s
     or sank back 4 mm), and it stays above the belt for 30 ms."""
-    from gaitfit.planting import LIFT_OFF_VY_MPS
+    from gaitfit.model.planting import LIFT_OFF_VY_MPS
     sim, _ = clean_run
     t = sim.markers.times_s
     strikes = np.concatenate([ev["strike_s"] for ev in sim.events.values()])
@@ -109,7 +109,7 @@ def test_the_landing_foot_slows_into_the_strike_and_never_moves_with_the_belt_be
     than 0.43 belt speeds (the real heel: 0.38-0.95 in the last 20 ms by the 5-point estimate), and the
     landing point comes down onto the belt from above (before this, drawn feet reached belt speed 10-48 ms
     early, or dipped 2 cm through the belt and rose onto it)."""
-    from gaitfit.planting import LANDING_VX_BELT
+    from gaitfit.model.planting import LANDING_VX_BELT
     sim, speed = clean_run
     t = sim.markers.times_s
     for foot, ev in sim.events.items():
@@ -149,8 +149,8 @@ def test_the_demo_stride_figure_keeps_the_stance_foot_on_the_belt():
     """stride.png (the demo's first figure) draws the planted runner: in every frame of a stance the lower of
     the stance foot's heel and toe is within 1 cm of the belt (the Table 1 runner's was 15 cm above it)."""
     from gaitfit.commands.demo import DEMO_SEED, DEMO_SPEEDS_MPS, stride_frames
-    from gaitfit.laws import gait_timing
-    from gaitfit.skeleton import MODEL_POINTS
+    from gaitfit.model.laws import gait_timing
+    from gaitfit.model.skeleton import MODEL_POINTS
     frames, runner = stride_frames(DEMO_SEED, DEMO_SPEEDS_MPS[1])
     duty = float(gait_timing(runner.laws, DEMO_SPEEDS_MPS[1], runner.body).duty_factor)
     low = {f: np.fmin(frames[:, MODEL_POINTS.index(f"{f}.heel"), 1], frames[:, MODEL_POINTS.index(f"{f}.toe"), 1])

@@ -75,7 +75,7 @@ def test_laws_figure_shows_intervals_and_says_what_is_not_determined(profile):
 
 def test_stride_figure_names_left_and_right(tmp_path):
     from gaitfit.plots.stick import save_stride_figure
-    from gaitfit.skeleton import MODEL_POINTS
+    from gaitfit.model.skeleton import MODEL_POINTS
     captured = {}
     orig = plt.close
 

@@ -9,7 +9,7 @@ import pytest
 from gaitfit.cli import main
 from gaitfit.io.markers_csv import load_markers_csv
 from gaitfit.io.pulselog import load_pulse_log
-from gaitfit.io.simfiles import load_events_csv, load_truth
+from gaitfit.intake.simfiles import load_events_csv, load_truth
 
 
 @pytest.fixture(scope="module")

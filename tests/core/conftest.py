@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from gaitfit.laws import GaitLaws, gait_timing
+from gaitfit.model.laws import GaitLaws, gait_timing
 
 RUNTIME_SPEEDS_MPS = (1.5, 2.5, 3.7, 5.2, 8.0)
 
@@ -12,7 +12,7 @@ RUNTIME_SPEEDS_MPS = (1.5, 2.5, 3.7, 5.2, 8.0)
 def runtime_timing_as_core():
     """check(profile, normalization): the runtime's eq 1-4 equal the core's at RUNTIME_SPEEDS_MPS
     (the profile's laws taken to `normalization`); returns the runtime model."""
-    from gaitfit.profile import RunnerProfile
+    from gaitfit.model.profile import RunnerProfile
     from gaitfit.runtime.model import RuntimeModel
 
     def check(p, normalization):

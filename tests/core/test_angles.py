@@ -2,11 +2,11 @@
 import pytest
 from hypothesis import given, strategies as st
 
-from gaitfit.angles import PAPER_MAPPING, from_paper_deg, range_excess_deg, table1_range_deg, to_paper_deg
+from gaitfit.model.angles import PAPER_MAPPING, from_paper_deg, range_excess_deg, table1_range_deg, to_paper_deg
 
 
 def test_table1_running_ranges_in_gaitfit_convention():
-    # By hand from the mapping in gaitfit.angles: paper hip 315..180 -> flexion 135..0, etc.
+    # By hand from the mapping in gaitfit.model.angles: paper hip 315..180 -> flexion 135..0, etc.
     assert table1_range_deg("hip") == (0.0, 135.0)
     assert table1_range_deg("knee") == (30.0, 135.0)
     assert table1_range_deg("ankle") == (0.0, 45.0)

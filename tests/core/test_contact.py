@@ -5,14 +5,14 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from gaitfit.contact import carry_heel, contact_point_slide_m, contact_points_m, heel_down, heel_sole_offset
+from gaitfit.model.contact import carry_heel, contact_point_slide_m, contact_points_m, heel_down, heel_sole_offset
 
 
 @pytest.fixture(scope="module")
 def contacts_2p5(data_dir):
     from gaitfit.fit._data import contacts, trial_data
-    from gaitfit.io.markers import load_markers
-    from gaitfit.io.trials import load_trial
+    from gaitfit.intake.markers import load_markers
+    from gaitfit.intake.trials import load_trial
     d0 = data_dir / "rbds_sample"
     trial, _ = load_trial(f"{d0 / 'RBDS0041runT252.txt'},forces={d0 / 'RBDS0041runT252forces.txt'}",
                        static=load_markers(d0 / "RBDS0041static.txt"))

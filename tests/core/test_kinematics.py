@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from gaitfit.dh import dh_points, dh_transform
-from gaitfit.skeleton import MODEL_POINTS, PAPER_LENGTHS, SEGMENTS, planar_points, skeleton_from_height, \
+from gaitfit.model.dh import dh_points, dh_transform
+from gaitfit.model.skeleton import MODEL_POINTS, PAPER_LENGTHS, SEGMENTS, planar_points, skeleton_from_height, \
     skeleton_from_lengths
 
 SK = skeleton_from_height(1.75)

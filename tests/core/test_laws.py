@@ -5,7 +5,7 @@ import jax
 import jax.numpy as jnp
 import pytest
 
-from gaitfit.laws import BodySize, GaitLaws, LinearInCycle, PowerLaw, gait_timing, relative_speed
+from gaitfit.model.laws import BodySize, GaitLaws, LinearInCycle, PowerLaw, gait_timing, relative_speed
 
 BODY = BodySize(leg_length_m=0.9, height_m=1.8)
 
@@ -79,7 +79,7 @@ def test_vmap_over_runners_matches_loop():
 import numpy as np  # noqa: E402
 from hypothesis import given, settings, strategies as st  # noqa: E402
 
-from gaitfit.laws import LAW_FORMS, MAX_SPEED_MPS, SaturatingPowerLaw, AbstractStrideLaw  # noqa: E402
+from gaitfit.model.laws import LAW_FORMS, MAX_SPEED_MPS, SaturatingPowerLaw, AbstractStrideLaw  # noqa: E402
 
 
 @settings(max_examples=60, deadline=None)

@@ -4,12 +4,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from gaitfit.angles import POSE_ANGLES, table1_range_deg
-from gaitfit.keyframes import keyframe_at, keyframes_from_pulses, keyframes_per_stride_delta_s, lt_interpolate
-from gaitfit.laws import LAW_COEFFICIENTS, BodySize, GaitLaws, gait_timing
-from gaitfit.motion import default_profile, foot_contact, fourier_basis, phase_from_distance, \
+from gaitfit.model.angles import POSE_ANGLES, table1_range_deg
+from gaitfit.model.keyframes import keyframe_at, keyframes_from_pulses, keyframes_per_stride_delta_s, lt_interpolate
+from gaitfit.model.laws import LAW_COEFFICIENTS, BodySize, GaitLaws, gait_timing
+from gaitfit.model.motion import default_profile, foot_contact, fourier_basis, phase_from_distance, \
     phase_from_pulses, pose_angles, pose_points_2d, series_from_peaks
-from gaitfit.skeleton import MODEL_POINTS, skeleton_from_height
+from gaitfit.model.skeleton import MODEL_POINTS, skeleton_from_height
 
 SK = skeleton_from_height(1.75)
 PROFILE = default_profile(SK)
@@ -114,7 +114,7 @@ def test_event_times_gradient_matches_finite_differences():
 
 
 def test_pose_vmaps_over_runners():
-    from gaitfit.simulate import sample_runner
+    from gaitfit.sim.simulate import sample_runner
     runners = [sample_runner(s) for s in (1, 2, 3)]
     sks = jax.tree.map(lambda *x: jnp.stack(x), *[r.skeleton for r in runners])
     prs = jax.tree.map(lambda *x: jnp.stack(x), *[r.profile for r in runners])
@@ -126,7 +126,7 @@ def test_pose_vmaps_over_runners():
 def test_fourier_series_jvp_equals_autodiff_of_the_basis_product():
     import jax
 
-    from gaitfit.motion import fourier_basis, fourier_series
+    from gaitfit.model.motion import fourier_basis, fourier_series
     rng = np.random.default_rng(7)
     phase, coef = jnp.asarray(rng.uniform(-1, 3, 40)), jnp.asarray(rng.standard_normal((6, 9)))
     plain = lambda ph, c: fourier_basis(ph, 4) @ c.T
@@ -146,8 +146,8 @@ def test_stride_geared_speed_offset_by_hand():
     """dv(v) = (L_c(v) - L_c(v_ref)) / L_c(v_ref) * v_ref: with L_c = 2 sqrt(v) (SI) and v_ref = 1,
     dv(4) = (4 - 2) / 2 * 1 = 1 (the speed-geared offset is 3); with b = 1 both gearings agree;
     outside the slope's range the stride is taken at the nearest end."""
-    from gaitfit.laws import GaitLaws, PowerLaw
-    from gaitfit.motion import JointProfiles, SpeedSlope, StrideGearing, speed_offset_mps
+    from gaitfit.model.laws import GaitLaws, PowerLaw
+    from gaitfit.model.motion import JointProfiles, SpeedSlope, StrideGearing, speed_offset_mps
     zero = JointProfiles(jnp.zeros_like(PROFILE.angle_coef_rad), jnp.zeros_like(PROFILE.root_coef_m))
     sqrt_law = StrideGearing(GaitLaws(PowerLaw(2.0, 0.5), normalization="si"), BODY)
     geared = SpeedSlope(zero, 1.0, gearing=sqrt_law)

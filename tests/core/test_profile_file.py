@@ -6,9 +6,9 @@ import pytest
 
 from gaitfit.errors import InputError
 from gaitfit.io.profile_file import FORMAT_VERSION, load_profile, profile_to_dict, save_profile
-from gaitfit.profile import paper_default_profile
-from gaitfit.simulate import sample_runner
-from gaitfit.profile import RunnerProfile
+from gaitfit.model.profile import paper_default_profile
+from gaitfit.sim.simulate import sample_runner
+from gaitfit.model.profile import RunnerProfile
 
 
 def test_round_trip_is_exact(tmp_path):
@@ -52,7 +52,7 @@ def test_invalid_json_names_the_line(tmp_path):
 def test_version_1_profiles_are_read_as_the_paper_forms(data_dir):
     """A profile written by gaitfit before law forms existed (flat a, b, c1, c0, d1, d0)."""
     from pathlib import Path
-    from gaitfit.laws import LinearInCycle, PowerLaw
+    from gaitfit.model.laws import LinearInCycle, PowerLaw
     path = Path(__file__).parent / "data" / "profile_v1.json"
     old = json.loads(path.read_text())
     assert old["format_version"] == 1
@@ -67,7 +67,7 @@ def test_version_1_profiles_are_read_as_the_paper_forms(data_dir):
 
 
 def test_a_non_paper_form_round_trips_by_name(tmp_path):
-    from gaitfit.laws import GaitLaws, SaturatingPowerLaw
+    from gaitfit.model.laws import GaitLaws, SaturatingPowerLaw
     r = sample_runner(4)
     laws = GaitLaws(SaturatingPowerLaw(1.3, 0.9, 6.0), r.laws.support, r.laws.flight, normalization="si")
     save_profile(tmp_path / "p.json", RunnerProfile(laws, r.skeleton, r.profile))
@@ -80,7 +80,7 @@ def test_a_non_paper_form_round_trips_by_name(tmp_path):
 
 def _with_slope():
     import dataclasses
-    from gaitfit.motion import JointProfiles, SpeedSlope
+    from gaitfit.model.motion import JointProfiles, SpeedSlope
     r = sample_runner(4)
     c = r.profile.angle_coef_rad.shape[1]
     rng = np.random.default_rng(0)
@@ -134,7 +134,7 @@ def test_stride_geared_slope_round_trips_and_older_files_read_as_geared_by_speed
     """A slope geared by eq 1's stride length is stored by name and geared by the file's own laws
     and skeleton on load; a version-2 file (no "gearing") is geared by speed, as it was written."""
     import dataclasses
-    from gaitfit.motion import StrideGearing, speed_offset_mps
+    from gaitfit.model.motion import StrideGearing, speed_offset_mps
     p = _with_slope()
     p = dataclasses.replace(p, speed_slope=dataclasses.replace(p.speed_slope, gearing=StrideGearing(p.laws, p.body)))
     d = profile_to_dict(p)

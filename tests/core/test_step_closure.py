@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from gaitfit.errors import InputError
-from gaitfit.laws import (LAW_FORMS, NORMALIZATIONS, BodySize, GaitLaws, InverseSpeed, LinearInCycle, PowerLaw,
+from gaitfit.model.laws import (LAW_FORMS, NORMALIZATIONS, BodySize, GaitLaws, InverseSpeed, LinearInCycle, PowerLaw,
                           StepClosure, gait_timing)
-from gaitfit.profile import RunnerProfile
-from gaitfit.simulate import sample_runner
+from gaitfit.model.profile import RunnerProfile
+from gaitfit.sim.simulate import sample_runner
 
 BODY = BodySize(0.9, 1.75)
 SPEEDS = np.array([2.5, 3.5, 4.5])

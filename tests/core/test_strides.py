@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from gaitfit.errors import InputError
-from gaitfit.strides import GaitStrides
+from gaitfit.model.strides import GaitStrides
 
 # R on 0.00-0.25, L on 0.36-0.60, R on 0.72-0.98, L on 1.08-1.31, R on 1.44 (toe-off not found)
 EVENTS = {"R": {"strike_s": [0.0, 0.72, 1.44], "toe_off_s": [0.25, 0.98, np.nan]},

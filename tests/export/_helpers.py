@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from gaitfit.angles import POSE_ANGLES
+from gaitfit.model.angles import POSE_ANGLES
 
 FPS = 30.0
 DURATION_S = 2.5
@@ -43,7 +43,7 @@ def _wrap(a):
 
 def sagittal_angles(p: dict) -> np.ndarray:
     """[frame, POSE_ANGLES] from joint positions p[name] -> [frame, 3] (Mixamo names, export axes):
-    the planar chain's relations (gaitfit.skeleton) read backwards, by hand."""
+    the planar chain's relations (gaitfit.model.skeleton) read backwards, by hand."""
     trunk = _ang(p["Neck"] - p["Hips"])
     out = {"trunk_lean": np.pi / 2 - trunk}
     for s, S in (("r", "Right"), ("l", "Left")):

@@ -8,15 +8,15 @@ from ._helpers import DURATION_S, SPEED_MPS, runtime_frames
 
 @pytest.fixture(scope="session")
 def runner():
-    from gaitfit.profile import RunnerProfile
-    from gaitfit.simulate import sample_runner
+    from gaitfit.model.profile import RunnerProfile
+    from gaitfit.sim.simulate import sample_runner
     r = sample_runner(3)
     return RunnerProfile(r.laws, r.skeleton, r.profile, name="simulated runner 3")
 
 
 @pytest.fixture(scope="session")
 def pulse_log(runner):
-    from gaitfit.simulate import Runner, SpeedSchedule, simulate_run
+    from gaitfit.sim.simulate import Runner, SpeedSchedule, simulate_run
     sim = simulate_run(Runner(runner.laws, runner.skeleton, runner.profile), SpeedSchedule.constant(SPEED_MPS),
                        duration_s=DURATION_S, seed=0, marker_rate_hz=10.0)
     return sim.pulses

@@ -105,7 +105,7 @@ def test_bone_lengths_constant_and_the_runners(blender, runner):
 def test_stance_feet_reach_the_floor(blender, frames):
     """Single support: the stance foot's lowest point within 5 mm of the floor. Double support (only
     at the first frame here: before the speed is known the runtime's duty factor is 1): the lower foot."""
-    from gaitfit.io.floor import lowest_foot_points_m
+    from gaitfit.export.floor import lowest_foot_points_m
     measured, _, _ = blender
     raw = lowest_foot_points_m(frames)
     contact = np.array([f.contact for f in frames])

@@ -13,11 +13,11 @@ from bvh import Bvh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gaitfit.io.bvh import euler_channels_deg, format_bvh
-from gaitfit.io.floor import floor_shift_m
-from gaitfit.io.humanoid import HumanoidOptions, pose_humanoid
+from gaitfit.export.bvh import euler_channels_deg, format_bvh
+from gaitfit.export.floor import floor_shift_m
+from gaitfit.export.humanoid import HumanoidOptions, pose_humanoid
 from gaitfit.runtime.model import RuntimeModel
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.skeleton import MODEL_POINTS
 
 from ._helpers import FPS
 
@@ -128,7 +128,7 @@ def test_floor_shift_by_hand():
 
 
 def test_floor_shift_puts_every_stance_foot_on_the_floor(frames):
-    from gaitfit.io.floor import lowest_foot_points_m
+    from gaitfit.export.floor import lowest_foot_points_m
     low, shift = lowest_foot_points_m(frames), floor_shift_m(frames)
     contact = np.array([f.contact for f in frames])
     on_floor = np.where(contact, low + shift[:, None], np.inf).min(axis=1)

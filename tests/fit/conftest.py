@@ -10,7 +10,7 @@ DURATION_S = 4.0
 
 def noisy_trial(runner, speed_mps, seed, *, duration_s=DURATION_S, noise_m=0.002, pulses=False):
     from gaitfit.fit import Trial
-    from gaitfit.simulate import SpeedSchedule, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, simulate_run
     sim = simulate_run(runner, SpeedSchedule.constant(speed_mps), duration_s=duration_s, seed=seed,
                        marker_noise_m=noise_m)
     rng = np.random.default_rng([seed, 99])
@@ -24,7 +24,7 @@ def noisy_trial(runner, speed_mps, seed, *, duration_s=DURATION_S, noise_m=0.002
 @pytest.fixture(scope="session")
 def two_speed_fit():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import sample_runner
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(5)
     trials = [noisy_trial(runner, v, seed=10 + i, pulses=(i == 1))[0] for i, v in enumerate((2.5, 4.0))]
     return runner, fit(trials, FitSettings(outer_iterations=2)), trials
@@ -33,7 +33,7 @@ def two_speed_fit():
 @pytest.fixture(scope="session")
 def one_speed_fit():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import sample_runner
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(6)
     trial, sim = noisy_trial(runner, 3.0, seed=3)
     return runner, fit([trial], FitSettings(outer_iterations=2)), sim

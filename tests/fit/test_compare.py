@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from gaitfit.fit._compare import convert_laws, information_criteria
-from gaitfit.laws import NORMALIZATIONS, BodySize, GaitLaws, gait_timing
+from gaitfit.model.laws import NORMALIZATIONS, BodySize, GaitLaws, gait_timing
 
 
 @pytest.mark.parametrize("target", NORMALIZATIONS)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from jaxtyping import Array, Float
 
-from gaitfit.laws import AbstractStrideLaw, gait_timing
+from gaitfit.model.laws import AbstractStrideLaw, gait_timing
 
 from .conftest import noisy_trial
 
@@ -38,7 +38,7 @@ class LinearStride(AbstractStrideLaw):
 @pytest.fixture(scope="module")
 def toy_fit():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import sample_runner
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(8)
     trials = [noisy_trial(runner, v, seed=40 + i, duration_s=3.0)[0] for i, v in enumerate((2.5, 4.5))]
     return runner, fit(trials, FitSettings(law_form="toy_linear", outer_iterations=1)), trials

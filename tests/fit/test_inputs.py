@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from gaitfit.io.trials import TRIAL_KEYS, parse_trial
+from gaitfit.intake.trials import TRIAL_KEYS, parse_trial
 from gaitfit.errors import InputError
 from gaitfit.fit import FitSettings, Trial, settings_from_dict, trial_data
 
@@ -26,7 +26,7 @@ def test_trial_needs_one_belt_source():
 
 
 def test_too_few_events_is_an_input_error():
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     sim = simulate_run(sample_runner(1), SpeedSchedule.constant(3.0), duration_s=1.0, seed=1)
     ev = {"R": {"strike_s": np.array([0.1]), "toe_off_s": np.array([0.3])}, "L": {}}
     with pytest.raises(InputError, match="foot strikes"):

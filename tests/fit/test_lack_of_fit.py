@@ -4,7 +4,7 @@ import pytest
 
 from gaitfit.fit import Trial
 from gaitfit.fit._lack_of_fit import power_law_lack_of_fit, stride_form_by_lack_of_fit
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 
 def _trial(speed_mps, cycle_s, *, sd_s=0.006, duration_s=30.0, seed=0):

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitfit.laws import LAW_COEFFICIENTS, gait_timing
+from gaitfit.model.laws import LAW_COEFFICIENTS, gait_timing
 
 
 def test_two_speeds_converge_and_recover_laws(two_speed_fit):
@@ -34,7 +34,7 @@ def test_segment_lengths_within_2_mm(two_speed_fit):
 
 
 def test_joint_angles_within_1_degree(two_speed_fit):
-    from gaitfit.motion import pose_angles
+    from gaitfit.model.motion import pose_angles
     runner, res, _ = two_speed_fit
     phase = np.linspace(0, 1, 100, endpoint=False)
     d = np.rad2deg(np.asarray(pose_angles(res.profile, phase)) - np.asarray(pose_angles(runner.profile, phase)))

@@ -6,7 +6,7 @@ import numpy as np
 from gaitfit.fit import FitSettings, Trial, trial_data
 from gaitfit.fit._params import FitParams, law_vector, lengths_from_skeleton
 from gaitfit.fit._problem import build_problem
-from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
 
 def _true_params(runner, start, phi0):

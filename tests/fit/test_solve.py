@@ -33,7 +33,7 @@ def test_whitening_survives_a_zero_column():
 @pytest.fixture(scope="module")
 def both_solvers():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import sample_runner
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(7)
     trials = [noisy_trial(runner, v, seed=20 + i, duration_s=3.0)[0] for i, v in enumerate((2.5, 4.0))]
     s = FitSettings(outer_iterations=2, drift_per_s=1.0, trial_cadence_sd=0.05)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from gaitfit.fit._lack_of_fit import TimingLackOfFit, timing_form_by_lack_of_fit
-from gaitfit.laws import InverseSpeed, StepClosure, gait_timing
+from gaitfit.model.laws import InverseSpeed, StepClosure, gait_timing
 
 from .conftest import noisy_trial
 from .test_timing_forms import SHARED_CYCLES_S, SPEEDS, SUPPORT_TRUTH, _trial
@@ -13,7 +13,7 @@ from .test_timing_forms import SHARED_CYCLES_S, SPEEDS, SUPPORT_TRUTH, _trial
 @pytest.fixture(scope="module")
 def closure_fit():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import Runner, sample_runner
+    from gaitfit.sim.simulate import Runner, sample_runner
     r = sample_runner(11)     # the simulator's flight is T_c / 2 - t_s: the closure is its truth
     runner = Runner(r.laws.replace(support=SUPPORT_TRUTH, flight=StepClosure()), r.skeleton, r.profile)
     sims = [noisy_trial(runner, v, seed=80 + i, duration_s=5.0) for i, v in enumerate(SPEEDS)]

@@ -10,8 +10,8 @@ from gaitfit.errors import InputError
 from gaitfit.fit import FitSettings
 from gaitfit.fit._data import stance_intervals, stance_points
 from gaitfit.fit._terms import STANCE_POINTS, TRIAL_TERMS, StanceTerm, start_terms
-from gaitfit.laws import BodySize, GaitLaws, PowerLaw
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.laws import BodySize, GaitLaws, PowerLaw
+from gaitfit.model.skeleton import MODEL_POINTS
 
 BELT_MPS = 3.0
 DT_S = 0.02

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from jaxtyping import Array, Float
 
-from gaitfit.laws import LAW_FORMS, AbstractStrideLaw, gait_timing
+from gaitfit.model.laws import LAW_FORMS, AbstractStrideLaw, gait_timing
 
 SPEED_MPS = 3.0
 SHORT = 0.97            # eq 1 of the fit: this fraction of the simulated runner's stride length
@@ -19,7 +19,7 @@ SHORT = 0.97            # eq 1 of the fit: this fraction of the simulated runner
 def _midstance_creep_mps(profile) -> float:
     """Median over stances of the toe's belt-frame velocity in the middle third of each replayed
     stance (the foot flat: the landing and the push-off left out), m/s."""
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.pulses import PulseLog
     from gaitfit.runtime.pipeline import _TOE
     from gaitfit.runtime.render import replay_frames
     n = int(4.0 * SPEED_MPS / 0.01)
@@ -70,10 +70,10 @@ def held_fit():
 def _held_fit():
     from gaitfit.fit import FitSettings, Trial, fit
     from gaitfit.fit._profile import result_to_profile
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     runner = sample_runner(2, planted=True)
     true_m = float(gait_timing(runner.laws, SPEED_MPS, runner.body).stride_length_m)
-    form = _held_stride_form(SHORT * true_m)      # defining the class registers it in gaitfit.laws.LAW_FORMS
+    form = _held_stride_form(SHORT * true_m)      # defining the class registers it in gaitfit.model.laws.LAW_FORMS
     sim = simulate_run(runner, SpeedSchedule.constant(SPEED_MPS), duration_s=3.0, seed=2, marker_noise_m=0.002,
                        plant_feet=True)
     trial = Trial(sim.markers.sagittal(), sim.events, belt_speed_mps=SPEED_MPS, name="planted")

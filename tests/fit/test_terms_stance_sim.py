@@ -1,5 +1,5 @@
 """The stance term on a simulated runner whose stance feet stay on the belt: the fitted profile,
-replayed from pulses without pinning, slides its stance foot's contact point (gaitfit.contact) less
+replayed from pulses without pinning, slides its stance foot's contact point (gaitfit.model.contact) less
 with the term than without."""
 import dataclasses
 
@@ -10,7 +10,7 @@ SPEED_MPS = 3.0
 
 
 def _slide_m(profile) -> float:
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.pulses import PulseLog
     from gaitfit.runtime.render import replay_frames
     n = int(4.0 * SPEED_MPS / 0.01)
     log = PulseLog(np.arange(n), np.arange(n) * 0.01 / SPEED_MPS, 0.01, source="constant")
@@ -24,7 +24,7 @@ def _slide_m(profile) -> float:
 def planted_fits():
     from gaitfit.fit import FitSettings, Trial, fit
     from gaitfit.fit._profile import result_to_profile
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     sim = simulate_run(sample_runner(2, planted=True), SpeedSchedule.constant(SPEED_MPS), duration_s=3.0, seed=2,
                        marker_noise_m=0.002, plant_feet=True)
     trial = Trial(sim.markers.sagittal(), sim.events, belt_speed_mps=SPEED_MPS, name="planted")

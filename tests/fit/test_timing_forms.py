@@ -8,8 +8,8 @@ import pytest
 
 from gaitfit.fit import Trial
 from gaitfit.fit._lack_of_fit import TimingLackOfFit, timing_form_by_lack_of_fit, timing_lack_of_fit
-from gaitfit.laws import InverseSpeed, gait_timing
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.laws import InverseSpeed, gait_timing
+from gaitfit.model.tracks import MarkerTracks
 
 from .conftest import noisy_trial
 
@@ -20,7 +20,7 @@ SUPPORT_TRUTH = InverseSpeed(0.78, 0.012)      # leg lengths of contact, s
 def _truth_runner():
     """A simulated runner whose support is k / V_R + t0; its flight (T_c / 2 - t_s in the simulator)
     the InverseSpeed line closest to that over 2.5-4.5 m/s."""
-    from gaitfit.simulate import Runner, sample_runner
+    from gaitfit.sim.simulate import Runner, sample_runner
     r = sample_runner(11)
     laws = r.laws.replace(support=SUPPORT_TRUTH, flight=InverseSpeed(0.0, 0.1))
     v = np.linspace(2.5, 4.5, 41)

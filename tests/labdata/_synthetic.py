@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.events import TreadmillForces
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 
 def foot_xy(t, *, t0, cycle_s, support_s, belt_mps, foot_len_m=0.2, lift_m=0.15):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from gaitfit.errors import InputError
-from gaitfit.tracks import detect_axes, parse_axis, rotation_to_gaitfit, to_gaitfit_frame
+from gaitfit.model.tracks import detect_axes, parse_axis, rotation_to_gaitfit, to_gaitfit_frame
 
 
 def test_rotation_is_proper_and_maps_declared_axes():

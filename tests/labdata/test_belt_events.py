@@ -10,7 +10,7 @@ import pytest
 
 from gaitfit.events import GaitEvents, compare_events, marker_events, stride_table
 from gaitfit.events._belt_contact import belt_strikes, replace_strikes
-from gaitfit.events._footsim import (
+from gaitfit.sim.footsim import (
     BALL_M,
     BODY_WEIGHT_N,
     FOOT_LENGTH_M,
@@ -24,7 +24,7 @@ from gaitfit.events._footsim import (
     gait_times,
     simulate_feet,
 )
-from gaitfit.markerset import markerset_from_dict
+from gaitfit.model.markerset import markerset_from_dict
 
 
 def _truth(sim) -> GaitEvents:
@@ -97,7 +97,7 @@ def test_replace_strikes_hand_computed():
 
 
 def test_slow_or_no_belt_falls_back_on_the_thresholds():
-    from gaitfit.io.markers import load_markerset
+    from gaitfit.intake.markers import load_markerset
 
     from ._synthetic import synthetic_run
     tracks, _ = synthetic_run(duration_s=4.0, belt_mps=0.0, cycle_s=1.0, support_s=0.6)

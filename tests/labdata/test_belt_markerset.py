@@ -11,7 +11,7 @@ import pytest
 from gaitfit.cli import main
 from gaitfit.errors import InputError
 from gaitfit.events import belt_speed_from_markers, check_belt_speed
-from gaitfit.io.markers import detect_markerset, load_markers, load_markerset
+from gaitfit.intake.markers import detect_markerset, load_markers, load_markerset
 from gaitfit.io.rbds import belt_speed_from_name
 from gaitfit.io.trc import save_trc
 
@@ -73,8 +73,8 @@ def test_markerset_detected_in_rbds_text_trc_and_c3d(data_dir, tmp_path):
 
 def test_markerset_model_for_the_simulator_and_closest_for_unknown(tmp_path):
     from gaitfit.io.markers_csv import save_markers_csv
-    from gaitfit.skeleton import MODEL_POINTS
-    from gaitfit.tracks import MarkerTracks
+    from gaitfit.model.skeleton import MODEL_POINTS
+    from gaitfit.model.tracks import MarkerTracks
     sim = MarkerTracks(times_s=np.arange(5) / 100.0, positions_m=np.random.default_rng(0).normal(size=(5, len(MODEL_POINTS), 3)),
                        names=MODEL_POINTS, rate_hz=100.0, source="simulator")      # the names the simulator writes
     csv = save_markers_csv(tmp_path / "markers.csv", sim)
@@ -149,7 +149,7 @@ def test_per_belt_events_skip_a_belt_nobody_used():
 def test_pulse_log_speed_is_checked(tmp_path, capsys):
     """A pulse log saying 3.5 m/s on a 2.5 m/s runner is refused; one saying 2.5 is used."""
     from gaitfit.io.pulselog import save_pulse_log
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.pulses import PulseLog
     tracks, _ = synthetic_run(duration_s=6.0, belt_mps=2.5)
     trc = save_trc(tmp_path / "run.trc", tracks)
     for v, rc in ((3.5, 2), (2.5, 0)):

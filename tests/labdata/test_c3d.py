@@ -6,8 +6,8 @@ import pytest
 
 from gaitfit.errors import InputError
 from gaitfit.io.c3d import load_c3d_markers, save_c3d_markers
-from gaitfit.io.markers import load_markers
-from gaitfit.tracks import MarkerTracks
+from gaitfit.intake.markers import load_markers
+from gaitfit.model.tracks import MarkerTracks
 
 ezc3d = pytest.importorskip("ezc3d")
 

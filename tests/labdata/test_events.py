@@ -9,7 +9,7 @@ import pytest
 from gaitfit.errors import InputError
 from gaitfit.events import (GaitEvents, compare_events, detect_events, force_contacts, marker_events,
                             stride_table)
-from gaitfit.io.markers import load_markerset
+from gaitfit.intake.markers import load_markerset
 
 from ._synthetic import synthetic_forces, synthetic_run
 

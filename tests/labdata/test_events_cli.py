@@ -79,7 +79,7 @@ def test_axes_option_on_a_lab_frame_file(tmp_path, capsys):
 
     import numpy as np
 
-    from gaitfit.tracks import rotation_to_gaitfit
+    from gaitfit.model.tracks import rotation_to_gaitfit
     tracks, _ = synthetic_run(duration_s=6.0, cycle_s=0.72, support_s=0.25, belt_mps=3.0)
     rot = rotation_to_gaitfit(forward="-y", up="+z")
     lab = replace(tracks, positions_m=np.einsum("ji,tmj->tmi", rot, tracks.positions_m))

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from gaitfit.errors import InputError
-from gaitfit.io.markers import check_units, load_markers, load_markerset, sniff_format
+from gaitfit.intake.markers import check_units, load_markers, load_markerset, sniff_format
 from gaitfit.io.trc import save_trc, trc_text
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 
 def _body(scale=1.0):
@@ -63,7 +63,7 @@ def test_markersets_load_and_expand_sides():
     assert ms.foot_markers("L") == (("L.Heel.Bottom",), ("L.MT1", "L.MT5"))
     assert ms.axes == ("+x", "+y") and ms.needs_static()
     model = load_markerset("model")
-    from gaitfit.skeleton import MODEL_POINTS
+    from gaitfit.model.skeleton import MODEL_POINTS
     assert set(model.points) == set(MODEL_POINTS)
     assert not model.needs_static()
 

@@ -8,9 +8,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from gaitfit.errors import InputError
-from gaitfit.io.markers import load_markerset
-from gaitfit.markerset import harrington_hip, joint_centres, markerset_from_dict, rigid_fit, segment_lengths
-from gaitfit.tracks import MarkerTracks
+from gaitfit.intake.markers import load_markerset
+from gaitfit.model.markerset import harrington_hip, joint_centres, markerset_from_dict, rigid_fit, segment_lengths
+from gaitfit.model.tracks import MarkerTracks
 
 
 def test_rigid_fit_matches_scipy_and_recovers_motion():

@@ -7,7 +7,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from gaitfit.errors import InputError
 from gaitfit.io.rbds import load_rbds_forces, load_rbds_markers
 from gaitfit.io.trc import load_trc, trc_text
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 import numpy as np
 

@@ -7,7 +7,7 @@ from hypothesis import given, settings, strategies as st
 
 from gaitfit.errors import InputError
 from gaitfit.io.trc import load_trc, save_trc, trc_text
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 
 def _tracks(n=5, names=("A", "B")):

@@ -5,9 +5,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from gaitfit.laws import gait_timing
-from gaitfit.profile import RunnerProfile
-from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+from gaitfit.model.laws import gait_timing
+from gaitfit.model.profile import RunnerProfile
+from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
 
 def true_profile(seed: int) -> RunnerProfile:
@@ -26,7 +26,7 @@ def true_phase(profile: RunnerProfile, schedule: SpeedSchedule, t_s, dt_s: float
 
 
 def simulate(profile: RunnerProfile, schedule: SpeedSchedule, duration_s: float, **kw):
-    from gaitfit.simulate import Runner
+    from gaitfit.sim.simulate import Runner
     return simulate_run(Runner(profile.laws, profile.skeleton, profile.profile), schedule,
                         duration_s=duration_s, seed=kw.pop("seed", 0), marker_rate_hz=kw.pop("marker_rate_hz", 10.0), **kw)
 

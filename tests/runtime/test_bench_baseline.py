@@ -18,7 +18,7 @@ def _bench():
 
 
 def test_the_jax_baseline_poses_agree_with_the_runtime_at_every_speed():
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
     from gaitfit.runtime.model import RuntimeModel
     profile = paper_default_profile()
     assert profile.speed_slope is not None          # else the speeds below test nothing

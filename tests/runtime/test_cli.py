@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gaitfit.cli import main
-from gaitfit.io.pose_csv import load_pose_csv
+from gaitfit.export.pose_csv import load_pose_csv
 from gaitfit.io.profile_file import save_profile
 from gaitfit.io.pulselog import save_pulse_log
 
@@ -13,7 +13,7 @@ from gaitfit.io.pulselog import save_pulse_log
 @pytest.fixture(scope="module")
 def files(tmp_path_factory, runner3, steady_log):
     d = tmp_path_factory.mktemp("replay")
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.pulses import PulseLog
     short = PulseLog(steady_log.seq[:450], steady_log.t_s[:450], steady_log.delta_s_m, meta={"device": "sim"})
     return d, save_profile(d / "runner.json", runner3), save_pulse_log(d / "run.log", short)
 

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from gaitfit.pulses import PulseGap, PulseLog
+from gaitfit.model.pulses import PulseGap, PulseLog
 from gaitfit.runtime.phase import PhaseIntegrator, PhaseSettings
 from gaitfit.runtime.render import replay_frames
-from gaitfit.simulate import SpeedSchedule
+from gaitfit.sim.simulate import SpeedSchedule
 
 FPS = 120.0
 MAX_SPEED_MPS = 6.0

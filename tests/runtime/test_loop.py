@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gaitfit.pulses import PulseGap, PulseLog
+from gaitfit.model.pulses import PulseGap, PulseLog
 from gaitfit.runtime.sources import LiveReader, PacedLog, log_events
 from gaitfit.runtime.render import replay_frames
 
@@ -54,7 +54,7 @@ def test_live_reader_converts_messages_and_holds_future_events():
 
 
 def test_simulator_source_drives_the_paper_runner_at_its_speed():
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
     from gaitfit.runtime.sources import simulated_log
 
     paper = paper_default_profile()

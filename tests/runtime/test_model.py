@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from gaitfit.laws import GaitLaws, gait_timing
-from gaitfit.motion import pose_angles, pose_points_2d, root_position
-from gaitfit.profile import RunnerProfile, paper_default_profile
+from gaitfit.model.laws import GaitLaws, gait_timing
+from gaitfit.model.motion import pose_angles, pose_points_2d, root_position
+from gaitfit.model.profile import RunnerProfile, paper_default_profile
 from gaitfit.runtime.model import RuntimeModel
-from gaitfit.simulate import sample_runner
+from gaitfit.sim.simulate import sample_runner
 
 PHASES = (0.0, 0.07, 0.33, 0.5, 0.81, 1.42, 7.9)
 
@@ -53,9 +53,9 @@ RANDOM_TOL = 1e-9
 
 def _random_profile(seed: int, n_harmonics: int, form: str):
     """A profile with random joint and pelvis series, lengths and laws of a given eq 1 form."""
-    from gaitfit.laws import GaitLaws, LinearInCycle, PowerLaw, SaturatingPowerLaw
-    from gaitfit.motion import JointProfiles
-    from gaitfit.skeleton import skeleton_from_height
+    from gaitfit.model.laws import GaitLaws, LinearInCycle, PowerLaw, SaturatingPowerLaw
+    from gaitfit.model.motion import JointProfiles
+    from gaitfit.model.skeleton import skeleton_from_height
     rng = np.random.default_rng(seed)
     sk = skeleton_from_height(rng.uniform(1.5, 2.0))
     sk = type(sk)(sk.lengths_m * rng.uniform(0.9, 1.1, sk.lengths_m.shape), sk.hip_half_width_m,
@@ -97,9 +97,9 @@ def test_runtime_speed_slope_equals_the_core(seed, geared):
     (phase, speed) is the core's speed_pose (the fit's definition), and the slope really moves it
     (a runtime ignoring it would fail)."""
     import dataclasses
-    from gaitfit.keyframes import keyframe_at
-    from gaitfit.laws import gait_timing
-    from gaitfit.motion import JointProfiles, SpeedSlope, StrideGearing, speed_pose
+    from gaitfit.model.keyframes import keyframe_at
+    from gaitfit.model.laws import gait_timing
+    from gaitfit.model.motion import JointProfiles, SpeedSlope, StrideGearing, speed_pose
     base = _random_profile(seed, n_harmonics=2 + seed, form="saturating" if seed == 1 else "power")
     rng = np.random.default_rng([seed, 2])
     c = base.profile.angle_coef_rad.shape[1]
@@ -127,7 +127,7 @@ def test_speed_slope_is_held_outside_its_fitted_speeds():
     """A slope fitted over 2.5-4.5 m/s: at 0 m/s (a stopping avatar) and 6 m/s the pose is the
     one at the nearest fitted speed, in the core and in the runtime alike."""
     import dataclasses
-    from gaitfit.motion import JointProfiles, SpeedSlope, speed_pose
+    from gaitfit.model.motion import JointProfiles, SpeedSlope, speed_pose
     base = paper_default_profile()
     c = base.profile.angle_coef_rad.shape[1]
     rng = np.random.default_rng(7)

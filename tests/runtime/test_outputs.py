@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from gaitfit.io.pose_csv import COLUMNS, load_pose_csv, save_pose_csv
+from gaitfit.export.pose_csv import COLUMNS, load_pose_csv, save_pose_csv
 from gaitfit.runtime.render import render_side_by_side, replay_frames
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.skeleton import MODEL_POINTS
 
 FPS = 30.0
 
@@ -29,8 +29,8 @@ def test_pose_csv_round_trip(tmp_path, frames):
 def test_side_by_side_mp4_opens_with_the_stated_frame_count(tmp_path, runner3, steady_log):
     import cv2
 
-    from gaitfit.profile import paper_default_profile
-    from gaitfit.pulses import PulseLog
+    from gaitfit.model.profile import paper_default_profile
+    from gaitfit.model.pulses import PulseLog
 
     short = PulseLog(steady_log.seq[:200], steady_log.t_s[:200], steady_log.delta_s_m)   # ~0.67 s
     path, summaries = render_side_by_side(runner3, paper_default_profile(), short, tmp_path / "both.mp4",

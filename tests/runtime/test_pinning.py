@@ -4,12 +4,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from gaitfit.laws import gait_timing
-from gaitfit.motion import foot_contact
-from gaitfit.contact import contact_point_slide_m
+from gaitfit.model.laws import gait_timing
+from gaitfit.model.motion import foot_contact
+from gaitfit.model.contact import contact_point_slide_m
 from gaitfit.runtime.metrics import FootSlide
 from gaitfit.runtime.render import replay_frames
-from gaitfit.skeleton import MODEL_POINTS
+from gaitfit.model.skeleton import MODEL_POINTS
 
 FPS = 120.0
 

@@ -8,8 +8,8 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from gaitfit.errors import InputError
-from gaitfit.io.pose_csv import load_pose_csv, save_pose_csv
-from gaitfit.profile import paper_default_profile
+from gaitfit.export.pose_csv import load_pose_csv, save_pose_csv
+from gaitfit.model.profile import paper_default_profile
 from gaitfit.runtime.model import RuntimeModel
 from gaitfit.runtime.phase import PhaseSettings
 from gaitfit.runtime.pipeline import Runtime
@@ -79,7 +79,7 @@ def test_pose_csv_reader_names_the_file_on_garbage(tmp_path, text):
 @given(row=st.lists(st.text(alphabet="0123456789.,-eax", max_size=8), min_size=1, max_size=5))
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 def test_pose_csv_reader_names_the_line_of_a_bad_row(tmp_path, row):
-    from gaitfit.io.pose_csv import COLUMNS
+    from gaitfit.export.pose_csv import COLUMNS
     path = tmp_path / "rows.csv"
     path.write_text(",".join(COLUMNS) + "\n" + ",".join(row) + "\n", encoding="utf-8")
     with pytest.raises(InputError, match="rows.csv, line 2"):

@@ -4,12 +4,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from gaitfit.keyframes import Keyframe, lt_interpolate
-from gaitfit.laws import gait_timing
-from gaitfit.motion import pose_angles
+from gaitfit.model.keyframes import Keyframe, lt_interpolate
+from gaitfit.model.laws import gait_timing
+from gaitfit.model.motion import pose_angles
 from gaitfit.runtime.pipeline import _Key, _lerp_key
 from gaitfit.runtime.render import replay_frames
-from gaitfit.simulate import SpeedSchedule
+from gaitfit.sim.simulate import SpeedSchedule
 
 WARMUP_S = 1.0   # the speed estimator's window fills and the display clock settles
 

@@ -15,7 +15,7 @@ from gaitfit.hardware.config import load_treadmill_config
 from gaitfit.hardware.fake import counter_script, format_report_script
 from gaitfit.hardware.transport import DeviceInfo
 from gaitfit.io.pulselog import load_pulse_log, save_pulse_log
-from gaitfit.pulses import PulseLog
+from gaitfit.model.pulses import PulseLog
 
 CONFIG = load_treadmill_config("generic")
 INFO = DeviceInfo(CONFIG.vendor_id, CONFIG.product_id, serial_number="FAKE-CLI")

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from gaitfit.errors import InputError
 from gaitfit.io.pulselog import PulseLogWriter, load_pulse_log, save_pulse_log
-from gaitfit.pulses import PulseGap, PulseLog
+from gaitfit.model.pulses import PulseGap, PulseLog
 
 HEADER = "# gaitfit pulse log\n# format_version = 1\n# delta_s_m = 0.01\nseq,t_s\n"
 

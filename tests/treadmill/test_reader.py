@@ -13,7 +13,7 @@ from gaitfit.hardware.fake import (FakeBus, ReportScript, VirtualClock, counter_
 from gaitfit.hardware.reader import ReaderProcess, ReaderSpec, run_reader
 from gaitfit.hardware.transport import DeviceInfo
 from gaitfit.io.pulselog import PulseLogWriter, load_pulse_log
-from gaitfit.speed import SpeedSettings, analyse_log
+from gaitfit.model.speed import SpeedSettings, analyse_log
 
 CONFIG = load_treadmill_config("generic")
 INFO = DeviceInfo(CONFIG.vendor_id, CONFIG.product_id, serial_number="FAKE-1", product="fake counter")

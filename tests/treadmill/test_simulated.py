@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from gaitfit.io.pulselog import load_pulse_log, save_pulse_log
-from gaitfit.speed import SpeedSettings, analyse_log
+from gaitfit.model.speed import SpeedSettings, analyse_log
 
-simulate = pytest.importorskip("gaitfit.simulate")
+simulate = pytest.importorskip("gaitfit.sim.simulate")
 
 
 def simulated_log(tmp_path, schedule, duration_s=10.0, seed=1):

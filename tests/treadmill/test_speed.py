@@ -1,4 +1,4 @@
-"""Speed and distance from pulses: simulated belts with known speed, every rule of gaitfit.speed."""
+"""Speed and distance from pulses: simulated belts with known speed, every rule of gaitfit.model.speed."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,8 +7,8 @@ from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
 from gaitfit.errors import InputError
-from gaitfit.pulses import PulseGap
-from gaitfit.speed import SpeedEstimator, SpeedSettings, analyse_pulses, summarise
+from gaitfit.model.pulses import PulseGap
+from gaitfit.model.speed import SpeedEstimator, SpeedSettings, analyse_pulses, summarise
 
 TOL = 0.002          # the issue's 0.2 %
 DS = 0.01

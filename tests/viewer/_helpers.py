@@ -11,7 +11,7 @@ import threading
 
 import numpy as np
 
-from gaitfit.pulses import PulseLog
+from gaitfit.model.pulses import PulseLog
 
 SPEED_MPS = 3.0
 DELTA_S_M = 0.01

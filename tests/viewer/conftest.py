@@ -13,8 +13,8 @@ from ._helpers import ViewProcess, steady_log
 def viewer_files(tmp_path_factory):
     """A steady 3 m/s log and a simulated runner's profile (the 'fitted' runner)."""
     from gaitfit.io.profile_file import save_profile
-    from gaitfit.profile import RunnerProfile
-    from gaitfit.simulate import sample_runner
+    from gaitfit.model.profile import RunnerProfile
+    from gaitfit.sim.simulate import sample_runner
 
     root = tmp_path_factory.mktemp("viewer")
     log = save_pulse_log(root / "steady.csv", steady_log())

@@ -67,7 +67,7 @@ def test_the_page_interpolates_exactly_as_the_runtime(browser, replay_server, vi
     """Every runtime frame of the replay (120 Hz, log clock) against the page's pose at that time."""
     from gaitfit.io.profile_file import load_profile
     from gaitfit.io.pulselog import load_pulse_log
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
     from gaitfit.runtime.loop import render_offline
     from gaitfit.runtime.model import RuntimeModel
     from gaitfit.runtime.pipeline import Runtime

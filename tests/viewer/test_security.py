@@ -27,7 +27,7 @@ TRAVERSALS = ["/../../etc/passwd", "/../../../../../../etc/passwd", "/%2e%2e/%2e
 
 @pytest.fixture(scope="module")
 def server():
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
 
     srv = ViewerServer(StreamSpec([paper_default_profile()], ["paper default"], log=steady_log(2.0)), port=0,
                        max_clients=2)

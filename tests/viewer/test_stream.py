@@ -8,7 +8,7 @@ import threading
 
 import numpy as np
 
-from gaitfit.profile import paper_default_profile
+from gaitfit.model.profile import paper_default_profile
 from gaitfit.runtime.loop import render_offline
 from gaitfit.runtime.model import RuntimeModel
 from gaitfit.runtime.pipeline import Runtime, _Key, _lerp_key

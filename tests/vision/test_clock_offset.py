@@ -16,7 +16,7 @@ EDGE_S = 0.6          # tracks kept inside the shifted pulses' span
 
 @pytest.fixture(scope="module")
 def simulated():
-    from gaitfit.simulate import SpeedSchedule, sample_runner, simulate_run
+    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     runner = sample_runner(4)
     sched = SpeedSchedule((0.0, 3.0, 6.0, DURATION_S), (2.5, 4.0, 2.8, 3.6), ramp=True)
     return simulate_run(runner, sched, duration_s=DURATION_S, seed=8, marker_noise_m=0.002)

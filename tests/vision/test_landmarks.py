@@ -4,7 +4,7 @@ import pytest
 
 from gaitfit.errors import InputError
 from gaitfit.io.video_tracks import load_video_markerset
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 from gaitfit.vision.markerset import video_markerset_from_dict
 
 
@@ -72,9 +72,9 @@ def test_model_points_hand_computed(sag):
 
 def test_landmarks_give_the_lab_joint_centres_on_a_running_trial(sag, rbds_dir):
     """Synthesised landmarks of a real running trial + the static-trial offsets -> the rbds joint centres."""
-    from gaitfit.io.markers import load_markerset
+    from gaitfit.intake.markers import load_markerset
     from gaitfit.io.rbds import load_rbds_markers
-    from gaitfit.markerset import joint_centres
+    from gaitfit.model.markerset import joint_centres
     from gaitfit.vision.landmarks import model_points, offsets_from_static, synthesise_landmarks
     static = load_rbds_markers(rbds_dir / "RBDS0041static.txt")
     run = load_rbds_markers(rbds_dir / "RBDS0041runT352.txt").slice_time(0.0, 3.0)
@@ -137,9 +137,9 @@ def test_cluster_set_gives_the_lab_joint_centres_on_running_trials(rbds_dir):
     """video_side (cluster plates): joint centres carried by the plates with offsets from the standing
     trial match the rbds joint centres on the running trials (the plates' sagittal projection, i.e.
     perfect tracks in their planes); the far leg's hip and knee are not in the set."""
-    from gaitfit.io.markers import load_markerset
+    from gaitfit.intake.markers import load_markerset
     from gaitfit.io.rbds import load_rbds_markers
-    from gaitfit.markerset import joint_centres
+    from gaitfit.model.markerset import joint_centres
     from gaitfit.vision.landmarks import model_points, offsets_from_static
     side = load_video_markerset("video_side")
     assert "L.knee" not in side.model and "L.hip" not in side.model

@@ -39,7 +39,7 @@ def test_render_track_fit_replay(rendered, capsys):
     assert res["trials"][0]["marker_rmse_m"] < 0.04
     from gaitfit.io.profile_file import load_profile
     prof = load_profile(profile)
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
     t = gait_timing(prof.laws, 3.5, prof.body)
     # RBDS0041 at 3.5 m/s (force plate / lab markers): cycle ~0.70 s, stride ~2.45 m
     assert 0.64 < float(t.cycle_time_s) < 0.76 and 2.2 < float(t.stride_length_m) < 2.7
@@ -71,7 +71,7 @@ def tracked(rendered):
 
 
 def _feet(tracks_path):
-    from gaitfit.io.video_trial import event_markerset, with_toe_tips
+    from gaitfit.intake.video_trial import event_markerset, with_toe_tips
     from gaitfit.events import detect_events
     from gaitfit.io.video_tracks import load_video_markerset, load_video_tracks
     ms = load_video_markerset("video_sagittal")
@@ -83,8 +83,8 @@ def test_video_events_pass_the_gates_with_the_far_foot_hidden_in_swing(tracked):
     """The far foot hides behind the near leg in every stride: the lab gates would drop every stride
     for a marker gap; the video gates keep those whose own contacts are seen."""
     from gaitfit.checks import gait_event_problems
-    from gaitfit.io.video_trial import video_event_problems
-    from gaitfit.io.trials import load_trial
+    from gaitfit.intake.video_trial import video_event_problems
+    from gaitfit.intake.trials import load_trial
     d, tracks = tracked
     feet, ems, ge = _feet(tracks)
     assert ge.gaps_s.shape[0] >= 2 and not ge.gap.any()         # gaps between the far foot's contacts, none at one
@@ -100,7 +100,7 @@ def test_video_events_hidden_at_every_far_contact_are_implausible(tracked, capsy
     from dataclasses import replace
 
     from gaitfit.checks import ImplausibleEvents
-    from gaitfit.io.trials import load_trial
+    from gaitfit.intake.trials import load_trial
     from gaitfit.io.video_tracks import load_video_tracks, save_video_tracks
     d, tracks = tracked
     t = load_video_tracks(tracks)
@@ -129,10 +129,10 @@ def test_cluster_plate_video_reaches_the_fit_inputs(tmp_path, rbds_dir, capsys):
     offsets from the standing trial, events from the feet): joint centres within 15 mm of the lab's."""
     from scipy.interpolate import interp1d
 
-    from gaitfit.io.markers import load_markers, load_markerset
+    from gaitfit.intake.markers import load_markers, load_markerset
     from gaitfit.io.pulselog import save_pulse_log
-    from gaitfit.io.trials import load_trial
-    from gaitfit.markerset import joint_centres
+    from gaitfit.intake.trials import load_trial
+    from gaitfit.model.markerset import joint_centres
     from gaitfit.vision.evaluate import belt_pulse_log
     run, static = rbds_dir / "RBDS0041runT352.txt", rbds_dir / "RBDS0041static.txt"
     video, tracks = tmp_path / "side.avi", tmp_path / "side.tracks.csv"

@@ -6,7 +6,7 @@ from hypothesis import given, settings, strategies as st
 from gaitfit.errors import InputError
 from gaitfit.io.video_tracks import (labels_text, load_labels, load_video_markerset, load_video_tracks,
                                      save_video_tracks)
-from gaitfit.tracks import MarkerTracks
+from gaitfit.model.tracks import MarkerTracks
 
 NAMES = ("R.ASIS", "R.Heel.Top", "L.MT1")
 
