@@ -92,7 +92,8 @@ def parse_trial_range(text: str) -> dict:
 
 def run_cohort(args) -> int:
     from gaitfit import defaults as d
-    from gaitfit.sim.cohort import POPULATION, draw_cohort, runner_truth, simulate_trials
+    from gaitfit.intake.cohort_files import runner_truth
+    from gaitfit.sim.cohort import POPULATION, draw_cohort, simulate_trials
     from gaitfit.intake.cohort_files import save_cohort_index, save_cohort_runner
 
     if args.speed is not None or args.schedule is not None:

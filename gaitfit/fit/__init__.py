@@ -3,9 +3,9 @@
 `fit(trials, settings) -> FitResult` (status, laws with 95% intervals, skeleton, profiles,
 per-trial predictions, marker RMSE); `result_to_profile(result)` gives the RunnerProfile.
 """
-from gaitfit.fit._data import Trial as Trial
+from gaitfit.model.trial import Trial as Trial
 from gaitfit.fit._data import TrialData as TrialData
-from gaitfit.fit._data import events_from_gait_events as events_from_gait_events
+from gaitfit.model.trial import events_from_gait_events as events_from_gait_events
 from gaitfit.fit._data import trial_data as trial_data
 from gaitfit.fit._fit import fit as fit
 from gaitfit.fit._result import FitResult as FitResult

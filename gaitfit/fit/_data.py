@@ -9,7 +9,6 @@ of EVENT_PAD with zero weight (so trials of equal length reuse one compiled solv
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
 
 import equinox as eqx
 import jax.numpy as jnp
@@ -20,6 +19,7 @@ from gaitfit import _jax  # noqa: F401
 from gaitfit.errors import InputError
 from gaitfit.model.skeleton import MODEL_POINTS
 from gaitfit.model.strides import GaitStrides
+from gaitfit.model.trial import Trial
 
 EVENT_PAD = 16
 MIN_STRIKES = 3
@@ -27,22 +27,6 @@ MAX_FLIGHT_S = 0.4
 MAX_SUPPORT_S = 1.0
 PULSE_END_TOLERANCE_S = 0.05   # frames this close outside the pulses' span use the end distance
 CLOCK_REACH_S = 1.0            # the belt is also sampled this far beyond the tracks, for the clock-offset term
-
-
-@dataclass(frozen=True)
-class Trial:
-    """One recording: tracks (model points), belt speed or pulses, events {"R"/"L": {strike_s, toe_off_s}}."""
-
-    tracks: object                      # MarkerTracks with model-point names, 2-D or 3-D
-    events: dict
-    belt_speed_mps: float | None = None
-    pulses: object | None = None        # PulseLog on the tracks' clock
-    name: str = "trial"
-    sources: dict = field(default_factory=dict)   # role -> file path, for provenance
-
-    def __post_init__(self):
-        if (self.belt_speed_mps is None) == (self.pulses is None):
-            raise InputError(f"{self.name}: give exactly one of belt_speed_mps or pulses")
 
 
 class TrialData(eqx.Module):
@@ -77,15 +61,6 @@ class TrialData(eqx.Module):
     belt_v_mps: Array
     points: tuple = eqx.field(static=True)
     name: str = eqx.field(static=True)
-
-
-def events_from_gait_events(ev) -> dict:
-    """gaitfit.events.GaitEvents -> {"R"/"L": {"strike_s", "toe_off_s"}}, contacts touching gaps dropped."""
-    out = {}
-    for side in ("R", "L"):
-        keep = (np.asarray(ev.side) == side) & ~np.asarray(ev.gap, bool)
-        out[side] = {"strike_s": np.asarray(ev.strike_s)[keep], "toe_off_s": np.asarray(ev.toe_off_s)[keep]}
-    return out
 
 
 def as_strides(events: dict | GaitStrides) -> GaitStrides:

@@ -7,12 +7,12 @@ from gaitfit import __version__
 from gaitfit.model.motion import SpeedSlope
 from gaitfit.model.profile import RunnerProfile
 from gaitfit.fit._params import slope_of
+from gaitfit.io.profile_checks import FIT_FORMAT_VERSION
 from gaitfit.fit._residuals import gearing_of
 from gaitfit.fit._compare import compare_normalizations
 from gaitfit.fit._report_data import report_data
 from gaitfit.fit._select import information_criteria
 
-FIT_FORMAT_VERSION = 1
 
 
 def _laws_json(result) -> dict:

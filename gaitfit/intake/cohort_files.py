@@ -12,7 +12,7 @@ from pathlib import Path
 from gaitfit import __version__
 from gaitfit.atomic import write_atomic
 from gaitfit.io.manifest import manifest_toml
-from gaitfit.intake.simfiles import save_simulation
+from gaitfit.intake.simfiles import laws_truth, save_simulation
 
 
 def trial_spec(folder: str, speed_mps: float) -> str:
@@ -30,6 +30,13 @@ def save_cohort_runner(out_dir, cr, sims) -> dict:
     # so the fit's check of the given speed against the stance feet does not apply
     return {"name": cr.name, "trials": specs, "height_m": round(cr.height_m, 4), "sex": cr.sex,
             "trust_belt_speed": True}
+
+
+def runner_truth(cr) -> dict:
+    """The truth of one gaitfit.sim.cohort.CohortRunner, as the cohort index records it."""
+    sk = cr.runner.skeleton
+    return {"name": cr.name, "sex": cr.sex, "height_m": cr.height_m, "leg_length_m": float(sk.leg_length_m),
+            "skeleton_height_m": float(sk.height_m), "speeds_mps": list(cr.speeds_mps), "laws": laws_truth(cr.runner.laws)}
 
 
 def save_cohort_index(out_dir, rows: list[dict], truths: list[dict], population, *, seed: int,

@@ -99,7 +99,7 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     is a list: then the problems are appended to it and the trial is loaded anyway."""
     from gaitfit.checks import check_events, event_file_problems, gait_event_problems
     from gaitfit.events import detect_events
-    from gaitfit.fit import Trial, events_from_gait_events
+    from gaitfit.model.trial import Trial, events_from_gait_events
     from gaitfit.intake.markers import detect_markerset, load_markerset
     path, opts = parse_trial(spec)
     if _is_video_trial(path):

@@ -116,7 +116,7 @@ def _events(landmarks, ms, opts: dict, speed_mps: float):
     """(events, method, plausibility problems) of a video trial."""
     from gaitfit.checks import event_file_problems
     from gaitfit.events import detect_events
-    from gaitfit.fit import events_from_gait_events
+    from gaitfit.model.trial import events_from_gait_events
     if "events" in opts:
         from gaitfit.intake.simfiles import load_events_csv
         events = load_events_csv(opts["events"])
@@ -153,7 +153,7 @@ def load_video_trial(path: str, opts: dict, *, spec: str, static=None, allowed_p
     fail the plausibility gates raise gaitfit.checks.ImplausibleEvents, unless `allowed_problems`
     is a list: then the problems are appended to it (as gaitfit.intake.trials.load_trial)."""
     from gaitfit.checks import check_events
-    from gaitfit.fit import Trial
+    from gaitfit.model.trial import Trial
     from gaitfit.io.video_tracks import load_video_markerset
     from gaitfit.vision.landmarks import model_points
     ms = load_video_markerset(opts.get("markerset", DEFAULT_VIDEO_MARKERSET))

@@ -20,6 +20,8 @@ import numpy as np
 
 from gaitfit.errors import InputError
 
+FIT_FORMAT_VERSION = 1   # the profile's "fit" block (gaitfit.fit writes it, this reader checks it)
+
 DEFAULT_SPEED_RANGE_MPS = (2.0, 6.0)
 DOUBLE_SUPPORT_MARGIN_S = 0.05
 STRIDE_LENGTH_M = (0.3, 6.0)
@@ -69,7 +71,6 @@ def _skeleton_problems(profile) -> list[str]:
 def _version_problems(fit: dict) -> list[str]:
     if "fit_format_version" not in fit:
         return []
-    from gaitfit.fit._profile import FIT_FORMAT_VERSION
     v = fit["fit_format_version"]
     if v != FIT_FORMAT_VERSION:
         return [f"fit.fit_format_version = {v!r}; this gaitfit reads {FIT_FORMAT_VERSION}"]

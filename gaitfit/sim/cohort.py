@@ -126,10 +126,3 @@ def simulate_trial_events(cr: CohortRunner, population: Population = POPULATION,
     return [(v, _noisy(simulate_events(cr.runner, SpeedSchedule.constant(v), duration_s=duration_s or p["duration_s"]),
                        p["event_noise_s"], np.random.default_rng([cr.seed, k, 99])))
             for k, v in enumerate(cr.speeds_mps)]
-
-
-def runner_truth(cr: CohortRunner) -> dict:
-    from gaitfit.intake.simfiles import laws_truth
-    sk = cr.runner.skeleton
-    return {"name": cr.name, "sex": cr.sex, "height_m": cr.height_m, "leg_length_m": float(sk.leg_length_m),
-            "skeleton_height_m": float(sk.height_m), "speeds_mps": list(cr.speeds_mps), "laws": laws_truth(cr.runner.laws)}
