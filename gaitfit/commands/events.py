@@ -38,43 +38,15 @@ def add_arguments(p) -> None:
                         "scatter, alternation, force file vs markers) instead of refusing them; exits 1")
 
 
-def _given_speed(args, notes: list[str]) -> tuple[float | None, str]:
-    from gaitfit.io.rbds import belt_speed_from_name
-    if args.belt_speed is not None:
-        from gaitfit.checks import check_belt_speed
-        return check_belt_speed(args.belt_speed, "--belt-speed"), "--belt-speed"
-    if args.pulses:
-        from gaitfit.io.pulselog import load_pulse_log
-        log = load_pulse_log(args.pulses)
-        v = log.mean_speed_mps
-        notes.append(f"belt speed {v:.3f} m/s from the pulse log {args.pulses}")
-        return v, f"the pulse log {args.pulses}"
-    v = belt_speed_from_name(args.trial)
-    if v is not None:
-        notes.append(f"belt speed {v} m/s read from the file name (give --belt-speed to override)")
-    return v, f"the file name {args.trial}"
-
-
 def belt_speed(args, tracks, ms, notes: list[str]) -> tuple[float, dict]:
-    """The belt speed to use and {given, from_markers, sd}: a given speed checked against the feet."""
-    from gaitfit.errors import InputError
-    from gaitfit.events import belt_speed_from_markers, check_belt_speed
-    given, what = _given_speed(args, notes)
-    try:
-        est = belt_speed_from_markers(tracks, markerset=ms)
-    except InputError:
-        if given is None:
-            raise InputError(f"{args.trial}: no belt speed given, none in the file name, and the foot markers "
-                             f"show no stance phases to read it from; pass --belt-speed V (m/s)") from None
-        return given, {"given": given, "from_markers": None, "sd": None}
-    info = {"given": given, "from_markers": est.speed_mps, "sd": est.sd_mps}
-    if given is None:
-        notes.append(f"belt speed {est.speed_mps:.3f} ± {est.sd_mps:.3f} m/s from the stance feet (none given)")
-        return est.speed_mps, info
-    warning = check_belt_speed(given, est, what=what, trust=args.trust_belt_speed)
-    if warning:
-        notes.append(warning)
-    return given, info
+    """The belt speed to use and {given, from_markers, sd}: the one policy of gaitfit.intake.belt."""
+    from gaitfit.intake.belt import given_belt, resolve_belt_speed
+    given = given_belt(speed_mps=args.belt_speed, pulses_path=args.pulses, name_path=args.trial)
+    belt = resolve_belt_speed(given, tracks, ms, trust=args.trust_belt_speed, feet_may_give_it=True,
+                              missing=f"{args.trial}: no belt speed given, none in the file name, and the foot "
+                                      f"markers show no stance phases to read it from; pass --belt-speed V (m/s)")
+    notes.extend(belt.notes + ((belt.warning,) if belt.warning else ()))
+    return belt.speed_mps, belt.info()
 
 
 def _to_gaitfit_axes(tracks, ms, axes_arg, notes: list[str]):

@@ -10,9 +10,11 @@ the markers) or belt_speed=V (m/s; rbds file names T252/T352/T452 give it).
 """
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from gaitfit.errors import InputError
+from gaitfit.intake.belt import GivenBelt, given_belt, resolve_belt_speed
 from gaitfit.intake.video_trial import VIDEO_SUFFIXES
 
 TRIAL_KEYS = ("pulses", "belt_speed", "forces", "events", "markerset", "calibration")
@@ -73,22 +75,14 @@ def model_tracks(raw, markerset, static):
 
 
 def check_given_speed(raw, ms, speed_mps: float, what: str, *, trust: bool = False) -> None:
-    """A given belt speed checked against the stance feet (gaitfit.events.check_belt_speed): a
-    note on stderr above 3 %, an InputError above 15 % unless trust. Skipped where the feet show
-    no stance (e.g. a simulator whose stance foot does not ride the belt) or the axes are the file's."""
-    import sys
+    """A given belt speed checked against the stance feet (gaitfit.intake.belt's policy): a note on
+    stderr above 3 %, an InputError above 15 % unless trust."""
+    _print_warning(resolve_belt_speed(GivenBelt(speed_mps, what), raw, ms, what=what, trust=trust))
 
-    from gaitfit.events import belt_speed_from_markers, check_belt_speed
-    from gaitfit.model.tracks import FILE_AXES
-    if raw.axes == FILE_AXES:
-        return
-    try:
-        est = belt_speed_from_markers(raw, markerset=ms)
-    except InputError:
-        return
-    warning = check_belt_speed(speed_mps, est, what=what, trust=trust)
-    if warning:
-        print(f"note: {warning}", file=sys.stderr)
+
+def _print_warning(belt) -> None:
+    if belt.warning:
+        print(f"note: {belt.warning}", file=sys.stderr)
 
 
 def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed: bool = False,
@@ -107,18 +101,13 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
         return load_video_trial(path, opts, spec=spec, static=static, allowed_problems=allowed_problems)
     raw, fmt = _load_tracks(path)
     ms = load_markerset(markerset_name) if markerset_name else detect_markerset(raw)[0]
-    speed = opts.get("belt_speed")
-    pulses = None
-    if "pulses" in opts:
-        from gaitfit.io.pulselog import load_pulse_log
-        pulses = load_pulse_log(opts["pulses"])
-    elif speed is None:
-        from gaitfit.io.rbds import belt_speed_from_name
-        speed = belt_speed_from_name(path)
-        if speed is None:
-            raise InputError(f"--trial {spec!r}: no belt speed: add belt_speed=V (m/s) or pulses=LOG")
-    ev_speed = speed if speed is not None else pulses.mean_speed_mps
-    check_given_speed(raw, ms, ev_speed, f"--trial {spec!r}", trust=trust_belt_speed)
+    given = given_belt(speed_mps=opts.get("belt_speed"), speed_option=f"--trial {spec!r}: belt_speed=",
+                       pulses_path=opts.get("pulses"), name_path=path)
+    belt = resolve_belt_speed(given, raw, ms, what=f"--trial {spec!r}", trust=trust_belt_speed,
+                              missing=f"--trial {spec!r}: no belt speed: add belt_speed=V (m/s) or pulses=LOG")
+    _print_warning(belt)
+    pulses, ev_speed = belt.pulses, belt.speed_mps
+    speed = None if pulses is not None else ev_speed
     sources = {"markers": path, **{k: v for k, v in opts.items() if k in ("pulses", "forces", "events")}}
     if "events" in opts:
         from gaitfit.intake.simfiles import load_events_csv

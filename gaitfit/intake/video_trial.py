@@ -102,14 +102,14 @@ def landmark_tracks(path: str, opts: dict, ms, *, spec: str):
 
 
 def _belt(opts: dict, spec: str):
-    """(speed m/s or None, pulses or None, speed for event detection)."""
-    if "pulses" in opts:
-        from gaitfit.io.pulselog import load_pulse_log
-        pulses = load_pulse_log(opts["pulses"])
-        return None, pulses, pulses.mean_speed_mps
-    if "belt_speed" in opts:
-        return opts["belt_speed"], None, opts["belt_speed"]
-    raise InputError(f"--trial {spec!r}: a video trial needs pulses=LOG (or belt_speed=V m/s)")
+    """(speed m/s or None, pulses or None, speed for event detection): gaitfit.intake.belt's sources
+    1-2 (a video's name carries no speed; landmarks are not checked against the feet)."""
+    from gaitfit.intake.belt import given_belt
+    given = given_belt(speed_mps=opts.get("belt_speed"), speed_option=f"--trial {spec!r}: belt_speed=",
+                       pulses_path=opts.get("pulses"))
+    if given.speed_mps is None:
+        raise InputError(f"--trial {spec!r}: a video trial needs pulses=LOG (or belt_speed=V m/s)")
+    return (None if given.pulses is not None else given.speed_mps), given.pulses, given.speed_mps
 
 
 def _events(landmarks, ms, opts: dict, speed_mps: float):
