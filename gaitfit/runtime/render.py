@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Iterator, Sequence
 
 from gaitfit.errors import InputError
+from gaitfit.export.writers import animation_suffixes, output_suffixes, write_frames, writer_for
 from gaitfit.model.profile import RunnerProfile
 from gaitfit.model.pulses import PulseLog
 from gaitfit.runtime.loop import render_offline, render_realtime, wall_clock_note
@@ -15,8 +16,8 @@ from gaitfit.runtime.pipeline import DEFAULT_MODE, Frame, Runtime
 from gaitfit.runtime.sources import PacedLog, log_events
 
 DEFAULT_FPS = 60.0
-OUTPUT_SUFFIXES = (".mp4", ".bvh", ".glb", ".csv")
-ANIMATION_SUFFIXES = (".bvh", ".glb")
+OUTPUT_SUFFIXES = output_suffixes()        # the writer table's (gaitfit.export.writers)
+ANIMATION_SUFFIXES = animation_suffixes()
 
 
 def make_runtimes(profiles: Sequence[RunnerProfile], delta_s_m: float, *, mode: str = DEFAULT_MODE,
@@ -51,24 +52,18 @@ def replay_frames(profiles: Sequence[RunnerProfile], log: PulseLog, *, mode: str
     return stream, metrics
 
 
-def _first(stream):
-    for frames in stream:
-        yield frames[0]
-
-
 def replay_to_file(profile: RunnerProfile, log: PulseLog, out, *, mode: str = DEFAULT_MODE, fps: float = DEFAULT_FPS,
                    pin_feet: bool = False, speedup: float | None = None, pulses_per_keyframe: int = 1,
                    keyframes_per_stride: int | None = None, export=None) -> dict:
     """Replay one runner into out (.csv pose stream, .bvh or .glb humanoid animation, .mp4); returns the
     metrics summary (plus, for .bvh/.glb, "export": the floor-contact shift). export: HumanoidOptions."""
     out = Path(out)
-    if out.suffix.lower() not in OUTPUT_SUFFIXES:
-        raise InputError(f"{out}: output must end in one of {OUTPUT_SUFFIXES}")
+    writer = writer_for(out)
     stream, metrics = replay_frames([profile], log, mode=mode, fps=fps, pin_feet=pin_feet, speedup=speedup,
                                     pulses_per_keyframe=pulses_per_keyframe, keyframes_per_stride=keyframes_per_stride)
-    written = _write(out, stream, [profile], [profile.name], fps, export=export)
+    written = write_frames(out, stream, [profile], [profile.name], fps, export=export)
     summary = metrics[0].summary()
-    if out.suffix.lower() in ANIMATION_SUFFIXES:
+    if writer.animation:
         summary["export"] = export_summary(written[1])
     return summary
 
@@ -82,28 +77,7 @@ def export_summary(anim) -> dict:
             "floor_contact": o.floor_contact, "frames": anim.n_frames, "joints": len(anim.names)}
 
 
-def export_animation(out: Path, frames, profile: RunnerProfile, fps: float, export=None):
-    """Pose the humanoid at the frames and write it as .bvh or .glb: (path, HumanoidAnimation)."""
-    from gaitfit.export.humanoid import HumanoidOptions, pose_humanoid
-
-    anim = pose_humanoid(frames, RuntimeModel.from_profile(profile), fps=fps, options=export or HumanoidOptions())
-    if out.suffix.lower() == ".glb":
-        from gaitfit.export.gltf import save_glb
-        return save_glb(out, anim), anim
-    from gaitfit.export.bvh import save_bvh
-    return save_bvh(out, anim), anim
-
-
-def _write(out: Path, stream, profiles, labels, fps, export=None):
-    suffix = out.suffix.lower()
-    if suffix == ".csv":
-        from gaitfit.export.pose_csv import save_pose_csv
-        return save_pose_csv(out, _first(stream))
-    if suffix in ANIMATION_SUFFIXES:
-        return export_animation(out, list(_first(stream)), profiles[0], fps, export)
-    from gaitfit.plots.avatar import save_avatar_video
-    return save_avatar_video(out, stream, labels=labels, heights_m=[float(p.skeleton.height_m) for p in profiles],
-                             fps=fps)[0]
+_write = write_frames     # the name `gaitfit live` imports
 
 
 def render_side_by_side(profile_a: RunnerProfile, profile_b: RunnerProfile, log: PulseLog, out_mp4, *,
@@ -112,7 +86,7 @@ def render_side_by_side(profile_a: RunnerProfile, profile_b: RunnerProfile, log:
     """One MP4, two avatars driven by the same pulses (e.g. fitted runner beside the paper's default)."""
     labels = list(labels) if labels is not None else [profile_a.name, profile_b.name]
     stream, metrics = replay_frames([profile_a, profile_b], log, mode=mode, fps=fps, pin_feet=pin_feet)
-    path = _write(Path(out_mp4), stream, [profile_a, profile_b], labels, fps)
+    path = write_frames(Path(out_mp4), stream, [profile_a, profile_b], labels, fps)
     return path, [m.summary() for m in metrics]
 
 
