@@ -15,7 +15,7 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from gaitfit.events import GaitEvents
-from gaitfit.events._gait import _foot_points, _sorted_events
+from gaitfit.events.internal import foot_points as _foot_points, sorted_events as _sorted_events
 
 
 def _parabolic(y: np.ndarray, k: np.ndarray) -> np.ndarray:

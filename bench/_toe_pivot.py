@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.events import GaitEvents, marker_events
-from gaitfit.events._belt_contact import STRIKE_FRACTION, _smooth_velocity
-from gaitfit.events._gait import _foot_points
-from gaitfit.events._markers import HOLD_FRAMES, _frac_cross
+from gaitfit.events.internal import STRIKE_FRACTION, smooth_velocity as _smooth_velocity
+from gaitfit.events.internal import foot_points as _foot_points
+from gaitfit.events.internal import HOLD_FRAMES, frac_cross as _frac_cross
 
 WINDOW_S = 0.06
 

@@ -26,9 +26,9 @@ def main():
     import scipy.optimize
 
     from gaitfit.fit import FitSettings, Trial, trial_data
-    from gaitfit.fit._problem import build_problem
-    from gaitfit.fit._residuals import residuals
-    from gaitfit.fit._solve import solve_lm
+    from gaitfit.fit.internal import build_problem
+    from gaitfit.fit.internal import residuals
+    from gaitfit.fit.internal import solve_lm
     from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
     sim = simulate_run(sample_runner(3), SpeedSchedule.constant(args.speed), duration_s=args.duration, seed=3,

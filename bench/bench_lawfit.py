@@ -60,7 +60,7 @@ def time_vmapped(data, forms=None, n_repeat=5):
 def time_scipy(data, n: int, forms=None):
     from scipy.optimize import least_squares
     from gaitfit.population import prior_theta
-    from gaitfit.population._lawfit import law_residuals
+    from gaitfit.population.internal import law_residuals
     start = prior_theta(forms)[0]
     z = jnp.zeros(start.size)
     f = jax.jit(lambda th, d: law_residuals(th, d, z, z, "leg", forms))
@@ -86,7 +86,7 @@ def main():
     a = ap.parse_args()
     forms = None
     if a.timing_form:
-        from gaitfit.fit._settings import timing_form_classes
+        from gaitfit.fit import timing_form_classes
         forms = dict(zip(("support", "flight"), timing_form_classes(a.timing_form)))
     t0 = time.perf_counter()
     data, truth = simulate(a.runners, a.seed)

@@ -93,7 +93,7 @@ def main():
               f"{b['timings']['solve_s']:.1f} s -> {g['timings']['solve_s']:.1f} s "
               f"({b['timings']['solve_s'] / g['timings']['solve_s']:.1f}x)")
     if a.json:
-        from gaitfit.fit._profile import json_safe
+        from gaitfit.fit import json_safe
         from gaitfit.atomic import write_atomic
         write_atomic(a.json, json.dumps(json_safe(out), indent=1) + "\n")
 

@@ -74,7 +74,8 @@ def _print_measures(indent, per_speed):
 def lab_sliding(seconds) -> dict:
     """Both measures on the shared runner's own heel and toe markers, per measured contact."""
     from compare_law_forms import load
-    from gaitfit.fit._data import contacts, trial_data
+    from gaitfit.fit import trial_data
+    from gaitfit.fit.internal import contacts
     from gaitfit.model.contact import contact_point_slide_m
     out = {}
     for trial in load(RBDS, seconds or None).values():
@@ -108,7 +109,7 @@ def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None,
     from compare_law_forms import SPEEDS, load
     from eval_rbds import settings
     from gaitfit.fit import fit
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     warnings.filterwarnings("ignore", category=RuntimeWarning)
     s = settings()                   # configs/fit.toml; an argument given replaces its key
     s = dataclasses.replace(s, fit_rate_hz=s.fit_rate_hz if fit_rate_hz is None else fit_rate_hz,

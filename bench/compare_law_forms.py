@@ -36,8 +36,8 @@ def load(data: Path, seconds: float | None):
 
 
 def measured(trial, s):
-    from gaitfit.fit._data import trial_data
-    from gaitfit.fit._result import _measured
+    from gaitfit.fit import trial_data
+    from gaitfit.fit.internal import measured as _measured
     return _measured(trial_data(trial, fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s))
 
 
@@ -104,7 +104,7 @@ def main():
     if args.holdouts != "outer":
         print_rows(out)
     if args.json:
-        from gaitfit.fit._profile import json_safe
+        from gaitfit.fit import json_safe
         from gaitfit.atomic import write_atomic
         write_atomic(args.json, json.dumps(json_safe({"settings": {"seconds": args.seconds, "fit_rate_hz": s.fit_rate_hz},
                                                       "forms": out}), indent=1) + "\n")

@@ -69,8 +69,8 @@ def print_table(rows):
 def holdout(loaded, fit_on, predict, s):
     from gaitfit.fit import fit
     res = fit([loaded[k][0] for k in fit_on], s)
-    from gaitfit.fit._data import trial_data
-    from gaitfit.fit._result import _measured
+    from gaitfit.fit import trial_data
+    from gaitfit.fit.internal import measured as _measured
     d = trial_data(loaded[predict][0], fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s)
     m = _measured(d)
     p = res.predict(m["speed_mps"])
@@ -108,7 +108,7 @@ def main():
             print(f"fit {'+'.join(fit_on)} -> predict {pred}: " + ", ".join(
                 f"{k} {h[k]['predicted']:.3f} vs {h[k]['measured']:.3f} ({h[k]['error_pct']:+.1f}%)" for k in KEYS))
     if args.json:
-        from gaitfit.fit._profile import json_safe
+        from gaitfit.fit import json_safe
         from gaitfit.atomic import write_atomic
         write_atomic(args.json, json.dumps(json_safe(out), indent=1) + "\n")
 

@@ -19,7 +19,7 @@ warnings.filterwarnings("ignore")
 import bench_sliding as bs  # noqa: E402
 from eval_rbds import settings  # noqa: E402
 from gaitfit.fit import Trial, fit  # noqa: E402
-from gaitfit.fit._profile import result_to_profile  # noqa: E402
+from gaitfit.fit import result_to_profile  # noqa: E402
 from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run  # noqa: E402
 SPEEDS_MPS = (2.5, 3.5, 4.5)                 # fitted
 REPLAY_SPEEDS_MPS = (2.5, 3.0, 3.5, 4.0, 4.5)   # replayed: the fitted ones and between them

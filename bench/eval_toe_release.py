@@ -26,9 +26,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT)]
 
 from gaitfit.events import force_events  # noqa: E402
-from gaitfit.events._belt_contact import _smooth_velocity  # noqa: E402
+from gaitfit.events.internal import smooth_velocity as _smooth_velocity  # noqa: E402
 from gaitfit.sim.footsim import HEEL_MARKER, PUSH_OFFS, TOE_EXTENSION, simulate_feet  # noqa: E402
-from gaitfit.events._gait import _foot_points  # noqa: E402
+from gaitfit.events.internal import foot_points as _foot_points  # noqa: E402
 from gaitfit.model.markerset import markerset_from_dict  # noqa: E402
 
 RBDS = ROOT.parent / "shared" / "data" / "rbds"

@@ -118,7 +118,7 @@ def fit_selected(trials, opts: dict):
     from dataclasses import replace
 
     from gaitfit.fit import fit
-    from gaitfit.fit._lack_of_fit import stride_form_by_lack_of_fit, timing_form_by_lack_of_fit
+    from gaitfit.fit.internal import stride_form_by_lack_of_fit, timing_form_by_lack_of_fit
     s = settings()
     if opts.get("fit_rate_hz"):
         s = replace(s, fit_rate_hz=opts["fit_rate_hz"])
@@ -183,7 +183,7 @@ class LabSnapshot:
         return cls(json.loads(Path(path).read_text()))
 
     def save(self, path) -> None:
-        from gaitfit.fit._profile import json_safe
+        from gaitfit.fit import json_safe
         from gaitfit.atomic import write_atomic
         write_atomic(path, json.dumps(json_safe(self.d), indent=1) + "\n")
 
@@ -317,7 +317,7 @@ def wait_for_lab(path: Path) -> LabSnapshot:
 
 
 def save(out: Path, result: dict, name: str) -> None:
-    from gaitfit.fit._profile import json_safe
+    from gaitfit.fit import json_safe
     from gaitfit.atomic import write_atomic
     write_atomic(out / name, json.dumps(json_safe(result), indent=1) + "\n")
 

@@ -35,7 +35,7 @@ LEG_M = 0.9      # only scales the normalised speed of the saturating form's v_s
 
 def trial_means(seconds: float) -> dict:
     """kind -> (mean s, sd s, n) per trial, from the events the fit uses (force plate at 2.5 m/s)."""
-    from gaitfit.fit._data import flights, strides, supports
+    from gaitfit.fit import flights, strides, supports
     from gaitfit.intake.markers import load_markers
     from gaitfit.intake.trials import load_trial
     d = ROOT.parent / "shared" / "data" / "rbds"

@@ -17,7 +17,8 @@ import equinox as eqx
 import jax.numpy as jnp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from gaitfit.model.laws import SaturatingPowerLaw, _f64  # noqa: E402
+from gaitfit.model.internal import f64 as _f64  # noqa: E402
+from gaitfit.model.laws import SaturatingPowerLaw  # noqa: E402
 
 
 class SaturatingInverse(SaturatingPowerLaw):

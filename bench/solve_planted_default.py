@@ -157,7 +157,7 @@ def check(height_m: float, mode: str):
     lowest point away from its contacts, the pelvis's ranges and the leg joints' ranges."""
     from gaitfit.model.profile import paper_default_profile
     from gaitfit.model.pulses import PulseLog
-    from gaitfit.runtime.pipeline import _HEEL, _TOE
+    from gaitfit.runtime.internal import HEEL as _HEEL, TOE as _TOE
     from gaitfit.runtime.render import replay_frames
     prof = paper_default_profile(height_m)
     print(f"{prof.name}, {height_m:g} m, {mode} mode: slide per stance at the contact point (mean / max), "

@@ -9,3 +9,4 @@ from gaitfit.batch._results import read_table as read_table
 from gaitfit.batch._run import run_batch as run_batch
 from gaitfit.batch._worker import fit_runner as fit_runner
 from gaitfit.batch._worker import xla_environment as xla_environment
+from gaitfit.batch._results import USABLE_STATUSES as USABLE_STATUSES

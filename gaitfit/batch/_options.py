@@ -14,7 +14,7 @@ def runner_settings(row):
     """(FitSettings, the keys of AUTO_FORM_KEYS set to "auto") of a manifest row."""
     from gaitfit.errors import InputError
     from gaitfit.fit import settings_from_dict
-    from gaitfit.fit._select import AUTO_FORM, AUTO_FORM_KEYS
+    from gaitfit.fit import AUTO_FORM, AUTO_FORM_KEYS
     opts, where = dict(row.options), f"runner {row.name}: options"
     auto = tuple(k for k in AUTO_FORM_KEYS if opts.get(k) == AUTO_FORM)
     try:

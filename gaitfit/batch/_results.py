@@ -15,7 +15,7 @@ from pathlib import Path
 
 from gaitfit.atomic import write_atomic
 from gaitfit.model.laws import LAW_FORMS, LAW_ROLES, coefficient_name
-from gaitfit.population._theta import accepts
+from gaitfit.population import accepts
 
 
 def coefficient_columns() -> tuple:

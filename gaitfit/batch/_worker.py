@@ -57,7 +57,7 @@ def _fit(row, out: Path, name: str):
     from gaitfit.provenance import provenance_inputs
     from gaitfit.batch._options import runner_settings
     from gaitfit.fit import fit_choosing_forms
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.intake.trials import load_trial
     from gaitfit.intake.markers import load_markers
     from gaitfit.io.profile_file import save_profile

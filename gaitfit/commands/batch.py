@@ -25,7 +25,7 @@ def add_arguments(p):
 
 def run(args) -> int:
     from gaitfit.batch import run_batch
-    from gaitfit.batch._results import USABLE_STATUSES
+    from gaitfit.batch import USABLE_STATUSES
     from gaitfit.compile_cache import cache_dir
     from gaitfit.io.manifest import load_manifest
 

@@ -51,7 +51,7 @@ def load_runner_data(results: str):
     import numpy as np
 
     from gaitfit.batch import read_table
-    from gaitfit.batch._results import USABLE_STATUSES
+    from gaitfit.batch import USABLE_STATUSES
     from gaitfit.io.profile_file import load_profile
     from gaitfit.population import RunnerData
     table = _table_path(results)
@@ -85,7 +85,7 @@ def _form_list(forms: dict) -> str:
 
 def chosen_forms(law_form: str | None, timing_form: str | None) -> dict:
     """role -> form name that --law-form / --timing-form name (FitSettings' syntax)."""
-    from gaitfit.fit._settings import stride_forms, timing_form_classes
+    from gaitfit.fit import stride_forms, timing_form_classes
     chosen = {}
     if law_form is not None:
         if law_form not in stride_forms():
@@ -115,7 +115,7 @@ def population_forms(runner_forms: dict, chosen: dict, table) -> dict:
     if mixed:
         raise InputError(f"{table}: runners were fitted with different law forms ({' | '.join(mixed)}); fit them "
                          f"with one set of forms, or name the population's with --law-form / --timing-form")
-    from gaitfit.population._design import check_linear_forms
+    from gaitfit.population import check_linear_forms
     for role in out:
         try:
             check_linear_forms({role: out[role]})
@@ -126,7 +126,7 @@ def population_forms(runner_forms: dict, chosen: dict, table) -> dict:
 
 
 def default_profile_for(model, runners, height_m, sex, extra: dict):
-    from gaitfit.fit._profile import json_safe
+    from gaitfit.fit import json_safe
     from gaitfit.model.motion import default_profile
     from gaitfit.model.profile import RunnerProfile
     from gaitfit.model.skeleton import skeleton_from_height
@@ -157,7 +157,7 @@ def run(args) -> int:
     import numpy as np
 
     from gaitfit.provenance import provenance_inputs
-    from gaitfit.fit._profile import json_safe
+    from gaitfit.fit import json_safe
     from gaitfit.atomic import write_atomic
     from gaitfit.io.profile_checks import validate_profile
     from gaitfit.io.profile_file import save_profile

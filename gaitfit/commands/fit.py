@@ -74,7 +74,7 @@ def load_settings(args):
     """FitSettings: the defaults, the --config file's [fit] table over them, the options over both;
     a bad value's error names the file or the option."""
     from gaitfit.fit import settings_from_dict
-    from gaitfit.fit._select import AUTO_FORM
+    from gaitfit.fit import AUTO_FORM
     settings = settings_from_dict(load_fit_config(args.config), where=f"{args.config}: [fit]")
     form = None if getattr(args, "law_form", None) in (None, AUTO_FORM) else args.law_form
     timing = None if getattr(args, "timing_form", None) in (None, AUTO_FORM) else args.timing_form
@@ -91,7 +91,7 @@ def run(args) -> int:
 
     from gaitfit.compile_cache import enable_compile_cache
     from gaitfit.fit import fit_choosing_forms
-    from gaitfit.fit._profile import fit_json, result_to_profile
+    from gaitfit.fit import fit_json, result_to_profile
     from gaitfit.intake.markers import load_markers
     from gaitfit.io.profile_file import save_profile
     from gaitfit.provenance import provenance_inputs
@@ -106,7 +106,7 @@ def run(args) -> int:
     loaded = [load_trial(s, markerset_name=args.markerset, static=static, trust_belt_speed=args.trust_belt_speed,
                          allowed_problems=allowed) for s in args.trial]
     trials = [t for t, _ in loaded]
-    from gaitfit.fit._select import AUTO_FORM, AUTO_FORM_KEYS
+    from gaitfit.fit import AUTO_FORM, AUTO_FORM_KEYS
     auto = tuple(k for k in AUTO_FORM_KEYS if getattr(args, k, None) == AUTO_FORM)
     with CompileTimer() as timer:
         result, comparison, timing_test = fit_choosing_forms(trials, settings, auto)

@@ -48,10 +48,10 @@ def run(args) -> int:
     from gaitfit.atomic import check_outputs
     from gaitfit.runtime.loop import render_realtime
     from gaitfit.runtime.metrics import RunMetrics, format_summary
+    from gaitfit.export.writers import write_frames as _write
     from gaitfit.runtime.render import (
         ANIMATION_SUFFIXES,
         OUTPUT_SUFFIXES,
-        _write,
         export_summary,
         make_runtimes,
     )

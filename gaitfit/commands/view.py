@@ -48,7 +48,7 @@ def _profiles(args):
 def _spec(args):
     from gaitfit.errors import InputError
     from gaitfit.viewer import StreamSpec
-    from gaitfit.viewer._stream import DEFAULT_FPS
+    from gaitfit.viewer import DEFAULT_FPS
 
     fps = DEFAULT_FPS if args.fps is None else args.fps
     if not fps > 0:
@@ -74,7 +74,7 @@ def run(args) -> int:
     import threading
 
     from gaitfit.viewer import DEFAULT_PORT, ViewerServer
-    from gaitfit.viewer._server import DEFAULT_MAX_CLIENTS, LOOPBACK
+    from gaitfit.viewer import DEFAULT_MAX_CLIENTS, LOOPBACK
 
     host = args.host or LOOPBACK
     if host not in (LOOPBACK, "localhost", "::1"):

@@ -15,3 +15,13 @@ from gaitfit.fit._select import information_criteria as information_criteria
 from gaitfit.fit._settings import FitSettings as FitSettings
 from gaitfit.fit._settings import settings_from_dict as settings_from_dict
 from gaitfit.fit._status import FitStatus as FitStatus
+from gaitfit.fit._data import flights as flights
+from gaitfit.fit._data import strides as strides
+from gaitfit.fit._data import supports as supports
+from gaitfit.fit._profile import fit_json as fit_json
+from gaitfit.fit._profile import json_safe as json_safe
+from gaitfit.fit._profile import result_to_profile as result_to_profile
+from gaitfit.fit._select import AUTO_FORM as AUTO_FORM
+from gaitfit.fit._select import AUTO_FORM_KEYS as AUTO_FORM_KEYS
+from gaitfit.fit._settings import stride_forms as stride_forms
+from gaitfit.fit._settings import timing_form_classes as timing_form_classes

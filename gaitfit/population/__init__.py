@@ -25,3 +25,5 @@ from gaitfit.population._theta import prior_theta as prior_theta
 from gaitfit.population._theta import prior_weights as prior_weights
 from gaitfit.population._theta import theta_names as theta_names
 from gaitfit.population._theta import theta_to_laws as theta_to_laws
+from gaitfit.population._design import check_linear_forms as check_linear_forms
+from gaitfit.population._theta import accepts as accepts

@@ -29,7 +29,7 @@ class TrialDurations:
 
 
 def trial_durations(events: dict, speed_mps: float) -> TrialDurations:
-    from gaitfit.fit._data import flights, strides, supports   # one definition of each duration
+    from gaitfit.fit import flights, strides, supports   # one definition of each duration
     return TrialDurations(float(speed_mps), strides(events)[1], supports(events)[1], flights(events)[1])
 
 

@@ -77,9 +77,6 @@ def export_summary(anim) -> dict:
             "floor_contact": o.floor_contact, "frames": anim.n_frames, "joints": len(anim.names)}
 
 
-_write = write_frames     # the name `gaitfit live` imports
-
-
 def render_side_by_side(profile_a: RunnerProfile, profile_b: RunnerProfile, log: PulseLog, out_mp4, *,
                         labels: Sequence[str] | None = None, fps: float = DEFAULT_FPS, mode: str = DEFAULT_MODE,
                         pin_feet: bool = False) -> tuple[Path, list[dict]]:

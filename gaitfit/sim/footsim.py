@@ -48,7 +48,7 @@ from functools import partial
 
 import numpy as np
 
-from gaitfit.events._forces import FORCE_THRESHOLD_N
+from gaitfit.events import FORCE_THRESHOLD_N
 from gaitfit.model.tracks import MarkerTracks
 
 FOOT_LENGTH_M = 0.24

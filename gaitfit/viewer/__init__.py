@@ -7,5 +7,8 @@ from gaitfit.viewer._server import allowed_origins as allowed_origins
 from gaitfit.viewer._stream import KeyBatch as KeyBatch
 from gaitfit.viewer._stream import StreamingRuntime as StreamingRuntime
 from gaitfit.viewer._stream import StreamSpec as StreamSpec
+from gaitfit.viewer._server import DEFAULT_MAX_CLIENTS as DEFAULT_MAX_CLIENTS
+from gaitfit.viewer._server import LOOPBACK as LOOPBACK
+from gaitfit.viewer._stream import DEFAULT_FPS as DEFAULT_FPS
 
 THREE_VERSION = "0.170.0"   # static/three.module.min.js, from the npm package three@0.170.0 (MIT, THREE_LICENSE.txt)

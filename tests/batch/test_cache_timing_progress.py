@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from gaitfit.batch._progress import Progress, format_eta
-from gaitfit.batch._worker import xla_environment
+from gaitfit.batch.internal import Progress, format_eta
+from gaitfit.batch import xla_environment
 from gaitfit.compile_cache import cache_dir
 from gaitfit.timing import union_s
 

@@ -52,7 +52,7 @@ def test_csv_without_trials_column(tmp_path):
 
 def test_auto_forms_are_left_to_each_runner(tmp_path):
     from gaitfit.batch import input_hash
-    from gaitfit.batch._options import runner_settings
+    from gaitfit.batch.internal import runner_settings
     from gaitfit.fit import FitSettings
     rows = [{"name": n, "trials": [SPEC], "options": o} for n, o in
             (("a", {"timing_form": "auto"}), ("b", {"timing_form": "linear_in_cycle"}),
@@ -76,7 +76,7 @@ def test_a_resumed_batch_keeps_every_fit_that_ran_to_its_end(tmp_path, status, k
     lack_of_fit one included (its fit is deterministic: refitting gives the same answer); a failed
     or crashed one is fitted again; another input hash always is."""
     import json
-    from gaitfit.batch._worker import PROFILE_FILE, RESULT_FILE, finished_row, runner_dir
+    from gaitfit.batch.internal import PROFILE_FILE, RESULT_FILE, finished_row, runner_dir
     d = runner_dir(tmp_path, "r1")
     d.mkdir(parents=True)
     (d / RESULT_FILE).write_text(json.dumps({"runner": "r1", "status": status, "input_hash": "abc"}))

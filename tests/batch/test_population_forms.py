@@ -46,7 +46,7 @@ def inverse_cohort():
 
 def test_design_read_off_the_forms_is_the_papers_algebra():
     from gaitfit.model.laws import LAW_FORMS
-    from gaitfit.population._design import affine_design
+    from gaitfit.population.internal import affine_design
     v_r, tc, ts = np.array([2.5, 3.7, 5.1]), np.array([0.71, 0.66, 0.60]), np.array([0.25, 0.21, 0.18])
     X, g0 = affine_design("stride", LAW_FORMS["power"], v_r, tc, ts)           # log a + b log V_R
     np.testing.assert_allclose(X, np.stack([np.ones(3), np.log(v_r)], 1), atol=1e-14)
@@ -62,7 +62,7 @@ def test_design_read_off_the_forms_is_the_papers_algebra():
 
 def test_a_form_that_is_not_linear_is_refused():
     from gaitfit.population import fit_population
-    from gaitfit.population._design import check_linear_forms
+    from gaitfit.population import check_linear_forms
     check_linear_forms(OTHER)
     with pytest.raises(InputError, match="stride form 'saturating' is not linear"):
         check_linear_forms({"stride": "saturating"})
@@ -140,7 +140,7 @@ def test_the_defaults_forms_are_the_runners_or_named():
 def test_stacked_blocks_in_froude_units_match_the_hand_written_design():
     from gaitfit.model.laws import GRAVITY_MPS2
     from gaitfit.population import RunnerData
-    from gaitfit.population._design import stack_blocks
+    from gaitfit.population.internal import stack_blocks
     r = RunnerData("r", 1.8, 0.95, "M", np.array([3.0, 4.0]), np.array([0.70, 0.62]), np.array([0.25, 0.21]),
                    np.array([0.10, np.nan]))                                   # a missing flight: weight 0
     blocks = stack_blocks([r], None, "froude", 0.53)

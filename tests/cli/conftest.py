@@ -21,7 +21,7 @@ def fitted_profile(sim_run, tmp_path_factory):
     """Profile JSON fitted to the simulated run (true events, two outer passes: the figures' input)."""
     from gaitfit.commands.fit import load_trial
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.io.profile_file import save_profile
     trial, method = load_trial(f"{sim_run / 'markers2d.csv'},belt_speed=3,events={sim_run / 'events.csv'}")
     result = fit([trial], FitSettings(outer_iterations=2))

@@ -11,7 +11,7 @@ from gaitfit.model.planting import CLEAR_AWAY_S, SWING_CLEARANCE_M
 from gaitfit.model.profile import DEFAULT_HEIGHT_M, paper_default_profile
 from gaitfit.model.pulses import PulseLog
 from gaitfit.runtime.model import RuntimeModel
-from gaitfit.runtime.pipeline import _HEEL, _TOE
+from gaitfit.runtime.internal import HEEL as _HEEL, TOE as _TOE
 from gaitfit.runtime.render import replay_frames
 
 SPEEDS_MPS = (2.5, 3.0, 3.5, 4.0, 4.5)

@@ -10,7 +10,8 @@ from gaitfit.model.contact import carry_heel, contact_point_slide_m, contact_poi
 
 @pytest.fixture(scope="module")
 def contacts_2p5(data_dir):
-    from gaitfit.fit._data import contacts, trial_data
+    from gaitfit.fit import trial_data
+    from gaitfit.fit.internal import contacts
     from gaitfit.intake.markers import load_markers
     from gaitfit.intake.trials import load_trial
     d0 = data_dir / "rbds_sample"

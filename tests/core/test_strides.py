@@ -22,7 +22,7 @@ def test_durations_by_hand():
 
 def test_fit_readings_match_an_independent_loop():
     """The fit's supports / flights / strides (now on GaitStrides) against loops written here."""
-    from gaitfit.fit._data import flights, strides, supports
+    from gaitfit.fit import flights, strides, supports
     rows = sorted((s, a, b) for s, e in EVENTS.items() for a, b in zip(e["strike_s"], e["toe_off_s"]))
     rows.sort(key=lambda r: r[1])
     sup = [(a + b) / 2 for _, a, b in rows if np.isfinite(b - a)], [b - a for _, a, b in rows if np.isfinite(b - a)]

@@ -39,7 +39,7 @@ def test_the_paper_form_ignores_the_speed_and_the_speed_form_the_cycle():
 
 @pytest.mark.parametrize("normalization", NORMALIZATIONS)
 def test_conversion_between_normalisations_keeps_every_prediction(normalization):
-    from gaitfit.fit._compare import convert_laws
+    from gaitfit.fit.internal import convert_laws
     laws = _laws(stride=SaturatingPowerLaw(1.2, 0.9, 8.0))
     conv = convert_laws(laws, normalization, BODY)
     a, b = gait_timing(laws, SPEEDS, BODY), gait_timing(conv, SPEEDS, BODY)

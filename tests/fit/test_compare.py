@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from gaitfit.fit._compare import convert_laws, information_criteria
+from gaitfit.fit.internal import gaussian_information_criteria as information_criteria
+from gaitfit.fit.internal import convert_laws
 from gaitfit.model.laws import NORMALIZATIONS, BodySize, GaitLaws, gait_timing
 
 

@@ -58,7 +58,7 @@ def test_a_form_defined_in_a_test_is_fitted(toy_fit):
 
 
 def test_the_toy_form_goes_into_a_profile_and_back(toy_fit, tmp_path):
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.io.profile_file import load_profile, save_profile
     _, res, _ = toy_fit
     prof = result_to_profile(res, name="toy")

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from gaitfit.fit import Trial
-from gaitfit.fit._lack_of_fit import power_law_lack_of_fit, stride_form_by_lack_of_fit
+from gaitfit.fit.internal import power_law_lack_of_fit, stride_form_by_lack_of_fit
 from gaitfit.model.tracks import MarkerTracks
 
 

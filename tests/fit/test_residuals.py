@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.fit import FitSettings, Trial, trial_data
-from gaitfit.fit._params import FitParams, law_vector, lengths_from_skeleton
-from gaitfit.fit._problem import build_problem
+from gaitfit.fit.internal import FitParams, law_vector, lengths_from_skeleton
+from gaitfit.fit.internal import build_problem
 from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
 
@@ -21,7 +21,7 @@ def _true_params(runner, start, phi0):
 
 
 def test_true_parameters_reproduce_noiseless_markers_and_events():
-    from gaitfit.fit._residuals import data_residuals
+    from gaitfit.fit.internal import data_residuals
     import equinox as eqx
     runner = sample_runner(2)
     sim = simulate_run(runner, SpeedSchedule.constant(3.2), duration_s=2.0, seed=1)
@@ -53,7 +53,7 @@ def test_start_values_are_close_to_the_truth():
 
 
 def test_support_durations_pair_each_strike_with_its_own_toe_off():
-    from gaitfit.fit._data import supports
+    from gaitfit.fit import supports
     ev = {"R": {"strike_s": np.array([0.0, 0.8, np.nan]), "toe_off_s": np.array([0.25, 1.06, 1.9])},
           "L": {"strike_s": np.array([0.4]), "toe_off_s": np.array([0.63])}}
     mids, durs = supports(ev)
@@ -62,7 +62,7 @@ def test_support_durations_pair_each_strike_with_its_own_toe_off():
 
 
 def test_covariance_is_s2_inverse_for_least_squares_and_the_m_sandwich_with_weights():
-    from gaitfit.fit._uncertainty import covariance
+    from gaitfit.fit.internal import covariance
     rng = np.random.default_rng(3)
     X = np.column_stack([np.ones(400), rng.standard_normal(400)])
     r = rng.standard_normal(400) * 0.7
@@ -87,7 +87,7 @@ def test_covariance_is_s2_inverse_for_least_squares_and_the_m_sandwich_with_weig
 
 
 def test_cauchy_bread_factor_is_psi_prime_over_weight():
-    from gaitfit.fit._terms import bread_factor, robust_weight
+    from gaitfit.fit.internal import bread_factor, robust_weight
     z, c, h = np.array([0.0, 0.5, 1.7, 2.9]), 3.0, 1e-6
     psi = lambda x: x * robust_weight(x, "cauchy", c)
     dpsi = (psi(z + h) - psi(z - h)) / (2 * h)

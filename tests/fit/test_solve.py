@@ -10,7 +10,7 @@ from .conftest import noisy_trial
 
 
 def test_whitening_turns_the_information_into_the_identity():
-    from gaitfit.fit._solve import whitening
+    from gaitfit.fit.internal import whitening
     rng = np.random.default_rng(0)
     # columns on very different scales and two nearly collinear ones (a slope and an intercept
     # over a narrow range of the regressor): the case where LM's lambda*I damping crept
@@ -23,7 +23,7 @@ def test_whitening_turns_the_information_into_the_identity():
 
 
 def test_whitening_survives_a_zero_column():
-    from gaitfit.fit._solve import whitening
+    from gaitfit.fit.internal import whitening
     J = np.column_stack([np.arange(5.0), np.zeros(5)])
     C = whitening(J)
     assert np.all(np.isfinite(C))

@@ -4,8 +4,9 @@ import numpy as np
 import optimistix as optx
 import pytest
 
-from gaitfit.fit._solve import Pass
-from gaitfit.fit._status import FitStatus, status_of
+from gaitfit.fit.internal import Pass
+from gaitfit.fit import FitStatus
+from gaitfit.fit.internal import status_of
 
 
 def _rosenbrock(y, _args):
@@ -41,7 +42,7 @@ def _strikes(n=27, cycle_s=0.74):
 def test_independent_strike_errors_pass_at_the_stated_rate():
     """Exchangeable residuals: the permutation p is uniform, so p < 0.05 in about 5 % of trials
     (200 trials: 10 expected; 3-20 is the binomial 99.9 % range), and the slow part is small."""
-    from gaitfit.fit._status import strike_wander
+    from gaitfit.fit.internal import strike_wander
     rng = np.random.default_rng(3)
     t, foot = _strikes()
     got = [strike_wander(t, foot, 0.003 * rng.standard_normal(t.size)) for _ in range(200)]
@@ -54,7 +55,7 @@ def test_a_wandering_cadence_is_a_significant_slow_part():
     """A random walk of 8 ms per step (a cadence that wanders) under 3 ms event noise, 20 draws: p at
     the permutation test's floor in most, the slow part about the walk's own SD, the scatter near the
     walk's step and the noise (sqrt(8^2 / 2 + 3^2) = 6.4 ms)."""
-    from gaitfit.fit._status import WANDER_PERMUTATIONS, strike_wander
+    from gaitfit.fit.internal import WANDER_PERMUTATIONS, strike_wander
     rng = np.random.default_rng(4)
     t, foot = _strikes()
     got, walks = [], []
@@ -69,7 +70,7 @@ def test_a_wandering_cadence_is_a_significant_slow_part():
 
 def test_a_left_right_asymmetry_is_not_a_wander():
     """A left strike 10 ms later in every stride is a constant per foot, removed before the test."""
-    from gaitfit.fit._status import strike_wander
+    from gaitfit.fit.internal import strike_wander
     rng = np.random.default_rng(5)
     t, foot = _strikes()
     got = strike_wander(t, foot, 0.01 * (foot > 0) + 0.003 * rng.standard_normal(t.size))
@@ -79,7 +80,7 @@ def test_a_left_right_asymmetry_is_not_a_wander():
 def test_pose_misfit_by_hand():
     """Two trials whose repeating residuals are +-A sin(2 pi phase): each differs from their mean by
     A sin, RMS A / sqrt 2 per coordinate; a copy with 1 mm noise differs by far less."""
-    from gaitfit.fit._status import cycle_residual, pose_misfit
+    from gaitfit.fit.internal import cycle_residual, pose_misfit
     t = np.arange(0.0, 10.0, 0.04)
     strikes = np.arange(0.1, 10.0, 0.75)
     phase = np.interp(t, strikes, np.arange(strikes.size))
@@ -103,7 +104,7 @@ def _checks(slow_s=0.0, p=0.5, pose_m=0.0):
 
 def test_lack_of_fit_turns_a_converged_fit_into_a_failed_status_with_the_setting_to_use():
     from gaitfit.fit import FitSettings
-    from gaitfit.fit._status import lack_of_fit
+    from gaitfit.fit.internal import lack_of_fit
     names, s = ["T252", "T352"], FitSettings()
     status, msg = lack_of_fit(FitStatus.OK, "converged", names, _checks(slow_s=0.01, p=5e-5), s)
     assert status is FitStatus.LACK_OF_FIT and "T252: 10.0 ms" in msg and "T352" not in msg

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from gaitfit.fit._lack_of_fit import TimingLackOfFit, timing_form_by_lack_of_fit
+from gaitfit.fit.internal import TimingLackOfFit, timing_form_by_lack_of_fit
 from gaitfit.model.laws import InverseSpeed, StepClosure, gait_timing
 
 from .conftest import noisy_trial
@@ -38,7 +38,7 @@ def test_the_closure_fit_recovers_support_and_flight(closure_fit):
 
 
 def test_the_closure_fit_goes_into_a_profile_and_back(closure_fit, tmp_path):
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.io.profile_file import load_profile, save_profile
     _, res = closure_fit
     prof = result_to_profile(res, name="closure")

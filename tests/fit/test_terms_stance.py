@@ -8,8 +8,8 @@ import pytest
 
 from gaitfit.errors import InputError
 from gaitfit.fit import FitSettings
-from gaitfit.fit._data import stance_intervals, stance_points
-from gaitfit.fit._terms import STANCE_POINTS, TRIAL_TERMS, StanceTerm, start_terms
+from gaitfit.fit.internal import stance_intervals, stance_points
+from gaitfit.fit.internal import STANCE_POINTS, TRIAL_TERMS, StanceTerm, start_terms
 from gaitfit.model.laws import BodySize, GaitLaws, PowerLaw
 from gaitfit.model.skeleton import MODEL_POINTS
 

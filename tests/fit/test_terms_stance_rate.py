@@ -20,7 +20,7 @@ def _midstance_creep_mps(profile) -> float:
     """Median over stances of the toe's belt-frame velocity in the middle third of each replayed
     stance (the foot flat: the landing and the push-off left out), m/s."""
     from gaitfit.model.pulses import PulseLog
-    from gaitfit.runtime.pipeline import _TOE
+    from gaitfit.runtime.internal import TOE as _TOE
     from gaitfit.runtime.render import replay_frames
     n = int(4.0 * SPEED_MPS / 0.01)
     log = PulseLog(np.arange(n), np.arange(n) * 0.01 / SPEED_MPS, 0.01, source="constant")
@@ -69,7 +69,7 @@ def held_fit():
 
 def _held_fit():
     from gaitfit.fit import FitSettings, Trial, fit
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     runner = sample_runner(2, planted=True)
     true_m = float(gait_timing(runner.laws, SPEED_MPS, runner.body).stride_length_m)

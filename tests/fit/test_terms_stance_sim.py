@@ -23,7 +23,7 @@ def _slide_m(profile) -> float:
 @pytest.fixture(scope="module")
 def planted_fits():
     from gaitfit.fit import FitSettings, Trial, fit
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     sim = simulate_run(sample_runner(2, planted=True), SpeedSchedule.constant(SPEED_MPS), duration_s=3.0, seed=2,
                        marker_noise_m=0.002, plant_feet=True)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from gaitfit.fit import Trial
-from gaitfit.fit._lack_of_fit import TimingLackOfFit, timing_form_by_lack_of_fit, timing_lack_of_fit
+from gaitfit.fit.internal import TimingLackOfFit, timing_form_by_lack_of_fit, timing_lack_of_fit
 from gaitfit.model.laws import InverseSpeed, gait_timing
 from gaitfit.model.tracks import MarkerTracks
 
@@ -57,7 +57,7 @@ def test_the_speed_form_is_recovered_from_simulated_data(inverse_fit):
 
 
 def test_the_fitted_speed_form_goes_into_a_profile_and_back(inverse_fit, tmp_path):
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.io.profile_file import load_profile, save_profile
     _, res, _ = inverse_fit
     prof = result_to_profile(res, name="inverse")

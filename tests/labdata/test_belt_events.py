@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from gaitfit.events import GaitEvents, compare_events, marker_events, stride_table
-from gaitfit.events._belt_contact import belt_strikes, replace_strikes
+from gaitfit.events.internal import belt_strikes, replace_strikes
 from gaitfit.sim.footsim import (
     BALL_M,
     BODY_WEIGHT_N,

@@ -7,7 +7,7 @@ import pytest
 from gaitfit.model.keyframes import Keyframe, lt_interpolate
 from gaitfit.model.laws import gait_timing
 from gaitfit.model.motion import pose_angles
-from gaitfit.runtime.pipeline import _Key, _lerp_key
+from gaitfit.runtime.internal import Key as _Key, lerp_key as _lerp_key
 from gaitfit.runtime.render import replay_frames
 from gaitfit.sim.simulate import SpeedSchedule
 

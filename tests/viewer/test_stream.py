@@ -11,10 +11,11 @@ import numpy as np
 from gaitfit.model.profile import paper_default_profile
 from gaitfit.runtime.loop import render_offline
 from gaitfit.runtime.model import RuntimeModel
-from gaitfit.runtime.pipeline import Runtime, _Key, _lerp_key
+from gaitfit.runtime.internal import Key as _Key, lerp_key as _lerp_key
+from gaitfit.runtime.pipeline import Runtime
 from gaitfit.runtime.sources import log_events
 from gaitfit.viewer import KeyBatch, StreamingRuntime, StreamSpec
-from gaitfit.viewer._stream import stream_log
+from gaitfit.viewer.internal import stream_log
 from ._helpers import SPEED_MPS, steady_log
 
 
