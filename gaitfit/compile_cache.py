@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from gaitfit import _aot
+from gaitfit.errors import InputError
 
 ENV_VAR = "GAITFIT_COMPILE_CACHE"
 EXECUTABLE_ENV_VAR = "GAITFIT_EXECUTABLE_CACHE"
@@ -44,7 +46,6 @@ def cache_dir(environ=None) -> Path | None:
 
 def _make_folder(folder: Path, *, named_by_env: bool):
     """The cache folder made (with its parents), or InputError naming where it was asked for."""
-    from gaitfit.errors import InputError
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -62,7 +63,6 @@ def max_cache_bytes(environ=None) -> int | None:
     except ValueError:
         mb = float("nan")
     if not mb >= 0 or mb == float("inf"):
-        from gaitfit.errors import InputError
         raise InputError(f"{MAX_MB_ENV_VAR}={text!r}: expected a size in MB >= 0 (0: no cap)")
     return None if mb == 0 else int(mb * 1e6)
 
@@ -76,7 +76,6 @@ def enable_compile_cache(path: str | os.PathLike | None = None, *, enabled: bool
     """
     import jax
 
-    from gaitfit import _aot
     folder = (Path(path) if path is not None else cache_dir()) if enabled else None
     executables = os.environ.get(EXECUTABLE_ENV_VAR, "on").strip().lower() not in OFF_VALUES
     if folder is not None:          # before the executable cache starts reading it

@@ -8,11 +8,11 @@
 `gaitfit defaults` says which and asks for the population's forms.
 """
 from __future__ import annotations
+from gaitfit.errors import InputError
 
 
 def runner_settings(row):
     """(FitSettings, the keys of AUTO_FORM_KEYS set to "auto") of a manifest row."""
-    from gaitfit.errors import InputError
     from gaitfit.fit import settings_from_dict
     from gaitfit.fit import AUTO_FORM, AUTO_FORM_KEYS
     opts, where = dict(row.options), f"runner {row.name}: options"

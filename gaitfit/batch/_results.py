@@ -81,7 +81,6 @@ def error_row(row, digest: str, message: str, detail: str, *, worker: str, start
 
 
 def _finite(rec: dict) -> dict:
-    import math
     return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in rec.items()}
 
 

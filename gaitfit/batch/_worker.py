@@ -15,6 +15,12 @@ from pathlib import Path
 
 from gaitfit.batch._hash import input_hash
 from gaitfit.batch._results import FINISHED_STATUSES, error_row, result_row
+from gaitfit.atomic import write_atomic
+from gaitfit.compile_cache import enable_compile_cache
+from gaitfit.intake.markers import load_markers
+from gaitfit.intake.trials import load_trial
+from gaitfit.provenance import provenance_inputs
+from gaitfit.timing import CompileTimer
 
 RESULT_FILE = "result.json"
 PROFILE_FILE = "profile.json"
@@ -34,7 +40,6 @@ def configure_process(threads: int, cache: str | None) -> None:
     """Thread counts (only before this process first imports JAX) and the compile cache."""
     if "jax" not in sys.modules:
         os.environ.update(xla_environment(threads))
-    from gaitfit.compile_cache import enable_compile_cache
     enable_compile_cache(cache, enabled=cache is not None)
 
 
@@ -54,14 +59,10 @@ def finished_row(out_dir, name: str, digest: str) -> dict | None:
 
 
 def _fit(row, out: Path, name: str):
-    from gaitfit.provenance import provenance_inputs
     from gaitfit.batch._options import runner_settings
     from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit import result_to_profile
-    from gaitfit.intake.trials import load_trial
-    from gaitfit.intake.markers import load_markers
     from gaitfit.io.profile_file import save_profile
-    from gaitfit.timing import CompileTimer
     t0 = time.perf_counter()
     settings, auto = runner_settings(row)
     static = load_markers(row.static) if row.static else None
@@ -81,7 +82,6 @@ def _fit(row, out: Path, name: str):
 
 def fit_runner(row, out_dir: str, *, threads: int = 1, cache: str | None = None) -> dict:
     """Fit one manifest row; writes runners/NAME/profile.json and result.json; returns the row dict."""
-    from gaitfit.atomic import write_atomic
     configure_process(threads, cache)
     out = runner_dir(out_dir, row.name)
     meta = {"worker": f"{socket.gethostname()}:{os.getpid()}", "started_unix_s": time.time()}

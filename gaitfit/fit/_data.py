@@ -20,6 +20,8 @@ from gaitfit.errors import InputError
 from gaitfit.model.skeleton import MODEL_POINTS
 from gaitfit.model.strides import GaitStrides
 from gaitfit.model.trial import Trial
+from gaitfit.model.contact import heel_down, heel_sole_offset
+from gaitfit.model.speed import analyse_log
 
 EVENT_PAD = 16
 MIN_STRIKES = 3
@@ -120,7 +122,6 @@ def stance_points(events: dict | GaitStrides, t: np.ndarray, obs_m, names) -> tu
     its contact point over the contacts, [foot, 2]. An interval with a frame of heel or toe missing
     holds neither; without an observed heel and toe at all a foot's intervals weigh both points 0.5
     and its offset is 0 (the heel point itself)."""
-    from gaitfit.model.contact import heel_down, heel_sole_offset
     point = np.zeros((max(t.size - 1, 0), 4))
     offsets = {"R": [np.full(2, np.nan)], "L": [np.full(2, np.nan)]}
     for side, on, off in contacts(events):
@@ -156,7 +157,6 @@ def _belt(trial: Trial, t: np.ndarray, window_s: float):
     if trial.pulses is None:
         v = float(trial.belt_speed_mps)
         return v * (t - t[0]), np.full(t.shape, v)
-    from gaitfit.model.speed import analyse_log
     a = analyse_log(trial.pulses)
     if a.t_s.size < 2:
         raise InputError(f"{trial.pulses.source or trial.name}: fewer than 2 usable pulses")
@@ -178,7 +178,6 @@ def _belt_reach(trial: Trial, t: np.ndarray, window_s: float):
     if trial.pulses is None:
         v = float(trial.belt_speed_mps)
         return tb, v * (tb - t[0]), np.full(tb.shape, v)
-    from gaitfit.model.speed import analyse_log
     a = analyse_log(trial.pulses)
     tq = np.clip(tb, a.t_s[0], a.t_s[-1])
     s = lambda q: np.interp(q, a.t_s, a.dist_m)  # noqa: E731

@@ -18,6 +18,7 @@ from gaitfit.errors import InputError
 from gaitfit.io.config_files import read_named_toml
 from gaitfit.model.markerset import MarkerSet, markerset_from_dict
 from gaitfit.model.tracks import MarkerTracks
+from gaitfit.defaults import config_dir
 
 FORMATS = ("c3d", "trc", "rbds", "gaitfit-csv")
 BODY_EXTENT_M = (0.05, 10.0)    # plausible spread of a runner's markers in one frame
@@ -96,7 +97,6 @@ def load_markerset(name_or_path) -> MarkerSet:
 
 def known_markersets() -> list[MarkerSet]:
     """Every marker set in configs/markersets (TOML files with a [points] table)."""
-    from gaitfit.defaults import config_dir
     out = []
     for p in sorted((config_dir() / "markersets").glob("*.toml")):
         _, data = read_named_toml("markersets", p, what="marker set")

@@ -11,11 +11,24 @@ the markers) or belt_speed=V (m/s; rbds file names T252/T352/T452 give it).
 from __future__ import annotations
 
 import sys
+import tomllib
 from pathlib import Path
 
 from gaitfit.errors import InputError
 from gaitfit.intake.belt import GivenBelt, given_belt, resolve_belt_speed
 from gaitfit.intake.video_trial import VIDEO_SUFFIXES
+from gaitfit.checks import check_events, event_file_problems, gait_event_problems
+from gaitfit.events import detect_events
+from gaitfit.intake.markers import detect_markerset, load_markerset
+from gaitfit.intake.markers import load_markers
+from gaitfit.io.markers_csv import MAGIC as MARKERS_CSV_MAGIC
+from gaitfit.io.markers_csv import load_markers_csv
+from gaitfit.io.video_tracks import MAGIC as VIDEO_TRACKS_MAGIC
+from gaitfit.model.markerset import joint_centres
+from gaitfit.model.trial import Trial, events_from_gait_events
+from gaitfit.checks import check_belt_speed
+from gaitfit.io.forces import load_forces
+from gaitfit.io.text import read_text
 
 TRIAL_KEYS = ("pulses", "belt_speed", "forces", "events", "markerset", "calibration")
 
@@ -35,36 +48,31 @@ def parse_trial(spec: str) -> tuple[str, dict]:
             opts["belt_speed"] = float(opts["belt_speed"])
         except ValueError:
             raise InputError(f"--trial {spec!r}: belt_speed must be a number in m/s, found {opts['belt_speed']!r}") from None
-        from gaitfit.checks import check_belt_speed
         check_belt_speed(opts["belt_speed"], f"--trial {spec!r}: belt_speed=")
     return parts[0], opts
 
 
 def _is_video_trial(path: str) -> bool:
-    from gaitfit.io.video_tracks import MAGIC
     if Path(path).suffix.lower() in VIDEO_SUFFIXES:
         return True
     try:
         with open(path, "rb") as f:
-            return f.read(len(MAGIC)).decode("utf-8", "replace") == MAGIC
+            return f.read(len(VIDEO_TRACKS_MAGIC)).decode("utf-8", "replace") == VIDEO_TRACKS_MAGIC
     except OSError:
         return False
 
 
 def _load_tracks(path: str):
-    from gaitfit.io.markers_csv import MAGIC, load_markers_csv
     with open(path, "rb") as f:
-        head = f.read(len(MAGIC))
-    if head.decode("utf-8", "replace") == MAGIC:
+        head = f.read(len(MARKERS_CSV_MAGIC))
+    if head.decode("utf-8", "replace") == MARKERS_CSV_MAGIC:
         return load_markers_csv(path), "csv"
-    from gaitfit.intake.markers import load_markers
     tracks = load_markers(path)
     return tracks, tracks.meta.get("format", "")
 
 
 def model_tracks(raw, markerset, static):
     """Model points of a trial (joint centres of the marker set); the hip centres stand for O."""
-    from gaitfit.model.markerset import joint_centres
     from gaitfit.model.skeleton import MODEL_POINTS
     names = [n for n in markerset.points if n in MODEL_POINTS]
     if "R.hip" in names and "pelvis" in names:
@@ -91,10 +99,6 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
 
     Events that fail the plausibility gates (gaitfit.checks) raise, unless `allowed_problems`
     is a list: then the problems are appended to it and the trial is loaded anyway."""
-    from gaitfit.checks import check_events, event_file_problems, gait_event_problems
-    from gaitfit.events import detect_events
-    from gaitfit.model.trial import Trial, events_from_gait_events
-    from gaitfit.intake.markers import detect_markerset, load_markerset
     path, opts = parse_trial(spec)
     if _is_video_trial(path):
         from gaitfit.intake.video_trial import load_video_trial
@@ -116,7 +120,6 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
     else:
         forces = None
         if "forces" in opts:
-            from gaitfit.io.forces import load_forces
             forces = load_forces(opts["forces"])
         ge = detect_events(raw, markerset=ms, belt_speed_mps=ev_speed, forces=forces)
         events, method = events_from_gait_events(ge), ge.method
@@ -132,14 +135,12 @@ def load_trial(spec: str, *, markerset_name=None, static=None, trust_belt_speed:
 
 def load_fit_config(path) -> dict:
     """The [fit] table of a settings TOML ({} without a file: the FitSettings defaults)."""
-    import tomllib
     if not path:
         return {}
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: no such fit settings file")
     try:
-        from gaitfit.io.text import read_text
         table = tomllib.loads(read_text(p)).get("fit", {})
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{p}: not valid TOML: {exc}") from None

@@ -13,11 +13,25 @@ there.
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from gaitfit.errors import InputError
+from gaitfit.checks import check_events
+from gaitfit.checks import event_file_problems
+from gaitfit.checks import gait_event_problems
+from gaitfit.events import detect_events
+from gaitfit.intake.belt import given_belt
+from gaitfit.intake.markers import load_markerset
+from gaitfit.io.video_tracks import load_video_markerset
+from gaitfit.io.video_tracks import load_video_tracks
+from gaitfit.model.markerset import MarkerSet
+from gaitfit.model.tracks import MarkerTracks
+from gaitfit.model.trial import Trial
+from gaitfit.model.trial import events_from_gait_events
+from gaitfit.io.forces import load_forces
 
 DEFAULT_VIDEO_MARKERSET = "video_sagittal"
 VIDEO_SUFFIXES = (".avi", ".mp4", ".mov", ".mkv", ".m4v")   # a --trial file with one of these is a video
@@ -59,7 +73,6 @@ def foot_markers(ms, key: str, side: str) -> list[str]:
 def event_markerset(ms):
     """The lab-style MarkerSet that gaitfit.events reads the video feet from (heel points and toe tips
     made by with_toe_tips)."""
-    from gaitfit.model.markerset import MarkerSet
     for side in ("R", "L"):
         foot_markers(ms, "heel", side), foot_markers(ms, "forefoot", side)
     return MarkerSet(name=ms.name, points={}, heel=(HEEL,), forefoot=(TOE_TIP,), toe_extension=0.0)
@@ -67,7 +80,6 @@ def event_markerset(ms):
 
 def with_toe_tips(tracks, ms):
     """Video tracks plus each side's heel point and virtual toe tip (forefoot + k (forefoot - heel), k per side)."""
-    from gaitfit.model.tracks import MarkerTracks
     cols, names = [tracks.positions_m], list(tracks.names)
     for side in ("R", "L"):
         heel = np.mean([tracks.marker(n) for n in foot_markers(ms, "heel", side)], axis=0)
@@ -88,7 +100,6 @@ def landmark_tracks(path: str, opts: dict, ms, *, spec: str):
         from gaitfit.io.calibration import load_calibration
         _, tracks = track_to_tracks(path, ms, load_calibration(opts["calibration"]))
         return tracks
-    from gaitfit.io.video_tracks import load_video_tracks
     tracks = load_video_tracks(path)
     if not tracks.meta.get("metric", False) or not np.isfinite(tracks.positions_m).any():
         raise InputError(f"{path}: these video tracks are in pixels only (no plane metres); track the video again "
@@ -104,7 +115,6 @@ def landmark_tracks(path: str, opts: dict, ms, *, spec: str):
 def _belt(opts: dict, spec: str):
     """(speed m/s or None, pulses or None, speed for event detection): gaitfit.intake.belt's sources
     1-2 (a video's name carries no speed; landmarks are not checked against the feet)."""
-    from gaitfit.intake.belt import given_belt
     given = given_belt(speed_mps=opts.get("belt_speed"), speed_option=f"--trial {spec!r}: belt_speed=",
                        pulses_path=opts.get("pulses"))
     if given.speed_mps is None:
@@ -114,16 +124,12 @@ def _belt(opts: dict, spec: str):
 
 def _events(landmarks, ms, opts: dict, speed_mps: float):
     """(events, method, plausibility problems) of a video trial."""
-    from gaitfit.checks import event_file_problems
-    from gaitfit.events import detect_events
-    from gaitfit.model.trial import events_from_gait_events
     if "events" in opts:
         from gaitfit.intake.simfiles import load_events_csv
         events = load_events_csv(opts["events"])
         return events, "file", event_file_problems(events, speed_mps)
     forces = None
     if "forces" in opts:
-        from gaitfit.io.forces import load_forces
         forces = load_forces(opts["forces"])
     feet, ems = with_toe_tips(landmarks, ms), event_markerset(ms)
     ge = detect_events(feet, markerset=ems, belt_speed_mps=speed_mps, forces=forces, marker_method=VIDEO_EVENT_METHOD)
@@ -133,9 +139,7 @@ def _events(landmarks, ms, opts: dict, speed_mps: float):
 def video_event_problems(feet, ems, ge) -> list[str]:
     """gaitfit.checks.gait_event_problems for video events: the far foot's swing-phase gaps
     (gaps_s) do not drop strides; a gap at a contact still does (GaitEvents.gap)."""
-    from dataclasses import replace
 
-    from gaitfit.checks import gait_event_problems
     return gait_event_problems(feet, ems, replace(ge, gaps_s=np.zeros((0, 2))))
 
 
@@ -143,7 +147,6 @@ def static_offsets(static, ms):
     """Landmark-to-joint-centre offsets measured on a lab standing trial (rbds names), else None."""
     if static is None:
         return None
-    from gaitfit.intake.markers import load_markerset
     from gaitfit.vision.landmarks import offsets_from_static
     return offsets_from_static(static, ms, load_markerset("rbds"))
 
@@ -152,9 +155,6 @@ def load_video_trial(path: str, opts: dict, *, spec: str, static=None, allowed_p
     """(gaitfit.fit.Trial of model points, event method) from a video or its tracks. Events that
     fail the plausibility gates raise gaitfit.checks.ImplausibleEvents, unless `allowed_problems`
     is a list: then the problems are appended to it (as gaitfit.intake.trials.load_trial)."""
-    from gaitfit.checks import check_events
-    from gaitfit.model.trial import Trial
-    from gaitfit.io.video_tracks import load_video_markerset
     from gaitfit.vision.landmarks import model_points
     ms = load_video_markerset(opts.get("markerset", DEFAULT_VIDEO_MARKERSET))
     landmarks = landmark_tracks(path, opts, ms, spec=spec)

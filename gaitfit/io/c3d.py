@@ -8,6 +8,8 @@ to metres using the POINT:UNITS parameter.
 """
 from __future__ import annotations
 
+import os
+import tempfile
 import struct
 from pathlib import Path
 
@@ -101,8 +103,6 @@ def load_c3d_markers(path) -> MarkerTracks:
 def save_c3d_markers(path, tracks: MarkerTracks, *, units: str = "mm") -> Path:
     """Write 3-D tracks as a C3D file (NaN written as (0, 0, 0)); ezc3d writes to a temp name
     in the same folder, then it is renamed over `path` (atomic)."""
-    import os
-    import tempfile
 
     import ezc3d
 

@@ -28,6 +28,8 @@ import numpy as np
 from gaitfit.errors import InputError
 from gaitfit.io.text import read_text
 from gaitfit.atomic import write_atomic
+from gaitfit.vision.calibration import Calibration
+from gaitfit.vision.camera import Camera
 
 FORMAT_VERSION = 1
 
@@ -65,8 +67,6 @@ def _matrix(path, table: dict, key: str, shape) -> np.ndarray:
 
 def load_calibration(path):
     """Read a calibration TOML into gaitfit.vision.calibration.Calibration."""
-    from gaitfit.vision.calibration import Calibration
-    from gaitfit.vision.camera import Camera
     path = Path(path)
     try:
         data = tomllib.loads(read_text(path))

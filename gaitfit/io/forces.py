@@ -11,6 +11,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from gaitfit.errors import InputError
+from gaitfit.io.c3d_forces import sum_plates
+from gaitfit.io.rbds import load_rbds_forces
+from gaitfit.io.c3d_forces import load_c3d_plates
 
 BELT_MODES = ("sum", "per-belt")
 FORCE_SPECS = ("auto", "none")
@@ -23,7 +26,6 @@ def _is_c3d(path: Path) -> bool:
 
 
 def _combine(plates, path, belts: str):
-    from gaitfit.io.c3d_forces import sum_plates
     if belts not in BELT_MODES:
         raise InputError(f"belts: expected one of {BELT_MODES}, got {belts!r}")
     if not plates:
@@ -37,9 +39,7 @@ def load_forces(path, *, belts: str = "sum"):
     if not path.is_file():
         raise InputError(f"{path}: no such force file")
     if _is_c3d(path):
-        from gaitfit.io.c3d_forces import load_c3d_plates
         return _combine(load_c3d_plates(path), path, belts)
-    from gaitfit.io.rbds import load_rbds_forces
     return load_rbds_forces(path)
 
 
@@ -51,7 +51,6 @@ def trial_forces(trial, spec: str | None, *, belts: str = "sum"):
     if spec in (None, "auto"):
         if not (trial.is_file() and _is_c3d(trial)):
             return None
-        from gaitfit.io.c3d_forces import load_c3d_plates
         plates = load_c3d_plates(trial)
         return _combine(plates, trial, belts) if plates else None
     return load_forces(spec, belts=belts)

@@ -22,9 +22,10 @@ an InputError naming the line.
 """
 from __future__ import annotations
 
+import os
+import time
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -213,7 +214,6 @@ class PulseLogWriter:
 
     def __init__(self, path, *, delta_s_m: float, meta: dict | None = None, overwrite: bool = False,
                  fsync_interval_s: float = 1.0, clock=None):
-        import time
 
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)

@@ -28,6 +28,8 @@ from gaitfit.errors import InputError, where
 from gaitfit.io.text import read_text
 from gaitfit.atomic import write_atomic
 from gaitfit.model.tracks import MarkerTracks
+from gaitfit.vision.markerset import video_markerset_from_dict
+from gaitfit.io.trc import save_trc
 
 MAGIC = "# gaitfit video tracks"
 FIELDS = ("u_px", "v_px", "x_m", "y_m", "filled")
@@ -57,7 +59,6 @@ def save_video_tracks(path, tracks: MarkerTracks) -> Path:
     """Write tracks as CSV (.csv) or as TRC (.trc, metric, z = 0) plus the CSV beside it."""
     path = Path(path)
     if path.suffix.lower() == ".trc":
-        from gaitfit.io.trc import save_trc
         if not tracks.meta.get("metric", True):
             raise InputError(f"{path}: TRC needs metric tracks; give --calibration, or write .csv")
         p3 = np.concatenate([tracks.positions_m[:, :, :2], np.zeros(tracks.positions_m.shape[:2] + (1,))], axis=2)
@@ -149,7 +150,6 @@ def labels_text(labels: dict[int, dict[int, tuple[float, float]]], names) -> str
 
 def load_video_markerset(name_or_path):
     """A video marker set (configs/markersets/video_*.toml, or a path) as a validated VideoMarkerSet."""
-    from gaitfit.vision.markerset import video_markerset_from_dict
     p, data = read_named_toml("markersets", name_or_path, what="video marker set", pattern="video_*.toml")
     return video_markerset_from_dict(p, data)
 
@@ -173,7 +173,6 @@ def track_to_tracks(video, ms, calib, *, labels_path=None, max_gap_frames=0, pro
                       max_gap_frames=max_gap_frames, progress=progress)
     tracks = to_marker_tracks(res, calib, ms.depths())
     if frame_times:
-        from dataclasses import replace
 
         from gaitfit.vision.capture import load_frame_times
         t = load_frame_times(frame_times)

@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.atomic import save_figure, write_atomic
+from gaitfit.model.angles import PROFILE_JOINTS, range_excess_deg, table1_range_deg
+from gaitfit.errors import InputError
 
 FIGURES = ("markers_cycle.png", "joint_angles.png", "laws_vs_speed.png", "residuals_time.png", "marker_rmse.png")
 
@@ -46,7 +48,6 @@ def _frozen_joints(profile) -> set[str]:
 
 
 def angles_figure(plt, profile, rep):
-    from gaitfit.model.angles import PROFILE_JOINTS, table1_range_deg
     from gaitfit.model.motion import fourier_basis
     phase = np.linspace(0, 1, 101)
     fitted = np.rad2deg(np.asarray(fourier_basis(phase, profile.profile.n_harmonics)) @ np.asarray(profile.profile.angle_coef_rad).T)
@@ -129,7 +130,6 @@ def rmse_figure(plt, rmse):
 
 def table1_lines(profile) -> list[str]:
     """Where the fitted profile leaves Table 1's running ranges, and by how much (priors, not clamps)."""
-    from gaitfit.model.angles import PROFILE_JOINTS, range_excess_deg, table1_range_deg
     from gaitfit.model.motion import fourier_basis
     phase = np.linspace(0, 1, 200, endpoint=False)
     ang = np.rad2deg(np.asarray(fourier_basis(phase, profile.profile.n_harmonics)) @ np.asarray(profile.profile.angle_coef_rad).T)
@@ -183,7 +183,6 @@ def write_report(profile, out_dir) -> Path:
     out.mkdir(exist_ok=True)
     rep = profile.fit.get("report")
     if not rep:
-        from gaitfit.errors import InputError
         raise InputError(f"profile {profile.name!r} has no fit report data (fit['report']); refit with gaitfit fit")
     for name, fig in zip(FIGURES, report_figures(plt, profile, rep)):
         save_figure(fig, out / name, dpi=110, bbox_inches="tight")

@@ -1,6 +1,7 @@
 """Stick figures of the skeleton over a stride."""
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,6 @@ def draw_stick(ax, points_xy: np.ndarray, names, *, color_right="tab:red", color
 
 def save_stride_figure(path, frames_xy: np.ndarray, names, *, title: str, spacing_m: float) -> Path:
     """A row of stick figures over one stride, each shifted by spacing_m; PNG written atomically."""
-    import io
 
     import matplotlib
     matplotlib.use("Agg")

@@ -7,6 +7,7 @@ import numpy as np
 
 from gaitfit.model.laws import PAPER_COEFFICIENTS, BodySize, GaitLaws, gait_timing
 from gaitfit.population._evaluate import predict_timing
+from gaitfit.atomic import save_figure
 
 N_DRAWS = 2000
 PANELS = (("cycle_time_s", "cycle (stride) time [s]", "cycle_s"), ("support_time_s", "support time [s]", "support_s"),
@@ -48,7 +49,6 @@ def write_population_figure(path, model, runners, *, height_m: float, sex=None) 
     forms = ", ".join(f"{r} {n}" for r, n in model.forms.items())
     fig.suptitle(f"population defaults ({model.normalization} normalisation, {model.n_runners} runners; {forms})")
     fig.tight_layout()
-    from gaitfit.atomic import save_figure
     try:
         return save_figure(fig, path, dpi=110)          # atomic, as every result file
     finally:

@@ -24,6 +24,7 @@ from gaitfit.runtime.pipeline import Runtime
 from gaitfit.runtime.sources import LiveReader, PacedLog, log_events
 from gaitfit.viewer._messages import (STOPPED_BELOW_MPS, TimingTable, hello_message, key_vector, keys_message,
                                       status_message)
+from gaitfit.model.speed import SpeedSettings
 
 DEFAULT_FPS = 120.0
 STATUS_HZ = 10.0
@@ -184,7 +185,6 @@ def open_reader(spec: StreamSpec):
 def stream_live(spec: StreamSpec, emit, stop: threading.Event, reader, first, on_hello) -> str:
     """The treadmill for every client (blocking; run it in a thread). on_hello(text) gets the
     hello message, which each client that joins later is sent first."""
-    from gaitfit.model.speed import SpeedSettings
 
     cfg = spec.treadmill
     runtimes = _runtimes(spec, emit, cfg.delta_s_m,

@@ -6,10 +6,12 @@ component updates, sync or QUIC) and give WebGL without a GPU (SwiftShader).
 """
 from __future__ import annotations
 
-import contextlib
 import os
-import shutil
 import tempfile
+import asyncio
+import threading
+import contextlib
+import shutil
 from pathlib import Path
 
 CHROMIUM_FLAGS = ("--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -90,8 +92,6 @@ def screenshot_viewer(url: str, out_png, *, freeze_s: float | None = None, rende
 def screenshot_replay(profiles, labels, log, out_png, *, freeze_s: float, renderer: str | None = None) -> Path:
     """Serve the deterministic replay of log in this process and take one picture of the page
     frozen at freeze_s seconds into the log."""
-    import asyncio
-    import threading
 
     from gaitfit.viewer._server import ViewerServer
     from gaitfit.viewer._stream import StreamSpec

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+from gaitfit.model.pulses import PulseLog
 
 SWAP_PX = 3.0      # a measured sample this far from its truth and nearer another marker's truth is a swap
 
@@ -57,7 +58,6 @@ def belt_pulse_log(speed_mps: float, duration_s: float, *, delta_s_m: float = 0.
     means the pulse clock reads clock_offset_s less than the video's at the same moment.
     The log starts a second before the video and ends a second after it.
     """
-    from gaitfit.model.pulses import PulseLog
     rng = np.random.default_rng(seed)
     t = np.arange(-1.0, duration_s + 1.0, delta_s_m / speed_mps)
     t = np.sort(t + rng.normal(0.0, jitter_s, t.size)) - clock_offset_s if jitter_s else t - clock_offset_s

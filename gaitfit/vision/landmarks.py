@@ -18,6 +18,8 @@ import numpy as np
 
 from gaitfit.errors import InputError
 from gaitfit.model.tracks import MarkerTracks
+from gaitfit.model.markerset import joint_centres
+from gaitfit.model.markerset import markerset_from_dict
 
 
 def plane_geometry(plane_h: np.ndarray) -> tuple[np.ndarray, float]:
@@ -50,7 +52,6 @@ def pixels_to_planes(calibration, pixels: np.ndarray, depths_m) -> np.ndarray:
 
 def synthesise_landmarks(trial: MarkerTracks, static: MarkerTracks | None, ms) -> MarkerTracks:
     """A lab trial plus the landmarks of a video set it lacks, made by the set's [synthesis] table."""
-    from gaitfit.model.markerset import joint_centres, markerset_from_dict
     wanted = [n for n in ms.names if n in ms.synthesis and _sources(ms.synthesis[n]) <= set(trial.names)]
     if not wanted:
         return trial
@@ -102,7 +103,6 @@ def offsets_from_static(static: MarkerTracks, ms, lab_markerset) -> dict:
     Joint centres come from the lab marker set (e.g. rbds: epicondyle midpoints, Harrington
     hip); landmarks from the video set's [synthesis] table; both as sagittal medians.
     """
-    from gaitfit.model.markerset import joint_centres
     lm = synthesise_landmarks(static, static, ms)
     centres = joint_centres(static, lab_markerset, static=static, names=list(ms.model))
     med = lambda tr, n: np.nanmedian(tr.marker(n)[:, :2], axis=0)  # noqa: E731

@@ -13,6 +13,7 @@ from gaitfit.vision.detect import DetectSettings, detect_markers
 from gaitfit.vision.gaps import fill_gaps
 from gaitfit.vision.track import Tracker, TrackSettings
 from gaitfit.vision.video import VideoReader
+from gaitfit.model.tracks import MarkerTracks
 
 EXTRAPOLATE_S = 0.25      # a lost marker without a seen group member is searched for this long
 
@@ -137,7 +138,6 @@ def to_marker_tracks(result: VideoTrackResult, calibration=None, depths_m=None):
     depths_m: per marker, its plane's depth behind the calibrated one (landmark sets: the
     far side; see gaitfit.vision.landmarks); default all in the calibrated plane.
     """
-    from gaitfit.model.tracks import MarkerTracks
     from gaitfit.vision.landmarks import pixels_to_planes
     n = result.pixels.shape[0]
     metric = calibration is not None and calibration.plane_h is not None

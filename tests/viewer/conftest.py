@@ -8,6 +8,8 @@ from gaitfit.io.pulselog import save_pulse_log
 
 from ._helpers import ViewProcess, steady_log
 
+LONG_LOG_S = 60.0
+
 
 @pytest.fixture(scope="session")
 def viewer_files(tmp_path_factory):
@@ -18,15 +20,25 @@ def viewer_files(tmp_path_factory):
 
     root = tmp_path_factory.mktemp("viewer")
     log = save_pulse_log(root / "steady.csv", steady_log())
+    long_log = save_pulse_log(root / "steady_long.csv", steady_log(LONG_LOG_S))
     r = sample_runner(3)
     profile = save_profile(root / "runner3.json", RunnerProfile(r.laws, r.skeleton, r.profile, name="simulated runner 3"))
-    return {"log": log, "profile": profile, "root": root}
+    return {"log": log, "long_log": long_log, "profile": profile, "root": root}
 
 
 @pytest.fixture(scope="module")
 def replay_server(viewer_files):
     """The deterministic replay of the steady log, fitted runner beside the paper's default."""
     server = ViewProcess(viewer_files["profile"], "--pulses", viewer_files["log"])
+    yield server
+    server.stop()
+
+
+@pytest.fixture(scope="module")
+def long_replay_server(viewer_files):
+    """The same runners on a log long enough that a page on a loaded machine, however slowly it
+    starts, samples the stream while it still runs (the 3 s log can be over by then)."""
+    server = ViewProcess(viewer_files["profile"], "--pulses", viewer_files["long_log"])
     yield server
     server.stop()
 

@@ -31,22 +31,30 @@ def _diff(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     return float(d.mean()), float(np.mean(d > FAR_LEVEL))
 
 
-def test_page_loads_the_runners_move_and_the_panels_show_the_logs_speed(browser, replay_server):
+def test_page_loads_the_runners_move_and_the_panels_show_the_logs_speed(browser, long_replay_server):
+    replay_server = long_replay_server
     page = open_page(browser, replay_server.url)
     wait_for(page, "window.gaitfit.metrics().frames > 10 && window.gaitfit.S.status !== null")
     labels = page.locator("#labels div").all_inner_texts()
     assert labels == ["simulated runner 3", "paper default"]
     assert metrics(page)["renderer"] == "3d"             # three.js over SwiftShader's WebGL
-    samples = []
+    # Six poses 0.1 s of display time apart: the test waits on the display clock, never on the wall
+    # clock, so a loaded machine makes it slower, not wrong.
+    samples, t_disp = [], []
     for _ in range(6):
-        samples.append(page.evaluate("[0, 1].map(r => window.gaitfit.poseAt(r, window.gaitfit.S.tDisp))"))
-        page.wait_for_timeout(120)
+        got = page.evaluate("(() => { const t = window.gaitfit.S.tDisp; "
+                            "return {t, poses: [0, 1].map(r => window.gaitfit.poseAt(r, t))}; })()")
+        t_disp.append(got["t"])
+        samples.append(got["poses"])
+        wait_for(page, f"window.gaitfit.S.tDisp >= {got['t'] + 0.1}", timeout_s=120)
     for r in range(2):
         d = [s[r]["key"]["d"] for s in samples]
         phase = [s[r]["key"]["phase"] for s in samples]
         points = np.array([s[r]["points"] for s in samples])
-        assert d[-1] - d[0] > 0.3 * SPEED_MPS * 0.6 and np.all(np.diff(phase) >= 0)   # the belt and the gait go on
-        assert points.std(axis=0).max() > 0.05                                          # and so do the limbs
+        shown_s = t_disp[-1] - t_disp[0]
+        assert shown_s >= 0.5 and d[-1] - d[0] > 0.5 * SPEED_MPS * shown_s   # the belt goes on with the display clock
+        assert np.all(np.diff(phase) >= 0)                                        # and the gait,
+        assert points.std(axis=0).max() > 0.05                                    # and so do the limbs
     speed = float(page.locator("#speed").inner_text())
     assert abs(speed - SPEED_MPS) <= 0.01 * SPEED_MPS
     status = metrics(page)["status"]
