@@ -141,32 +141,33 @@ def _check_law_prior_sd(d: dict):
             raise InputError(f"fit settings: law_prior_sd.{k} = {v!r:.60}; expected a number in (0, inf)")
 
 
-def _forms_of(base: str) -> dict:
+def _forms_of(*roles: str) -> dict:
+    """Registered forms that may stand in any of these roles (their `roles`), in registration order."""
     import gaitfit.model.laws as laws
-    return {k: c for k, c in laws.LAW_FORMS.items() if issubclass(c, getattr(laws, base))}
+    return {k: c for k, c in laws.LAW_FORMS.items() if any(laws.accepts(r, c) for r in roles)}
 
 
 def stride_forms() -> dict:
     """Every registered eq-1 form by name."""
-    return _forms_of("AbstractStrideLaw")
+    return _forms_of("stride")
 
 
 def timing_forms() -> dict:
     """Every registered eq 3-4 form by name."""
-    return _forms_of("AbstractTimingLaw")
+    return _forms_of("support", "flight")
 
 
 def timing_form_classes(name: str) -> tuple:
     """(support class, flight class) of a timing_form value: "NAME" for both roles, or
     "SUPPORT+FLIGHT"; a flight-only form (step_closure) only after the "+"."""
     forms = timing_forms()
-    both = [k for k, c in forms.items() if not c.flight_only]
+    both = [k for k, c in forms.items() if not c.flight_only_form()]
     parts = name.split("+")
     if len(parts) == 1:
         parts = parts * 2
     ok = len(parts) == 2 and parts[0] in both and parts[1] in forms
     if not ok:
-        pairs = [f"{a}+{b}" for a in sorted(both) for b in sorted(forms) if forms[b].flight_only]
+        pairs = [f"{a}+{b}" for a in sorted(both) for b in sorted(forms) if forms[b].flight_only_form()]
         raise InputError(f"fit settings: timing_form = {name!r}; expected one of {sorted(both)} (both roles) "
                          f"or SUPPORT+FLIGHT such as {pairs}")
     return forms[parts[0]], forms[parts[1]]

@@ -16,34 +16,27 @@ import numpy as np
 
 from gaitfit.errors import InputError
 from gaitfit.io.config_files import read_named_toml
+from gaitfit.io.formats import formats, read_head, sniff
 from gaitfit.model.markerset import MarkerSet, markerset_from_dict
 from gaitfit.model.tracks import MarkerTracks
-from gaitfit.defaults import config_dir
+from gaitfit import defaults
 
-FORMATS = ("c3d", "trc", "rbds", "gaitfit-csv")
+FORMATS = tuple(f.name for f in formats("markers"))
 BODY_EXTENT_M = (0.05, 10.0)    # plausible spread of a runner's markers in one frame
 
 
 def sniff_format(path) -> str:
-    """'c3d', 'trc', 'rbds' or 'gaitfit-csv' from the first bytes, else from the extension."""
+    """'c3d', 'trc', 'rbds' or 'gaitfit-csv' from the first bytes, else from the extension
+    (gaitfit.io.formats' table)."""
     path = Path(path)
-    with open(path, "rb") as f:
-        head = f.read(512)
+    head = read_head(path)
     if not head:
         raise InputError(f"{path}: empty file, expected a marker file ({', '.join(FORMATS)})")
-    if head.startswith(b"PathFileType"):
-        return "trc"
-    if head.startswith(b"Time\t"):
-        return "rbds"
-    if head.startswith(b"# gaitfit markers"):
-        return "gaitfit-csv"
-    if len(head) >= 2 and head[1] == 0x50:
-        return "c3d"
-    ext = path.suffix.lower().lstrip(".")
-    if ext in ("c3d", "trc"):
-        return ext
-    raise InputError(f"{path}: unknown marker file format; expected C3D, TRC (first line "
-                     f"'PathFileType') or rbds text (first line 'Time<TAB>...'), found {head[:30]!r}")
+    fmt = sniff(path, "markers", head=head)
+    if fmt is None:
+        raise InputError(f"{path}: unknown marker file format; expected C3D, TRC (first line "
+                         f"'PathFileType') or rbds text (first line 'Time<TAB>...'), found {head[:30]!r}")
+    return fmt.name
 
 
 def check_units(tracks: MarkerTracks) -> str | None:
@@ -73,14 +66,7 @@ def load_markers(path, *, strict_units: bool = False) -> MarkerTracks:
     if not path.is_file():
         raise InputError(f"{path}: no such marker file")
     fmt = sniff_format(path)
-    if fmt == "c3d":
-        from gaitfit.io.c3d import load_c3d_markers as reader
-    elif fmt == "trc":
-        from gaitfit.io.trc import load_trc as reader
-    elif fmt == "gaitfit-csv":
-        from gaitfit.io.markers_csv import load_markers_csv as reader
-    else:
-        from gaitfit.io.rbds import load_rbds_markers as reader
+    reader = next(f.read for f in formats("markers") if f.name == fmt)
     tracks = reader(path)
     warning = check_units(tracks)
     if warning and strict_units:
@@ -98,7 +84,7 @@ def load_markerset(name_or_path) -> MarkerSet:
 def known_markersets() -> list[MarkerSet]:
     """Every marker set in configs/markersets (TOML files with a [points] table)."""
     out = []
-    for p in sorted((config_dir() / "markersets").glob("*.toml")):
+    for p in sorted((defaults.config_dir() / "markersets").glob("*.toml")):
         _, data = read_named_toml("markersets", p, what="marker set")
         if isinstance(data.get("points"), dict):
             out.append(markerset_from_dict(data, where=str(p)))

@@ -21,9 +21,8 @@ from gaitfit.checks import check_events, event_file_problems, gait_event_problem
 from gaitfit.events import detect_events
 from gaitfit.intake.markers import detect_markerset, load_markerset
 from gaitfit.intake.markers import load_markers
-from gaitfit.io.markers_csv import MAGIC as MARKERS_CSV_MAGIC
 from gaitfit.io.markers_csv import load_markers_csv
-from gaitfit.io.video_tracks import MAGIC as VIDEO_TRACKS_MAGIC
+from gaitfit.io.formats import is_format
 from gaitfit.model.markerset import joint_centres
 from gaitfit.model.trial import Trial, events_from_gait_events
 from gaitfit.checks import check_belt_speed
@@ -52,20 +51,19 @@ def parse_trial(spec: str) -> tuple[str, dict]:
     return parts[0], opts
 
 
-def _is_video_trial(path: str) -> bool:
-    if Path(path).suffix.lower() in VIDEO_SUFFIXES:
-        return True
+def _has_format(path: str, kind: str, name: str) -> bool:
     try:
-        with open(path, "rb") as f:
-            return f.read(len(VIDEO_TRACKS_MAGIC)).decode("utf-8", "replace") == VIDEO_TRACKS_MAGIC
-    except OSError:
+        return is_format(path, kind, name)
+    except InputError:          # unreadable: the marker reader names the file and what is wrong
         return False
 
 
+def _is_video_trial(path: str) -> bool:
+    return Path(path).suffix.lower() in VIDEO_SUFFIXES or _has_format(path, "tracks", "video-tracks")
+
+
 def _load_tracks(path: str):
-    with open(path, "rb") as f:
-        head = f.read(len(MARKERS_CSV_MAGIC))
-    if head.decode("utf-8", "replace") == MARKERS_CSV_MAGIC:
+    if _has_format(path, "markers", "gaitfit-csv"):
         return load_markers_csv(path), "csv"
     tracks = load_markers(path)
     return tracks, tracks.meta.get("format", "")

@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from gaitfit.errors import InputError
+from gaitfit.io.formats import is_format
 from gaitfit.io.c3d_forces import sum_plates
 from gaitfit.io.rbds import load_rbds_forces
 from gaitfit.io.c3d_forces import load_c3d_plates
@@ -20,9 +21,7 @@ FORCE_SPECS = ("auto", "none")
 
 
 def _is_c3d(path: Path) -> bool:
-    with open(path, "rb") as f:
-        head = f.read(2)
-    return len(head) == 2 and head[1] == 0x50
+    return is_format(path, "forces", "c3d")
 
 
 def _combine(plates, path, belts: str):

@@ -35,7 +35,8 @@ from gaitfit.errors import InputError
 from gaitfit.io.profile_checks import speed_range_mps, validate_profile
 from gaitfit.io.text import read_text
 from gaitfit.atomic import write_atomic
-from gaitfit.model.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, BodySize, GaitLaws
+from gaitfit.model.laws import (LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, BodySize, GaitLaws,
+                               accepts, forms_for)
 from gaitfit.model.motion import SLOPE_GEARINGS, JointProfiles, SpeedSlope, StrideGearing
 from gaitfit.model.profile import RunnerProfile
 from gaitfit.model.skeleton import SEGMENTS, skeleton_from_lengths
@@ -111,9 +112,10 @@ def _laws(d, path, version: int) -> GaitLaws:
 def _form(d: dict, role: str, path):
     name = _get(d, "form", str, path, f"laws.{role}.")
     cls = LAW_FORMS.get(name)
-    if cls is None or issubclass(cls, AbstractStrideLaw) != (role == "stride"):
-        known = sorted(k for k, c in LAW_FORMS.items() if issubclass(c, AbstractStrideLaw) == (role == "stride"))
-        raise InputError(f"{path}: laws.{role}.form = {name!r}; expected one of {known}")
+    if cls is None or not accepts(role, cls):
+        why = (f" ({name!r} is a flight-only form: it needs the support time)"
+               if cls is not None and role == "support" and accepts("flight", cls) else "")
+        raise InputError(f"{path}: laws.{role}.form = {name!r}; expected one of {sorted(forms_for(role))}{why}")
     extra = sorted(set(d) - {"form", *cls.field_names()})
     if extra:      # e.g. a form renamed by hand with the old form's coefficients left behind
         raise InputError(f"{path}: laws.{role}: {extra} are not coefficients of the {name!r} form "

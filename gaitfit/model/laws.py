@@ -72,6 +72,7 @@ class AbstractLawForm(eqx.Module):
     prior_mean: ClassVar[dict]
     prior_sd: ClassVar[dict]
     internal_names: ClassVar[tuple]     # names of the unconstrained coordinates, field order
+    roles: ClassVar[tuple]              # the LAW_ROLES this form may stand in (the one definition of it)
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -112,6 +113,8 @@ class AbstractLawForm(eqx.Module):
 class AbstractStrideLaw(AbstractLawForm):
     """Eq 1's place: stride length (length units) as an increasing function of V_R > 0."""
 
+    roles: ClassVar[tuple] = ("stride",)
+
     @abc.abstractmethod
     def __call__(self, v_r):
         """Stride length in the normalisation's length unit at relative speed v_r."""
@@ -126,7 +129,12 @@ class AbstractTimingLaw(AbstractLawForm):
     """Eq 3-4's place: a duration of one step from the law's cycle time and the speed.
     prior_mean: role -> {field: mean}."""
 
-    flight_only: ClassVar[bool] = False    # a form that needs the support time (support_s) to exist
+    roles: ClassVar[tuple] = ("support", "flight")
+
+    @classmethod
+    def flight_only_form(cls) -> bool:
+        """A form that needs the support time (support_s) to exist: it stands in the flight role only."""
+        return cls.roles == ("flight",)
 
     @abc.abstractmethod
     def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
@@ -271,7 +279,7 @@ class StepClosure(AbstractTimingLaw):
     prior_mean: ClassVar[dict] = {"flight": {}}
     prior_sd: ClassVar[dict] = {}
     internal_names: ClassVar[tuple] = ()
-    flight_only: ClassVar[bool] = True
+    roles: ClassVar[tuple] = ("flight",)
 
     def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
         if support_s is None:
@@ -284,6 +292,16 @@ class StepClosure(AbstractTimingLaw):
     @classmethod
     def initial(cls, role, cycle_s, v_r, duration_s, time_unit_s, *, speed_spread: bool):
         return cls()
+
+
+def accepts(role: str, cls) -> bool:
+    """Whether a form class may stand in this role (its `roles`)."""
+    return role in getattr(cls, "roles", ())
+
+
+def forms_for(role: str) -> dict:
+    """Every registered form that may stand in this role, by name."""
+    return {k: c for k, c in LAW_FORMS.items() if accepts(role, c)}
 
 
 def coefficient_name(role: str, field: str) -> str:
@@ -319,7 +337,7 @@ class GaitLaws(eqx.Module):
     def __check_init__(self):
         if self.normalization not in NORMALIZATIONS:
             raise ValueError(f"normalization = {self.normalization!r}; expected one of {NORMALIZATIONS}")
-        if getattr(type(self.support), "flight_only", False):
+        if not accepts("support", type(self.support)):
             raise ValueError(f"support form {self.support.name!r} is a flight-only form (it needs the support time)")
 
     @classmethod

@@ -12,18 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.model.laws import LAW_FORMS, LAW_ROLES, AbstractStrideLaw, GaitLaws
+from gaitfit.model.laws import LAW_FORMS, LAW_ROLES, GaitLaws, accepts
 
 
 def law_forms(forms=None) -> dict:
     """role -> form class from None (the paper's forms: GaitLaws' defaults), classes or names."""
     base = {r: type(f) for r, f in GaitLaws().forms().items()}
     return {**base, **{r: _form_class(r, f) for r, f in (forms or {}).items()}}
-
-
-def accepts(role: str, cls) -> bool:
-    """Whether a form class may stand in this role (eq 1's forms in "stride"; a flight-only form only in "flight")."""
-    return issubclass(cls, AbstractStrideLaw) == (role == "stride") and not (role == "support" and cls.flight_only)
 
 
 def _form_class(role: str, form):
