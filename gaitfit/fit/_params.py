@@ -46,9 +46,10 @@ def template(n_harmonics: int, n_trials: int, n_drift: int, laws: GaitLaws) -> F
     c = 2 * n_harmonics + 1
     z = lambda *s: jnp.zeros(s)
     zero_laws = jax.tree.map(jnp.zeros_like, laws)
-    return FitParams(zero_laws, z(len(LENGTH_PARAMS)), z(6, c), z(2, c), z(6, c), z(2, c), z(n_trials),
-                     z(n_trials, 2), z(n_trials), z(n_trials, n_drift), z(n_trials),
-                     z(n_trials, n_drift))
+    return FitParams(laws=zero_laws, lengths_m=z(len(LENGTH_PARAMS)), angle_coef_rad=z(6, c), root_coef_m=z(2, c),
+                     angle_slope_rad=z(6, c), root_slope_m=z(2, c), phi0=z(n_trials), offset_m=z(n_trials, 2),
+                     clock_s=z(n_trials), drift=z(n_trials, n_drift), cadence_eps=z(n_trials),
+                     position_drift_m=z(n_trials, n_drift))
 
 
 def flatten(p: FitParams):

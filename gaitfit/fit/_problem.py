@@ -1,6 +1,7 @@
 """Assemble a Problem: start values, which entries are free, priors with their weights."""
 from __future__ import annotations
 
+import equinox as eqx
 import jax
 import numpy as np
 
@@ -36,10 +37,12 @@ def free_mask(observed: set, shape, settings, has_pulses) -> FitParams:
     offset = np.zeros((n, 2), bool)
     offset[:, 0] = True
     laws = GaitLaws.at_prior(settings.law_forms(), normalization=settings.normalization)
-    return FitParams(jax.tree.map(lambda x: np.ones(np.shape(x), bool), laws), np.array([_seen(observed, LENGTH_NEEDS[p]) for p in LENGTH_PARAMS]),
-                     angle, root, angle & slope, root & slope, np.ones(n, bool), offset,
-                     np.asarray(has_pulses, bool) & settings.clock_offset, np.ones((n, k), bool),
-                     np.full(n, settings.trial_cadence_sd > 0), np.ones((n, k), bool))
+    return FitParams(laws=jax.tree.map(lambda x: np.ones(np.shape(x), bool), laws),
+                     lengths_m=np.array([_seen(observed, LENGTH_NEEDS[p]) for p in LENGTH_PARAMS]),
+                     angle_coef_rad=angle, root_coef_m=root, angle_slope_rad=angle & slope, root_slope_m=root & slope,
+                     phi0=np.ones(n, bool), offset_m=offset,
+                     clock_s=np.asarray(has_pulses, bool) & settings.clock_offset, drift=np.ones((n, k), bool),
+                     cadence_eps=np.full(n, settings.trial_cadence_sd > 0), position_drift_m=np.ones((n, k), bool))
 
 
 def n_drift_terms(data, settings) -> int:
@@ -58,8 +61,10 @@ def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
     n, c = len(data), 2 * settings.n_harmonics + 1
     z, a = np.zeros, lambda x: np.asarray(x, dtype=np.float64)
     # built in NumPy and put on the device at once (jnp.asarray / jnp.zeros are a program per shape)
-    return jax.device_put(FitParams(laws.unconstrain(), a(lengths), a(angle), a(root), z((6, c)), z((2, c)), a(phi0),
-                                    a(offsets), z(n), z((n, n_drift)), z(n), z((n, n_drift))))
+    return jax.device_put(FitParams(laws=laws.unconstrain(), lengths_m=a(lengths), angle_coef_rad=a(angle),
+                                    root_coef_m=a(root), angle_slope_rad=z((6, c)), root_slope_m=z((2, c)),
+                                    phi0=a(phi0), offset_m=a(offsets), clock_s=z(n), drift=z((n, n_drift)),
+                                    cadence_eps=z(n), position_drift_m=z((n, n_drift))))
 
 
 @cached_jit
@@ -74,18 +79,16 @@ def prior_arrays(start: FitParams, settings):
     drift/clock/slopes toward 0."""
     deg = np.pi / 180
     law_mean, law_sd = _law_prior(start.laws, dict(settings.law_prior_sd or {}))
-    mean = FitParams(law_mean, *[np.zeros(np.shape(x)) for x in
-                     (start.lengths_m, start.angle_coef_rad, start.root_coef_m, start.angle_slope_rad,
-                      start.root_slope_m, start.phi0, start.offset_m, start.clock_s, start.drift, start.cadence_eps,
-                      start.position_drift_m)])
+    mean = eqx.tree_at(lambda p: p.laws, jax.tree.map(lambda x: np.zeros(np.shape(x)), start), law_mean)
     w = lambda x, v: np.full(np.shape(x), v, dtype=np.float64)
-    scale = FitParams(jax.tree.map(lambda s: 1.0 / np.asarray(s), law_sd), w(start.lengths_m, 0.0),
-                      w(start.angle_coef_rad, 0.0), w(start.root_coef_m, 0.0),
-                      w(start.angle_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
-                      w(start.root_slope_m, 1.0 / 0.05), w(start.phi0, 0.0), w(start.offset_m, 0.0),
-                      w(start.clock_s, 1.0 / settings.clock_prior_sd_s), w(start.drift, 1.0 / settings.drift_prior_sd),
-                      w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)),
-                      w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m))
+    scale = FitParams(laws=jax.tree.map(lambda s: 1.0 / np.asarray(s), law_sd), lengths_m=w(start.lengths_m, 0.0),
+                      angle_coef_rad=w(start.angle_coef_rad, 0.0), root_coef_m=w(start.root_coef_m, 0.0),
+                      angle_slope_rad=w(start.angle_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
+                      root_slope_m=w(start.root_slope_m, 1.0 / 0.05), phi0=w(start.phi0, 0.0),
+                      offset_m=w(start.offset_m, 0.0), clock_s=w(start.clock_s, 1.0 / settings.clock_prior_sd_s),
+                      drift=w(start.drift, 1.0 / settings.drift_prior_sd),
+                      cadence_eps=w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)),
+                      position_drift_m=w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m))
     return jax.device_put((flatten_np(mean), flatten_np(scale)))
 
 

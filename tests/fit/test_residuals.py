@@ -14,10 +14,11 @@ def _true_params(runner, start, phi0):
     root = np.asarray(runner.profile.root_coef_m).copy()
     off_x = root[0, 0]
     root[0, 0] = 0.0
-    return FitParams(runner.laws.unconstrain(),
-                     lengths_from_skeleton(runner.skeleton), np.asarray(runner.profile.angle_coef_rad), root,
-                     p.angle_slope_rad, p.root_slope_m, np.asarray([phi0]), np.asarray([[off_x, 0.0]]),
-                     p.clock_s, p.drift, p.cadence_eps, p.position_drift_m)
+    return FitParams(laws=runner.laws.unconstrain(), lengths_m=lengths_from_skeleton(runner.skeleton),
+                     angle_coef_rad=np.asarray(runner.profile.angle_coef_rad), root_coef_m=root,
+                     angle_slope_rad=p.angle_slope_rad, root_slope_m=p.root_slope_m, phi0=np.asarray([phi0]),
+                     offset_m=np.asarray([[off_x, 0.0]]), clock_s=p.clock_s, drift=p.drift, cadence_eps=p.cadence_eps,
+                     position_drift_m=p.position_drift_m)
 
 
 def test_true_parameters_reproduce_noiseless_markers_and_events():
