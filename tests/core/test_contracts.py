@@ -198,15 +198,15 @@ def test_a_toy_of_each_kind_is_picked_up_by_the_contracts(toys, replay, tmp_path
     """Running the contracts over the registries as they stand checks the toys with the rest."""
     checked = set()
     for name, cls in LAW_FORMS.items():
-        if name.startswith("toy_"):
+        if cls in toys["forms"]:
             law_form_contract(cls, tmp_path)
             checked.add(name)
     for fmt in READERS:
-        if fmt.name == "toy":
+        if fmt is toys["reader"]:
             reader_contract(fmt, tmp_path)
             checked.add("reader")
     for suffix, w in WRITERS.items():
-        if suffix == ".toytimes":
+        if w is toys["writer"]:
             writer_contract(w, replay, tmp_path)
             checked.add("writer")
     assert checked == {"toy_linear_stride", "toy_share_of_cycle", "reader", "writer"}
