@@ -38,6 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitfit.model.laws import accepts, forms_for
+
 REJECT_P = 0.05
 SPEED_TOLERANCE_MPS = 0.05     # trials closer in speed than this count as one speed
 
@@ -100,8 +102,19 @@ def stride_form_by_lack_of_fit(trials) -> tuple[str, LackOfFit]:
     return ("saturating" if test.rejects_power else "power"), test
 
 
-TIMING_FORMS = ("linear_in_cycle", "inverse_speed")     # the paper's eq 3-4 first: kept unless rejected
-CLOSURE_FORM = "step_closure"                           # eq 4 as T_c / 2 - t_s (gaitfit.model.laws.StepClosure)
+PAPER_TIMING_FORM = "linear_in_cycle"      # the paper's eq 3-4: kept unless rejected
+CLOSURE_FORM = "step_closure"              # eq 4 as T_c / 2 - t_s (gaitfit.model.laws.StepClosure)
+
+
+def timing_forms() -> dict:
+    """The eq 3-4 forms the test compares, the paper's first: every registered form of both roles
+    that is a line in some variable (its `line_regressor`), so a new one joins `auto` as written."""
+    both = {k: c for k, c in forms_for("support").items() if accepts("flight", c)
+            and c.line_regressor(1.0, 1.0) is not None}
+    return {PAPER_TIMING_FORM: both.pop(PAPER_TIMING_FORM), **both}
+
+
+TIMING_FORMS = tuple(timing_forms())        # at import: the built-in forms (timing_forms() sees later ones)
 
 
 @dataclass(frozen=True)
@@ -125,12 +138,13 @@ class TimingLackOfFit:
 
     @property
     def rejects_paper(self) -> bool:
-        return self.dof > 0 and self.p[TIMING_FORMS[0]] < REJECT_P
+        return self.dof > 0 and self.p[PAPER_TIMING_FORM] < REJECT_P
 
     @property
     def form(self) -> str:
         """The paper's form unless the means reject it and the speed form fits them better."""
-        paper, alt = TIMING_FORMS
+        paper = PAPER_TIMING_FORM
+        alt = min((k for k in self.chi2 if k != paper), key=lambda k: self.chi2[k], default=paper)
         if not (self.rejects_paper and self.chi2[alt] < self.chi2[paper]):
             return paper
         return f"{alt}+{CLOSURE_FORM}" if self.closure_holds else alt
@@ -139,7 +153,7 @@ class TimingLackOfFit:
         if self.dof == 0:
             return "fewer than 3 speeds: no test, eq 3-4 linear in the cycle time"
         parts = []
-        for name in TIMING_FORMS:
+        for name in self.chi2:
             r = self.residual_ms[name]
             res = "; ".join(f"{k} " + "/".join(f"{x:+.1f}" for x in r[k]) + " ms" for k in ("support", "flight"))
             parts.append(f"{name} chi2 = {self.chi2[name]:.1f}, p = {self.p[name]:.2g} ({res})")
@@ -198,12 +212,14 @@ def timing_lack_of_fit(trials) -> TimingLackOfFit:
     rows = _timing_rows(trials)
     v, T = rows[:, 0], rows[:, 1]
     dof = 2 * (np.unique(np.round(v / SPEED_TOLERANCE_MPS)).size - 2)
+    forms = timing_forms()
     if dof <= 0:
-        zero = {k: 0.0 for k in TIMING_FORMS}
-        return TimingLackOfFit(zero, 0, {k: 1.0 for k in TIMING_FORMS}, tuple(v),
-                               {k: {"support": (), "flight": ()} for k in TIMING_FORMS})
+        zero = {k: 0.0 for k in forms}
+        return TimingLackOfFit(zero, 0, {k: 1.0 for k in forms}, tuple(v),
+                               {k: {"support": (), "flight": ()} for k in forms})
     chi2, p, res = {}, {}, {}
-    for name, x in zip(TIMING_FORMS, (T, 1.0 / v)):
+    for name, cls in forms.items():
+        x = np.asarray(cls.line_regressor(v, T), dtype=float)
         (cs, rs), (cf, rf) = _weighted_line(x, rows[:, 2], rows[:, 3]), _weighted_line(x, rows[:, 4], rows[:, 5])
         chi2[name], res[name] = cs + cf, {"support": tuple(1000 * rs), "flight": tuple(1000 * rf)}
         p[name] = float(chi2_dist.sf(chi2[name], dof))

@@ -132,6 +132,12 @@ class AbstractTimingLaw(AbstractLawForm):
     roles: ClassVar[tuple] = ("support", "flight")
 
     @classmethod
+    def line_regressor(cls, speed_mps, cycle_s):
+        """The variable in which this form is a straight line through trial mean durations (the
+        lack-of-fit test of `--timing-form auto`, gaitfit.fit's lack of fit), or None where it is not."""
+        return None
+
+    @classmethod
     def flight_only_form(cls) -> bool:
         """A form that needs the support time (support_s) to exist: it stands in the flight role only."""
         return cls.roles == ("flight",)
@@ -216,6 +222,10 @@ class LinearInCycle(AbstractTimingLaw):
     prior_sd: ClassVar[dict] = dict(per_cycle=0.3, offset=0.1)
     internal_names: ClassVar[tuple] = ("per_cycle", "offset")
 
+    @classmethod
+    def line_regressor(cls, speed_mps, cycle_s):
+        return cycle_s
+
     def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
         return self.per_cycle * cycle_s + self.offset * time_unit_s
 
@@ -250,6 +260,10 @@ class InverseSpeed(AbstractTimingLaw):
     prior_mean: ClassVar[dict] = {"support": dict(k=0.9, t0=0.0), "flight": dict(k=0.0, t0=0.1)}
     prior_sd: ClassVar[dict] = dict(k=1.0, t0=0.1)
     internal_names: ClassVar[tuple] = ("k", "t0")
+
+    @classmethod
+    def line_regressor(cls, speed_mps, cycle_s):
+        return 1.0 / speed_mps          # a line in 1 / v in any normalisation
 
     def __call__(self, cycle_s, time_unit_s, v_r, support_s=None):
         return (self.k / v_r + self.t0) * time_unit_s

@@ -205,7 +205,7 @@ def test_a_toy_of_each_kind_is_picked_up_by_the_contracts(toys, replay, tmp_path
         if fmt is toys["reader"]:
             reader_contract(fmt, tmp_path)
             checked.add("reader")
-    for suffix, w in WRITERS.items():
+    for w in WRITERS.values():
         if w is toys["writer"]:
             writer_contract(w, replay, tmp_path)
             checked.add("writer")
