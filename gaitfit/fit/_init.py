@@ -123,8 +123,9 @@ def initial_laws(trials, body: BodySize, normalization: str, forms: dict) -> Gai
 
 
 def initial_stride(cls, v_r, length, spread: bool):
-    if hasattr(cls, "initial"):
-        return cls.initial(v_r, length, speed_spread=spread)
+    start = cls.initial(v_r, length, speed_spread=spread)
+    if start is not None:
+        return start
     return least_squares_form(cls, cls.prior_mean, lambda f: (jnp.log(f(v_r)) - jnp.log(length)) / INIT_LENGTH_SD)
 
 
@@ -133,8 +134,9 @@ def initial_timing(cls, role: str, cycle_s, v_r, duration_s, time_unit_s: float,
     cycle_s, v_r, duration_s = cycle_s[ok], v_r[ok], duration_s[ok]
     if duration_s.size == 0:
         raise InputError("no support or flight time could be measured from the events (toe-offs missing?)")
-    if hasattr(cls, "initial"):
-        return cls.initial(role, cycle_s, v_r, duration_s, time_unit_s, speed_spread=spread)
+    start = cls.initial(role, cycle_s, v_r, duration_s, time_unit_s, speed_spread=spread)
+    if start is not None:
+        return start
     return least_squares_form(cls, cls.prior_mean[role],
                               lambda f: (f(cycle_s, time_unit_s, v_r) - duration_s) / INIT_DURATION_SD_S)
 

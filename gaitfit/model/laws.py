@@ -123,6 +123,12 @@ class AbstractStrideLaw(AbstractLawForm):
         """The form L'(V) = length_ratio * L(speed_ratio * V) (another normalisation's units)."""
         raise NotImplementedError(f"{type(self).__name__} has no closed form in another normalisation")
 
+    @classmethod
+    def initial(cls, v_r, length, *, speed_spread: bool):
+        """A closed-form start for the fit from measured stride lengths at relative speeds v_r, or
+        None: the fit then starts from a least-squares fit of the form to them (gaitfit.fit)."""
+        return None
+
 
 
 class AbstractTimingLaw(AbstractLawForm):
@@ -152,6 +158,12 @@ class AbstractTimingLaw(AbstractLawForm):
         """The form in another normalisation: time_ratio = old time unit / new time unit,
         length_ratio = old length unit / new length unit."""
         raise NotImplementedError(f"{type(self).__name__} has no closed form in another normalisation")
+
+    @classmethod
+    def initial(cls, role, cycle_s, v_r, duration_s, time_unit_s, *, speed_spread: bool):
+        """A closed-form start for the fit from measured durations, or None: the fit then starts
+        from a least-squares fit of the form to them (gaitfit.fit)."""
+        return None
 
 
 class PowerLaw(AbstractStrideLaw):
