@@ -36,8 +36,8 @@ def load(data: Path, seconds: float | None):
 
 
 def measured(trial, s):
-    from gaitfit.fit._data import trial_data
-    from gaitfit.fit._result import _measured
+    from gaitfit.fit import trial_data
+    from gaitfit.fit.internal import measured as _measured
     return _measured(trial_data(trial, fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s))
 
 
@@ -88,7 +88,7 @@ def main():
     ap.add_argument("--json")
     args = ap.parse_args()
     from gaitfit.fit import settings_from_dict
-    from gaitfit.io.trials import load_fit_config
+    from gaitfit.intake.trials import load_fit_config
     s = settings_from_dict(load_fit_config(Path(__file__).resolve().parents[1] / "configs" / "fit.toml"))
     if args.fit_rate:
         s = dataclasses.replace(s, fit_rate_hz=args.fit_rate)
@@ -104,8 +104,8 @@ def main():
     if args.holdouts != "outer":
         print_rows(out)
     if args.json:
-        from gaitfit.fit._profile import json_safe
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.fit import json_safe
+        from gaitfit.atomic import write_atomic
         write_atomic(args.json, json.dumps(json_safe({"settings": {"seconds": args.seconds, "fit_rate_hz": s.fit_rate_hz},
                                                       "forms": out}), indent=1) + "\n")
 

@@ -20,8 +20,8 @@ KEYS = ("cycle_time_s", "support_time_s", "flight_time_s", "stride_length_m")
 
 
 def load(data: Path):
-    from gaitfit.io.trials import load_trial
-    from gaitfit.io.markers import load_markers
+    from gaitfit.intake.trials import load_trial
+    from gaitfit.intake.markers import load_markers
     static = load_markers(data / "RBDS0041static.txt")
     out = {}
     for s in SPEEDS:
@@ -33,13 +33,13 @@ def load(data: Path):
 
 
 def settings():
-    from gaitfit.io.trials import load_fit_config
+    from gaitfit.intake.trials import load_fit_config
     from gaitfit.fit import settings_from_dict
     return settings_from_dict(load_fit_config(Path(__file__).resolve().parents[1] / "configs" / "fit.toml"))
 
 
 def table(res, methods):
-    from gaitfit.laws import GaitLaws, gait_timing
+    from gaitfit.model.laws import GaitLaws, gait_timing
     rows = []
     for t, method in zip(res.trials, methods):
         v, m = t["measured"]["speed_mps"], t["measured"]
@@ -69,8 +69,8 @@ def print_table(rows):
 def holdout(loaded, fit_on, predict, s):
     from gaitfit.fit import fit
     res = fit([loaded[k][0] for k in fit_on], s)
-    from gaitfit.fit._data import trial_data
-    from gaitfit.fit._result import _measured
+    from gaitfit.fit import trial_data
+    from gaitfit.fit.internal import measured as _measured
     d = trial_data(loaded[predict][0], fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s)
     m = _measured(d)
     p = res.predict(m["speed_mps"])
@@ -108,8 +108,8 @@ def main():
             print(f"fit {'+'.join(fit_on)} -> predict {pred}: " + ", ".join(
                 f"{k} {h[k]['predicted']:.3f} vs {h[k]['measured']:.3f} ({h[k]['error_pct']:+.1f}%)" for k in KEYS))
     if args.json:
-        from gaitfit.fit._profile import json_safe
-        from gaitfit.io.atomic import write_atomic
+        from gaitfit.fit import json_safe
+        from gaitfit.atomic import write_atomic
         write_atomic(args.json, json.dumps(json_safe(out), indent=1) + "\n")
 
 

@@ -17,9 +17,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gaitfit.events.evaluate import evaluate_simulated, evaluate_trial, summary_row  # noqa: E402
 from gaitfit.io.forces import trial_forces  # noqa: E402
-from gaitfit.io.markers import detect_markerset, load_markers  # noqa: E402
-from gaitfit.markerset import markerset_from_dict  # noqa: E402
-from gaitfit.tracks import to_gaitfit_frame  # noqa: E402
+from gaitfit.intake.markers import detect_markerset, load_markers  # noqa: E402
+from gaitfit.model.markerset import markerset_from_dict  # noqa: E402
+from gaitfit.model.tracks import to_gaitfit_frame  # noqa: E402
 
 RBDS = [("RBDS0041 2.5 m/s (rearfoot)", "RBDS0041runT252.txt", "RBDS0041runT252forces.txt", "RBDS0041static.txt", 2.5),
         ("RBDS002 2.5 m/s (midfoot)", "RBDS002runT25markers.txt", "RBDS002runT25forces.txt", "RBDS002static.txt", 2.5),

@@ -35,7 +35,7 @@ def _check_box(box, size, video):
 
 def _print_gait(res, events_path=None) -> None:
     """Cadence, stride and support time from the label-free heel envelope (running clips); the events file."""
-    from gaitfit.io.atomic import write_atomic
+    from gaitfit.atomic import write_atomic
     from gaitfit.vision.markerless.events import events_csv_text, markerless_gait
     legs = res.legs.legs_px
     g = markerless_gait(legs[:, :, 3, 1], legs[:, :, 4, 1], res.fps, res.legs.body_scale_px)

@@ -44,23 +44,6 @@ def add_arguments(p) -> None:
                         "scatter, alternation, force file vs markers) instead of refusing them; exits 1")
 
 
-def _given_speed(args, notes: list[str]) -> tuple[float | None, str]:
-    from gaitfit.io.rbds import belt_speed_from_name
-    if args.belt_speed is not None:
-        from gaitfit.checks import check_belt_speed
-        return check_belt_speed(args.belt_speed, "--belt-speed"), "--belt-speed"
-    if args.pulses:
-        from gaitfit.io.pulselog import load_pulse_log
-        log = load_pulse_log(args.pulses)
-        v = log.mean_speed_mps
-        notes.append(f"belt speed {v:.3f} m/s from the pulse log {args.pulses}")
-        return v, f"the pulse log {args.pulses}"
-    v = belt_speed_from_name(args.trial)
-    if v is not None:
-        notes.append(f"belt speed {v} m/s read from the file name (give --belt-speed to override)")
-    return v, f"the file name {args.trial}"
-
-
 def overground_speed(tracks, given, notes: list[str]) -> float | None:
     """The running speed of an overground trial (the body travels over a still ground), else None."""
     from gaitfit.events import body_travel_mps, is_overground
@@ -73,35 +56,25 @@ def overground_speed(tracks, given, notes: list[str]) -> float | None:
 
 
 def belt_speed(args, tracks, ms, notes: list[str]) -> tuple[float, dict]:
-    """The belt speed to use and {given, from_markers, sd}: a given speed checked against the feet."""
-    from gaitfit.errors import InputError
-    from gaitfit.events import belt_speed_from_markers, check_belt_speed
-    given, what = _given_speed(args, notes)
-    ground = overground_speed(tracks, given, notes)
+    """The belt speed to use and {given, from_markers, sd}: the one policy of gaitfit.intake.belt
+    (0 for an overground trial: the ground is still)."""
+    ground = overground_speed(tracks, args.belt_speed, notes)
     if ground is not None:
-        return 0.0, {"given": given, "from_markers": None, "sd": None, "overground": True,
+        return 0.0, {"given": args.belt_speed, "from_markers": None, "sd": None, "overground": True,
                      "running_speed_mps": ground}
-    try:
-        est = belt_speed_from_markers(tracks, markerset=ms)
-    except InputError:
-        if given is None:
-            raise InputError(f"{args.trial}: no belt speed given, none in the file name, and the foot markers "
-                             f"show no stance phases to read it from; pass --belt-speed V (m/s)") from None
-        return given, {"given": given, "from_markers": None, "sd": None}
-    info = {"given": given, "from_markers": est.speed_mps, "sd": est.sd_mps}
-    if given is None:
-        notes.append(f"belt speed {est.speed_mps:.3f} ± {est.sd_mps:.3f} m/s from the stance feet (none given)")
-        return est.speed_mps, info
-    warning = check_belt_speed(given, est, what=what, trust=args.trust_belt_speed)
-    if warning:
-        notes.append(warning)
-    return given, info
+    from gaitfit.intake.belt import given_belt, resolve_belt_speed
+    given = given_belt(speed_mps=args.belt_speed, pulses_path=args.pulses, name_path=args.trial)
+    belt = resolve_belt_speed(given, tracks, ms, trust=args.trust_belt_speed, feet_may_give_it=True,
+                              missing=f"{args.trial}: no belt speed given, none in the file name, and the foot "
+                                      f"markers show no stance phases to read it from; pass --belt-speed V (m/s)")
+    notes.extend(belt.notes + ((belt.warning,) if belt.warning else ()))
+    return belt.speed_mps, belt.info()
 
 
 def _axes_pair(tracks, ms, axes_arg, notes: list[str]) -> tuple[str, str]:
     """(forward, up) file axes: --axes, else the marker set's [axes], else detected (with a note)."""
     from gaitfit.errors import InputError
-    from gaitfit.tracks import detect_axes
+    from gaitfit.model.tracks import detect_axes
     if axes_arg and axes_arg != "detect":
         parts = axes_arg.split(",")
         if len(parts) != 2:
@@ -126,7 +99,7 @@ def _clean(x):
 
 
 def _markerset(args, tracks, notes: list[str]):
-    from gaitfit.io.markers import detect_markerset, load_markerset
+    from gaitfit.intake.markers import detect_markerset, load_markerset
     if args.markerset:
         return load_markerset(args.markerset)
     ms, note = detect_markerset(tracks)
@@ -181,8 +154,8 @@ def _print_table(table, summary, notes, comparison, events=None) -> None:
 def _static(args, ms, axes: tuple[str, str], notes: list[str]):
     """The static trial for the sole method, turned by the running trial's axes (a standing trial
     shows no motion to detect them from), or None (with a note saying what is assumed)."""
-    from gaitfit.io.markers import load_markers, static_beside
-    from gaitfit.tracks import to_gaitfit_frame
+    from gaitfit.intake.markers import load_markers, static_beside
+    from gaitfit.model.tracks import to_gaitfit_frame
     if not ms.sole or args.static == "none":
         return None
     path = static_beside(args.trial) if args.static == "auto" else args.static
@@ -233,10 +206,10 @@ def run(args) -> int:
 
     from gaitfit.events import compare_events, detect_events, event_quality, stride_csv_text, stride_table
     from gaitfit.events import FORCE_THRESHOLD_N
-    from gaitfit.io.atomic import check_outputs, write_atomic
+    from gaitfit.atomic import check_outputs, write_atomic
     from gaitfit.io.forces import trial_forces
-    from gaitfit.io.markers import load_markers
-    from gaitfit.tracks import to_gaitfit_frame
+    from gaitfit.intake.markers import load_markers
+    from gaitfit.model.tracks import to_gaitfit_frame
 
     check_outputs(args, csv=(".csv",))
     notes: list[str] = []

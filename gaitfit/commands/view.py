@@ -36,7 +36,7 @@ def add_arguments(p) -> None:
 
 def _profiles(args):
     from gaitfit.commands.replay import load_runner
-    from gaitfit.profile import paper_default_profile
+    from gaitfit.model.profile import paper_default_profile
 
     runners = [load_runner(p) for p in args.profiles]
     labels = [r.name for r in runners]
@@ -50,7 +50,7 @@ def _profiles(args):
 def _spec(args):
     from gaitfit.errors import InputError
     from gaitfit.viewer import StreamSpec
-    from gaitfit.viewer._stream import DEFAULT_FPS
+    from gaitfit.viewer import DEFAULT_FPS
 
     fps = DEFAULT_FPS if args.fps is None else args.fps
     if not fps > 0:
@@ -78,7 +78,7 @@ def run(args) -> int:
     import threading
 
     from gaitfit.viewer import DEFAULT_PORT, ViewerServer
-    from gaitfit.viewer._server import DEFAULT_MAX_CLIENTS, LOOPBACK
+    from gaitfit.viewer import DEFAULT_MAX_CLIENTS, LOOPBACK
 
     host = args.host or LOOPBACK
     if host not in (LOOPBACK, "localhost", "::1"):

@@ -11,7 +11,7 @@ plate's foot where the file names it, else to the foot whose markers are lower a
 shares within 5/10/15 ms per event, overall and per foot) plus `passes` (the issue's
 criteria: |bias| <= BIAS_MAX_MS for strike and toe-off, >= AGREE_MIN of the contacts with both
 events within 10 ms). `evaluate_simulated(...)` does the same on planted-feet runners with
-known events (gaitfit.events._footsim) for each strike pattern and speed.
+known events (gaitfit.sim.footsim) for each strike pattern and speed.
 """
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ def evaluate_simulated(detector, *, strikes=("rearfoot", "midfoot", "forefoot"),
                        **sim_kw) -> list[dict]:
     """[{strike, speed_mps, seed, comparison}] of detector(sim) -> GaitEvents on fresh simulated runners
     (seed = seed_offset + seed, so the seeds differ from those any test or tuning used)."""
-    from gaitfit.events._footsim import simulate_feet
+    from gaitfit.sim.footsim import simulate_feet
     out = []
     for strike in strikes:
         for v in speeds_mps:

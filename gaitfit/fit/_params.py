@@ -14,10 +14,10 @@ from jax.flatten_util import ravel_pytree
 from jaxtyping import Array, Float
 
 from gaitfit import _jax  # noqa: F401
-from gaitfit.angles import PROFILE_JOINTS
-from gaitfit.laws import GaitLaws
-from gaitfit.motion import JointProfiles
-from gaitfit.skeleton import PAPER_EXTRAS, Skeleton
+from gaitfit.model.angles import PROFILE_JOINTS
+from gaitfit.model.laws import GaitLaws
+from gaitfit.model.motion import JointProfiles
+from gaitfit.model.skeleton import PAPER_EXTRAS, Skeleton
 
 # shared (left = right) length parameters, metres
 LENGTH_PARAMS = ("trunk", "upper_arm", "forearm", "thigh", "shank", "foot", "head", "heel_back", "heel_down")
@@ -46,9 +46,10 @@ def template(n_harmonics: int, n_trials: int, n_drift: int, laws: GaitLaws) -> F
     c = 2 * n_harmonics + 1
     z = lambda *s: jnp.zeros(s)
     zero_laws = jax.tree.map(jnp.zeros_like, laws)
-    return FitParams(zero_laws, z(len(LENGTH_PARAMS)), z(6, c), z(2, c), z(6, c), z(2, c), z(n_trials),
-                     z(n_trials, 2), z(n_trials), z(n_trials, n_drift), z(n_trials),
-                     z(n_trials, n_drift))
+    return FitParams(laws=zero_laws, lengths_m=z(len(LENGTH_PARAMS)), angle_coef_rad=z(6, c), root_coef_m=z(2, c),
+                     angle_slope_rad=z(6, c), root_slope_m=z(2, c), phi0=z(n_trials), offset_m=z(n_trials, 2),
+                     clock_s=z(n_trials), drift=z(n_trials, n_drift), cadence_eps=z(n_trials),
+                     position_drift_m=z(n_trials, n_drift))
 
 
 def flatten(p: FitParams):
@@ -120,7 +121,7 @@ def slope_of(p: FitParams) -> JointProfiles:
 
 def lengths_from_skeleton(sk: Skeleton) -> np.ndarray:
     L = np.asarray(sk.lengths_m)
-    from gaitfit.skeleton import SEG
+    from gaitfit.model.skeleton import SEG
     pick = {"trunk": "trunk", "upper_arm": "r_upper_arm", "forearm": "r_forearm", "thigh": "r_thigh",
             "shank": "r_shank", "foot": "r_foot", "head": "head"}
     vals = [L[SEG[pick[n]]] for n in LENGTH_PARAMS[:7]]

@@ -8,13 +8,15 @@ to metres using the POINT:UNITS parameter.
 """
 from __future__ import annotations
 
+import os
+import tempfile
 import struct
 from pathlib import Path
 
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.tracks import FILE_AXES, MarkerTracks
+from gaitfit.model.tracks import FILE_AXES, MarkerTracks
 
 UNIT_TO_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1}
 _BLOCK = 512
@@ -101,8 +103,6 @@ def load_c3d_markers(path) -> MarkerTracks:
 def save_c3d_markers(path, tracks: MarkerTracks, *, units: str = "mm") -> Path:
     """Write 3-D tracks as a C3D file (NaN written as (0, 0, 0)); ezc3d writes to a temp name
     in the same folder, then it is renamed over `path` (atomic)."""
-    import os
-    import tempfile
 
     import ezc3d
 

@@ -11,22 +11,24 @@ on either belt) or kept apart (`belts="per-belt"`, each plate's contacts found a
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from gaitfit.errors import InputError
+from gaitfit.io.c3d_forces import load_c3d_plates, sum_plates
+from gaitfit.io.formats import is_format, sniff
+from gaitfit.io.mot import is_mot, load_mot_forces
+from gaitfit.io.rbds import load_rbds_forces
 
 BELT_MODES = ("sum", "per-belt")
 FORCE_SPECS = ("auto", "none")
 
 
 def _is_c3d(path: Path) -> bool:
-    with open(path, "rb") as f:
-        head = f.read(2)
-    return len(head) == 2 and head[1] == 0x50
+    return is_format(path, "forces", "c3d")
 
 
 def _combine(plates, path, belts: str):
-    from gaitfit.io.c3d_forces import sum_plates
     if belts not in BELT_MODES:
         raise InputError(f"belts: expected one of {BELT_MODES}, got {belts!r}")
     if not plates:
@@ -40,15 +42,12 @@ def load_forces(path, *, belts: str = "sum"):
     if not path.is_file():
         raise InputError(f"{path}: no such force file")
     if _is_c3d(path):
-        from gaitfit.io.c3d_forces import load_c3d_plates
         return _combine(load_c3d_plates(path), path, belts)
-    from gaitfit.io.mot import is_mot, load_mot_forces
-    if is_mot(path):
+    if sniff(path, "forces").name == "mot":
         plates = load_mot_forces(path)
         if any(p.meta.get("side") for p in plates):
             return plates                      # per-foot columns: each plate keeps its foot
         return _combine(plates, path, belts)
-    from gaitfit.io.rbds import load_rbds_forces
     return load_rbds_forces(path)
 
 
@@ -63,14 +62,12 @@ def trial_forces(trial, spec: str | None, *, belts: str = "sum"):
             return None if found is None else load_forces(found, belts=belts)
         if not (trial.is_file() and _is_c3d(trial)):
             return None
-        from gaitfit.io.c3d_forces import load_c3d_plates
         plates = load_c3d_plates(trial)
         return _combine(plates, trial, belts) if plates else None
     return load_forces(spec, belts=belts)
 
 
 def _grf_files(folder: Path) -> list[Path]:
-    from gaitfit.io.mot import is_mot
     out = []
     for p in sorted(folder.iterdir()):
         if p.suffix.lower() in (".mot", ".sto") and p.is_file() and is_mot(p):
@@ -81,7 +78,6 @@ def _grf_files(folder: Path) -> list[Path]:
 
 
 def _tokens(path: Path) -> set[str]:
-    import re
     return {t for t in re.split(r"[^a-z0-9]+", path.stem.lower()) if t}
 
 

@@ -20,6 +20,8 @@ import numpy as np
 
 from gaitfit.errors import InputError
 
+FIT_FORMAT_VERSION = 1   # the profile's "fit" block (gaitfit.fit writes it, this reader checks it)
+
 DEFAULT_SPEED_RANGE_MPS = (2.0, 6.0)
 DOUBLE_SUPPORT_MARGIN_S = 0.05
 STRIDE_LENGTH_M = (0.3, 6.0)
@@ -36,7 +38,7 @@ def speed_range_mps(fit: dict) -> tuple[float, float]:
 
 
 def _law_problems(profile, speeds) -> list[str]:
-    from gaitfit.laws import gait_timing
+    from gaitfit.model.laws import gait_timing
     t = gait_timing(profile.laws, speeds, profile.body, validate=False)
     checks = (("support time", np.asarray(t.support_time_s), 0.0, np.inf, "s"),
               ("flight time", np.asarray(t.flight_time_s), -DOUBLE_SUPPORT_MARGIN_S, np.inf, "s"),
@@ -53,7 +55,7 @@ def _law_problems(profile, speeds) -> list[str]:
 
 
 def _skeleton_problems(profile) -> list[str]:
-    from gaitfit.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, STANDING_HEIGHT_UNITS
+    from gaitfit.model.skeleton import PAPER_EXTRAS, PAPER_LENGTHS, SEGMENTS, STANDING_HEIGHT_UNITS
     sk = profile.skeleton
     items = list(zip(SEGMENTS, PAPER_LENGTHS, np.asarray(sk.lengths_m, float)))
     items += [(f"{k}_m", v, float(getattr(sk, f"{k}_m"))) for k, v in PAPER_EXTRAS.items()]
@@ -69,7 +71,6 @@ def _skeleton_problems(profile) -> list[str]:
 def _version_problems(fit: dict) -> list[str]:
     if "fit_format_version" not in fit:
         return []
-    from gaitfit.fit._profile import FIT_FORMAT_VERSION
     v = fit["fit_format_version"]
     if v != FIT_FORMAT_VERSION:
         return [f"fit.fit_format_version = {v!r}; this gaitfit reads {FIT_FORMAT_VERSION}"]

@@ -13,9 +13,9 @@
                                  "root_coef_m_per_mps": [[...], [...]]}},   (optional)
      "fit": {...}, "provenance": {...}}
 
-Each law is stored as its form's name (gaitfit.laws.LAW_FORMS) and the form's coefficients.
+Each law is stored as its form's name (gaitfit.model.laws.LAW_FORMS) and the form's coefficients.
 Version 1 files (laws as the flat a, b, c1, c0, d1, d0 of the paper's forms) are still read.
-The optional speed slope (gaitfit.motion.SpeedSlope: the profile at speed v is the profile plus
+The optional speed slope (gaitfit.model.motion.SpeedSlope: the profile at speed v is the profile plus
 dv(v) x the slope) is replayed by the runtime. Its "gearing" says what dv follows: "stride_length"
 (eq 1 of the file's own laws and skeleton) or "speed" (v - reference). Version 3 added it; older
 files (and files without it) are geared by speed, as they were written; files written before the
@@ -30,15 +30,16 @@ import jax.numpy as jnp
 import numpy as np
 
 from gaitfit import __version__
-from gaitfit.angles import PROFILE_JOINTS
+from gaitfit.model.angles import PROFILE_JOINTS
 from gaitfit.errors import InputError
 from gaitfit.io.profile_checks import speed_range_mps, validate_profile
 from gaitfit.io.text import read_text
-from gaitfit.io.atomic import write_atomic
-from gaitfit.laws import LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, AbstractStrideLaw, BodySize, GaitLaws
-from gaitfit.motion import SLOPE_GEARINGS, JointProfiles, SpeedSlope, StrideGearing
-from gaitfit.profile import RunnerProfile
-from gaitfit.skeleton import SEGMENTS, skeleton_from_lengths
+from gaitfit.atomic import write_atomic
+from gaitfit.model.laws import (LAW_COEFFICIENTS, LAW_FORMS, LAW_ROLES, NORMALIZATIONS, BodySize, GaitLaws,
+                               accepts, forms_for)
+from gaitfit.model.motion import SLOPE_GEARINGS, JointProfiles, SpeedSlope, StrideGearing
+from gaitfit.model.profile import RunnerProfile
+from gaitfit.model.skeleton import SEGMENTS, skeleton_from_lengths
 
 FORMAT = "gaitfit-profile"
 FORMAT_VERSION = 3
@@ -111,9 +112,10 @@ def _laws(d, path, version: int) -> GaitLaws:
 def _form(d: dict, role: str, path):
     name = _get(d, "form", str, path, f"laws.{role}.")
     cls = LAW_FORMS.get(name)
-    if cls is None or issubclass(cls, AbstractStrideLaw) != (role == "stride"):
-        known = sorted(k for k, c in LAW_FORMS.items() if issubclass(c, AbstractStrideLaw) == (role == "stride"))
-        raise InputError(f"{path}: laws.{role}.form = {name!r}; expected one of {known}")
+    if cls is None or not accepts(role, cls):
+        why = (f" ({name!r} is a flight-only form: it needs the support time)"
+               if cls is not None and role == "support" and accepts("flight", cls) else "")
+        raise InputError(f"{path}: laws.{role}.form = {name!r}; expected one of {sorted(forms_for(role))}{why}")
     extra = sorted(set(d) - {"form", *cls.field_names()})
     if extra:      # e.g. a form renamed by hand with the old form's coefficients left behind
         raise InputError(f"{path}: laws.{role}: {extra} are not coefficients of the {name!r} form "

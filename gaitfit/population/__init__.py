@@ -1,6 +1,6 @@
 """Many runners' laws: vmapped law-only fits from events, and empirical-Bayes population defaults.
 
-Both work for any of gaitfit.laws' forms: a runner's coefficients are one vector theta laid
+Both work for any of gaitfit.model.laws' forms: a runner's coefficients are one vector theta laid
 out by its forms (gaitfit.population._theta). Pure computation (JAX and NumPy); `gaitfit
 defaults` is the command, and the figure is gaitfit.population.figure (imports matplotlib
 when called).
@@ -25,3 +25,5 @@ from gaitfit.population._theta import prior_theta as prior_theta
 from gaitfit.population._theta import prior_weights as prior_weights
 from gaitfit.population._theta import theta_names as theta_names
 from gaitfit.population._theta import theta_to_laws as theta_to_laws
+from gaitfit.population._design import check_linear_forms as check_linear_forms
+from gaitfit.population._theta import accepts as accepts

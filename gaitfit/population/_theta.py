@@ -1,10 +1,10 @@
-"""A runner's eq 1-4 coefficients as one flat vector theta, for any law forms (gaitfit.laws).
+"""A runner's eq 1-4 coefficients as one flat vector theta, for any law forms (gaitfit.model.laws).
 
 theta holds every role's coefficients in the form's unconstrained coordinates (the fit's:
 log a, not a), roles in LAW_ROLES order, each form's fields in field order; their names are
 GaitLaws.internal_names() (log_a, b, c1, c0, d1, d0 for the paper's forms). The forms are
 `forms`: role -> form class, as FitSettings.law_forms() gives them; files store them by name
-(role -> gaitfit.laws.LAW_FORMS name). Nothing here knows how many coefficients a form has:
+(role -> gaitfit.model.laws.LAW_FORMS name). Nothing here knows how many coefficients a form has:
 each form's fields say it.
 """
 from __future__ import annotations
@@ -12,18 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.laws import LAW_FORMS, LAW_ROLES, AbstractStrideLaw, GaitLaws
+from gaitfit.model.laws import LAW_FORMS, LAW_ROLES, GaitLaws, accepts
 
 
 def law_forms(forms=None) -> dict:
     """role -> form class from None (the paper's forms: GaitLaws' defaults), classes or names."""
     base = {r: type(f) for r, f in GaitLaws().forms().items()}
     return {**base, **{r: _form_class(r, f) for r, f in (forms or {}).items()}}
-
-
-def accepts(role: str, cls) -> bool:
-    """Whether a form class may stand in this role (eq 1's forms in "stride"; a flight-only form only in "flight")."""
-    return issubclass(cls, AbstractStrideLaw) == (role == "stride") and not (role == "support" and cls.flight_only)
 
 
 def _form_class(role: str, form):

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from gaitfit.errors import InputError
-from gaitfit.strides import GaitStrides
+from gaitfit.model.strides import GaitStrides
 
 # R on 0.00-0.25, L on 0.36-0.60, R on 0.72-0.98, L on 1.08-1.31, R on 1.44 (toe-off not found)
 EVENTS = {"R": {"strike_s": [0.0, 0.72, 1.44], "toe_off_s": [0.25, 0.98, np.nan]},
@@ -22,7 +22,7 @@ def test_durations_by_hand():
 
 def test_fit_readings_match_an_independent_loop():
     """The fit's supports / flights / strides (now on GaitStrides) against loops written here."""
-    from gaitfit.fit._data import flights, strides, supports
+    from gaitfit.fit import flights, strides, supports
     rows = sorted((s, a, b) for s, e in EVENTS.items() for a, b in zip(e["strike_s"], e["toe_off_s"]))
     rows.sort(key=lambda r: r[1])
     sup = [(a + b) / 2 for _, a, b in rows if np.isfinite(b - a)], [b - a for _, a, b in rows if np.isfinite(b - a)]

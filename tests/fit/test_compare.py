@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from gaitfit.fit._compare import convert_laws, information_criteria
-from gaitfit.laws import NORMALIZATIONS, BodySize, GaitLaws, gait_timing
+from gaitfit.fit.internal import gaussian_information_criteria as information_criteria
+from gaitfit.fit.internal import convert_laws
+from gaitfit.model.laws import NORMALIZATIONS, BodySize, GaitLaws, gait_timing
 
 
 @pytest.mark.parametrize("target", NORMALIZATIONS)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from jaxtyping import Array, Float
 
-from gaitfit.laws import AbstractStrideLaw, gait_timing
+from gaitfit.model.laws import AbstractStrideLaw, gait_timing
 
 from .conftest import noisy_trial
 
@@ -38,7 +38,7 @@ class LinearStride(AbstractStrideLaw):
 @pytest.fixture(scope="module")
 def toy_fit():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import sample_runner
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(8)
     trials = [noisy_trial(runner, v, seed=40 + i, duration_s=3.0)[0] for i, v in enumerate((2.5, 4.5))]
     return runner, fit(trials, FitSettings(law_form="toy_linear", outer_iterations=1)), trials
@@ -58,7 +58,7 @@ def test_a_form_defined_in_a_test_is_fitted(toy_fit):
 
 
 def test_the_toy_form_goes_into_a_profile_and_back(toy_fit, tmp_path):
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.io.profile_file import load_profile, save_profile
     _, res, _ = toy_fit
     prof = result_to_profile(res, name="toy")

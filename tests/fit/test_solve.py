@@ -10,7 +10,7 @@ from .conftest import noisy_trial
 
 
 def test_whitening_turns_the_information_into_the_identity():
-    from gaitfit.fit._solve import whitening
+    from gaitfit.fit.internal import whitening
     rng = np.random.default_rng(0)
     # columns on very different scales and two nearly collinear ones (a slope and an intercept
     # over a narrow range of the regressor): the case where LM's lambda*I damping crept
@@ -23,7 +23,7 @@ def test_whitening_turns_the_information_into_the_identity():
 
 
 def test_whitening_survives_a_zero_column():
-    from gaitfit.fit._solve import whitening
+    from gaitfit.fit.internal import whitening
     J = np.column_stack([np.arange(5.0), np.zeros(5)])
     C = whitening(J)
     assert np.all(np.isfinite(C))
@@ -33,7 +33,7 @@ def test_whitening_survives_a_zero_column():
 @pytest.fixture(scope="module")
 def both_solvers():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import sample_runner
+    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(7)
     trials = [noisy_trial(runner, v, seed=20 + i, duration_s=3.0)[0] for i, v in enumerate((2.5, 4.0))]
     s = FitSettings(outer_iterations=2, drift_per_s=1.0, trial_cadence_sd=0.05)

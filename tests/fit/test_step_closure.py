@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from gaitfit.fit._lack_of_fit import TimingLackOfFit, timing_form_by_lack_of_fit
-from gaitfit.laws import InverseSpeed, StepClosure, gait_timing
+from gaitfit.fit.internal import TimingLackOfFit, timing_form_by_lack_of_fit
+from gaitfit.model.laws import InverseSpeed, StepClosure, gait_timing
 
 from .conftest import noisy_trial
 from .test_timing_forms import SHARED_CYCLES_S, SPEEDS, SUPPORT_TRUTH, _trial
@@ -13,7 +13,7 @@ from .test_timing_forms import SHARED_CYCLES_S, SPEEDS, SUPPORT_TRUTH, _trial
 @pytest.fixture(scope="module")
 def closure_fit():
     from gaitfit.fit import FitSettings, fit
-    from gaitfit.simulate import Runner, sample_runner
+    from gaitfit.sim.simulate import Runner, sample_runner
     r = sample_runner(11)     # the simulator's flight is T_c / 2 - t_s: the closure is its truth
     runner = Runner(r.laws.replace(support=SUPPORT_TRUTH, flight=StepClosure()), r.skeleton, r.profile)
     sims = [noisy_trial(runner, v, seed=80 + i, duration_s=5.0) for i, v in enumerate(SPEEDS)]
@@ -38,7 +38,7 @@ def test_the_closure_fit_recovers_support_and_flight(closure_fit):
 
 
 def test_the_closure_fit_goes_into_a_profile_and_back(closure_fit, tmp_path):
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.io.profile_file import load_profile, save_profile
     _, res = closure_fit
     prof = result_to_profile(res, name="closure")

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from gaitfit.fit import Trial
-from gaitfit.fit._lack_of_fit import TimingLackOfFit, timing_form_by_lack_of_fit, timing_lack_of_fit
-from gaitfit.laws import InverseSpeed, gait_timing
-from gaitfit.tracks import MarkerTracks
+from gaitfit.fit.internal import TimingLackOfFit, timing_form_by_lack_of_fit, timing_lack_of_fit
+from gaitfit.model.laws import InverseSpeed, gait_timing
+from gaitfit.model.tracks import MarkerTracks
 
 from .conftest import noisy_trial
 
@@ -20,7 +20,7 @@ SUPPORT_TRUTH = InverseSpeed(0.78, 0.012)      # leg lengths of contact, s
 def _truth_runner():
     """A simulated runner whose support is k / V_R + t0; its flight (T_c / 2 - t_s in the simulator)
     the InverseSpeed line closest to that over 2.5-4.5 m/s."""
-    from gaitfit.simulate import Runner, sample_runner
+    from gaitfit.sim.simulate import Runner, sample_runner
     r = sample_runner(11)
     laws = r.laws.replace(support=SUPPORT_TRUTH, flight=InverseSpeed(0.0, 0.1))
     v = np.linspace(2.5, 4.5, 41)
@@ -57,7 +57,7 @@ def test_the_speed_form_is_recovered_from_simulated_data(inverse_fit):
 
 
 def test_the_fitted_speed_form_goes_into_a_profile_and_back(inverse_fit, tmp_path):
-    from gaitfit.fit._profile import result_to_profile
+    from gaitfit.fit import result_to_profile
     from gaitfit.io.profile_file import load_profile, save_profile
     _, res, _ = inverse_fit
     prof = result_to_profile(res, name="inverse")

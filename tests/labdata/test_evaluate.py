@@ -7,7 +7,7 @@ import pytest
 
 from gaitfit.events import sole_events
 from gaitfit.events.evaluate import evaluate_simulated, passes, plate_reference, summary_row
-from gaitfit.markerset import markerset_from_dict
+from gaitfit.model.markerset import markerset_from_dict
 
 
 def test_plate_reference_hand_computed_crossings():

@@ -12,7 +12,7 @@ from gaitfit.fit._data import Trial, _quality_fields
 from gaitfit.fit._settings import FitSettings
 from gaitfit.fit._status import events_caveat
 from gaitfit.fit._terms import StrikeTerm, SupportTerm
-from gaitfit.markerset import markerset_from_dict
+from gaitfit.model.markerset import markerset_from_dict
 
 
 def _ev(method, **meta):

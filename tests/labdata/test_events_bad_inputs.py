@@ -105,7 +105,7 @@ def test_rbds_forces_on_an_offset_clock(tmp_path, capsys):
 
 def _trc(path: Path, names):
     from gaitfit.io.trc import save_trc
-    from gaitfit.tracks import MarkerTracks
+    from gaitfit.model.tracks import MarkerTracks
     rng = np.random.default_rng(0)
     save_trc(path, MarkerTracks(times_s=np.arange(40) / 100.0, positions_m=rng.normal(size=(40, len(names), 3)),
                                 names=tuple(names), rate_hz=100.0), units="mm")
@@ -119,7 +119,7 @@ def test_plugin_gait_names_without_the_heel_markers(tmp_path, capsys):
 
 
 def test_sole_method_on_a_marker_set_without_sole_markers(tmp_path, capsys):
-    from gaitfit.skeleton import MODEL_POINTS
+    from gaitfit.model.skeleton import MODEL_POINTS
     _trc(tmp_path / "model.trc", MODEL_POINTS)
     code, _, err = run_cli(["events", tmp_path / "model.trc", "--belt-speed", "3", "--axes", "+x,+y",
                             "--marker-method", "sole"], capsys)

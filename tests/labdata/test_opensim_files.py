@@ -10,10 +10,10 @@ import pytest
 from gaitfit.errors import InputError
 from gaitfit.events import body_travel_mps, force_events, is_overground
 from gaitfit.io.forces import beside_trc, load_forces, trial_forces
-from gaitfit.io.markers import detect_markerset, load_markers
+from gaitfit.intake.markers import detect_markerset, load_markers
 from gaitfit.io.mot import load_mot_forces
 from gaitfit.io.trc import save_trc
-from gaitfit.tracks import MarkerTracks, to_gaitfit_frame
+from gaitfit.model.tracks import MarkerTracks, to_gaitfit_frame
 
 ROOT = Path(__file__).resolve().parents[2]
 BMC = ROOT.parent / "shared" / "data" / "opensim" / "bmclab_run"

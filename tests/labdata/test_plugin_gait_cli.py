@@ -11,9 +11,9 @@ import numpy as np
 
 from gaitfit.cli import main
 from gaitfit.events import sole_events
-from gaitfit.events._footsim import simulate_feet
+from gaitfit.sim.footsim import simulate_feet
 from gaitfit.io.trc import save_trc
-from gaitfit.markerset import markerset_from_dict
+from gaitfit.model.markerset import markerset_from_dict
 
 NAMES = {"R.heel": "RHEE", "R.toe": "RTOE", "L.heel": "LHEE", "L.toe": "LTOE", "pelvis": "SACR"}
 

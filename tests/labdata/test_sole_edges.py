@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from gaitfit.events import sole_events
-from gaitfit.events._footsim import simulate_feet
+from gaitfit.sim.footsim import simulate_feet
 from gaitfit.events._sole import edge_heights_m, edge_soles, sole_from_static
-from gaitfit.markerset import markerset_from_dict
+from gaitfit.model.markerset import markerset_from_dict
 
 SEED = 7300          # fresh seeds: no other test or evaluation uses 7300-7399
 HALF_WIDTH_M = 0.04  # medial and lateral metatarsal markers 4 cm either side of the foot's mid line

@@ -10,11 +10,11 @@ import pytest
 
 from gaitfit.errors import InputError
 from gaitfit.events import event_quality, is_overground, sole_events
-from gaitfit.events._footsim import simulate_feet
+from gaitfit.sim.footsim import simulate_feet
 from gaitfit.events._quality import strike_pattern
 from gaitfit.events._sole import sole_from_static, sole_points
 from gaitfit.events.evaluate import evaluate_events, simulated_reference
-from gaitfit.markerset import markerset_from_dict
+from gaitfit.model.markerset import markerset_from_dict
 
 SEED = 7100          # fresh seeds: no test or evaluation elsewhere uses 7100-7199
 

@@ -13,7 +13,7 @@ from gaitfit.hardware.fake import VirtualClock
 from gaitfit.hardware.ftms_capture import CaptureBus, parse_capture
 from gaitfit.hardware.ftms_pulses import PulsePlacer
 from gaitfit.hardware.ftms_reader import FtmsReaderSpec, run_ftms_reader
-from gaitfit.pulses import PulseGap, PulseLog
+from gaitfit.model.pulses import PulseGap, PulseLog
 
 from ._ftms_spec import TREADMILL_DATA, capture_text, schedule, schedule_rows
 

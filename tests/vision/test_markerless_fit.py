@@ -21,8 +21,8 @@ FPS = 30.0
 
 def markerless_trial(runner, speed, seed, path):
     from gaitfit.io.video_tracks import save_video_tracks
-    from gaitfit.simulate import SpeedSchedule, simulate_run
-    from gaitfit.tracks import MarkerTracks
+    from gaitfit.sim.simulate import SpeedSchedule, simulate_run
+    from gaitfit.model.tracks import MarkerTracks
     sim = simulate_run(runner, SpeedSchedule.constant(speed), duration_s=4.0, seed=seed, plant_feet=True)
     m = sim.markers
     t = np.arange(0, m.times_s[-1], 1 / FPS)
@@ -59,8 +59,8 @@ def events_file(tr, path):
 def test_markerless_tracks_fit_eq1_2(tmp_path, capsys):
     from gaitfit.io.profile_file import load_profile
     from gaitfit.io.pulselog import save_pulse_log
-    from gaitfit.laws import gait_timing
-    from gaitfit.simulate import sample_runner
+    from gaitfit.model.laws import gait_timing
+    from gaitfit.sim.simulate import sample_runner
     from gaitfit.vision.evaluate import belt_pulse_log
     runner = sample_runner(41, planted=True)
     argv = ["fit"]

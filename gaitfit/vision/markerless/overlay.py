@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitfit.errors import InputError
-from gaitfit.io.atomic import write_atomic
+from gaitfit.atomic import write_atomic
 from gaitfit.vision.video import VideoReader
 
 SIDE_BGR = {"R": (0, 140, 255), "L": (255, 120, 0)}

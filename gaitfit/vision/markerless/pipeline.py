@@ -259,7 +259,7 @@ def markerless_pixels(result: MarkerlessResult) -> np.ndarray:
 
 def markerless_tracks(result: MarkerlessResult, calibration=None, depths_m=None):
     """MarkerTracks of the `markerless` set: pixels, plane metres via the calibration (else NaN)."""
-    from gaitfit.tracks import MarkerTracks
+    from gaitfit.model.tracks import MarkerTracks
     from gaitfit.vision.landmarks import pixels_to_planes
     pix = markerless_pixels(result)
     metric = calibration is not None and calibration.plane_h is not None
