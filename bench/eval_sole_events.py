@@ -1,4 +1,4 @@
-"""Leave-one-runner-out table of the sole event method (gaitfit.events.evaluate): the shared runners'
+"""Leave-one-runner-out table of the sole event method (gaitfit.evaluation.events): the shared runners'
 plates, another lab's OpenSim overground run, and fresh simulated runners (rearfoot, midfoot and
 forefoot strikers; rigid rocker soles and compliant soles with toe roll).
 
@@ -15,7 +15,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gaitfit.events.evaluate import evaluate_simulated, evaluate_trial, summary_row  # noqa: E402
+from gaitfit.evaluation.events import evaluate_simulated, evaluate_trial, summary_row  # noqa: E402
 from gaitfit.io.forces import trial_forces  # noqa: E402
 from gaitfit.intake.markers import detect_markerset, load_markers  # noqa: E402
 from gaitfit.model.markerset import markerset_from_dict  # noqa: E402

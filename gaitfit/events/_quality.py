@@ -1,6 +1,6 @@
 """How good a trial's events are: their method and its validated uncertainty (EventQuality).
 
-The numbers come from the leave-one-runner-out evaluation (gaitfit.events.evaluate,
+The numbers come from the leave-one-runner-out evaluation (gaitfit.evaluation.events,
 bench/eval_sole_events.py, docs/labdata.md): the marker methods' events against the force
 plates of the shared runners (RBDS0041 at 2.5 m/s, a rearfoot striker; RBDS002 at 2.5 and
 4.5 m/s, midfoot and forefoot) and the OpenSim overground run. Per method:

@@ -14,7 +14,9 @@ naming what is missing (`describe_ble_error`).
 """
 from __future__ import annotations
 
+import asyncio
 import queue
+import threading
 import time
 from dataclasses import asdict, dataclass
 from typing import Protocol
@@ -140,9 +142,6 @@ class BleakBus:
     """Real Bluetooth LE through bleak (BlueZ on Linux, CoreBluetooth, WinRT)."""
 
     def __init__(self, clock=time.perf_counter):
-        import asyncio
-        import threading
-
         try:
             import bleak
         except ImportError as exc:
@@ -152,8 +151,6 @@ class BleakBus:
         threading.Thread(target=self._loop.run_forever, name="gaitfit-bleak", daemon=True).start()
 
     def call(self, coro, timeout_s: float = 30.0):
-        import asyncio
-
         return asyncio.run_coroutine_threadsafe(coro, self._loop).result(timeout_s)
 
     def _guard(self, coro, timeout_s: float):

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from gaitfit.defaults import config_dir
 from gaitfit.errors import InputError
+from gaitfit.hardware.ftms_config import load_ftms_config
 from gaitfit.io.config_files import read_named_toml
 
 CONFIG_DIR = config_dir() / "treadmills"
@@ -132,8 +133,6 @@ def _other_transport(path, doc: dict):
     """A Bluetooth FTMS treadmill (`transport = "ftms"`); anything else is refused by name."""
     if doc["transport"] != "ftms":
         raise InputError(f"{path}: transport must be 'hid' (the default) or 'ftms', found {doc['transport']!r}")
-    from gaitfit.hardware.ftms_config import load_ftms_config
-
     return load_ftms_config(path, doc)
 
 

@@ -25,6 +25,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from gaitfit.errors import InputError, where
 from gaitfit.hardware.ble import BleDeviceInfo, full_uuid
 from gaitfit.hardware.ftms_decode import FTMS_SERVICE_UUID
@@ -247,8 +249,6 @@ class NotificationLogWriter:
 
 def load_notification_log(path):
     """(t_s, speed_mps, distance_m with NaN where not sent, last_seq) arrays of a sidecar."""
-    import numpy as np
-
     path = Path(path)
     lines = path.read_text(encoding="utf-8").splitlines()
     if not lines or lines[0].strip() != NOTIFICATION_COLUMNS:

@@ -18,11 +18,15 @@ kept (named) in the "events" counts; a device without 0x2ACD is refused as "not 
 """
 from __future__ import annotations
 
+import multiprocessing
+import signal
 import time
+from datetime import datetime, timezone
 from dataclasses import dataclass
 
 from gaitfit.errors import InputError
-from gaitfit.hardware.ble import short_uuid
+from gaitfit.hardware.ble import BleakBus, short_uuid
+from gaitfit.hardware.ftms_capture import CaptureBus, CaptureWriter, load_capture
 from gaitfit.hardware.ftms_config import FtmsConfig, is_ftms
 from gaitfit.hardware.ftms_decode import (
     FTMS_SERVICE_UUID,
@@ -167,8 +171,6 @@ def run_ftms_reader(bus, spec: FtmsReaderSpec, emit, should_stop, *, clock=time.
         emit(("fatal", str(exc)))
         return str(exc)
     if spec.capture_path:
-        from gaitfit.hardware.ftms_capture import CaptureWriter
-
         state.capture = CaptureWriter(spec.capture_path, info, start_s, link.characteristics(),
                                       recording_t0_s=spec.t0_s)
         if isinstance(identity.get("speed_range"), dict):
@@ -219,19 +221,12 @@ def _loop(bus, spec, state, link, info, should_stop, sleep) -> str:
 
 def _ftms_main(spec: FtmsReaderSpec, queue, stop_event) -> None:
     """Entry point of the FTMS reader process (spawned)."""
-    import multiprocessing
-    import signal
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent = multiprocessing.parent_process()
     try:
         if spec.replay_path:
-            from gaitfit.hardware.ftms_capture import CaptureBus, load_capture
-
             bus = CaptureBus(load_capture(spec.replay_path))
         else:
-            from gaitfit.hardware.ble import BleakBus
-
             bus = BleakBus()
 
         def should_stop() -> bool:
@@ -249,8 +244,6 @@ def open_ftms_reader(config: FtmsConfig, *, address=None, replay_capture=None, c
     """Start the FTMS reader process and wait for its first message: (reader, first).
     live: shift times by the config's display_delay_s (for the avatar; a recording keeps true times)."""
     if replay_capture:
-        from gaitfit.hardware.ftms_capture import load_capture
-
         load_capture(replay_capture)                  # fail early on a bad file
     backoff = {"backoff_initial_s": REPLAY_BACKOFF_S, "backoff_max_s": REPLAY_BACKOFF_S} if replay_capture else {}
     spec = FtmsReaderSpec(config, address=address, replay_path=replay_capture, capture_path=capture, t0_s=t0_s,
@@ -265,8 +258,6 @@ def open_ftms_reader(config: FtmsConfig, *, address=None, replay_capture=None, c
 
 def ftms_meta(config: FtmsConfig, identity: dict, t0_s: float, notifications: str | None) -> dict:
     """The pulse log header of an FTMS recording."""
-    from datetime import datetime, timezone
-
     return {"device": identity, "treadmill": config.name, "clock": "monotonic",
             "clock_source": "time.perf_counter; pulses placed by integrating FTMS speed between notifications "
                             "(timestamped on arrival), reconciled with the odometer",

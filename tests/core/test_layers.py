@@ -4,7 +4,7 @@ holds the ground floor only, and each stage's package is where a newcomer looks 
 Stages, bottom to top (a module may import its own stage and the ones below):
   0 the ground floor (gaitfit/*.py: atomic, errors, checks, defaults, provenance, JAX set-up)
   1 model/   2 events/   3 sim/   4 io/ vision/ hardware/   5 intake/   6 fit/ population/
-  7 viewer/ runtime/ export/ batch/ plots/   8 commands/   9 cli
+  7 viewer/ runtime/ export/ batch/ plots/ evaluation/   8 commands/   9 cli
 """
 from __future__ import annotations
 
@@ -18,14 +18,14 @@ import_graph = _graph_module.import_graph
 PACKAGE = _graph_module.PACKAGE
 
 STAGES = {"model": 1, "events": 2, "sim": 3, "io": 4, "vision": 4, "hardware": 4, "intake": 5,
-          "fit": 6, "population": 6, "viewer": 7, "runtime": 7, "export": 7, "batch": 7, "plots": 7,
+          "fit": 6, "population": 6, "viewer": 7, "runtime": 7, "export": 7, "batch": 7, "plots": 7, "evaluation": 7,
           "commands": 8, "cli": 9, "__main__": 9}
 MAX_ROOT_MODULES = 20
-# The demo command runs the other commands through the command line's parser: the one import that
-# points up by design. checks.py's stage gates (gait_event_problems, event_file_problems,
+# The demo command (demo.py and its markerless step, _demo_markerless.py) runs the other commands
+# through the command line's parser: the one import that points up by design. checks.py's stage gates (gait_event_problems, event_file_problems,
 # force_marker_problems) use gaitfit.events from inside their functions; they belong one floor up
 # (beside the events) and move there once the parallel edits to checks.py are merged.
-UPWARD_BY_DESIGN = {("gaitfit.commands.demo", "gaitfit.cli")}
+UPWARD_BY_DESIGN = {("gaitfit.commands.demo", "gaitfit.cli"), ("gaitfit.commands._demo_markerless", "gaitfit.cli")}
 UPWARD_TO_MOVE = {("gaitfit.checks", "gaitfit.events")}
 
 

@@ -1,4 +1,4 @@
-"""gaitfit.events.evaluate: the plate reference on hand-computed forces, the pass rule, and a smoke
+"""gaitfit.evaluation.events: the plate reference on hand-computed forces, the pass rule, and a smoke
 run of the simulated-runner evaluation (fresh seeds)."""
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gaitfit.events import sole_events
-from gaitfit.events.evaluate import evaluate_simulated, passes, plate_reference, summary_row
+from gaitfit.evaluation.events import evaluate_simulated, passes, plate_reference, summary_row
 from gaitfit.model.markerset import markerset_from_dict
 
 

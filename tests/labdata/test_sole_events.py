@@ -13,7 +13,7 @@ from gaitfit.events import event_quality, is_overground, sole_events
 from gaitfit.sim.footsim import simulate_feet
 from gaitfit.events._quality import strike_pattern
 from gaitfit.events._sole import sole_from_static, sole_points
-from gaitfit.events.evaluate import evaluate_events, simulated_reference
+from gaitfit.evaluation.events import evaluate_events, simulated_reference
 from gaitfit.model.markerset import markerset_from_dict
 
 SEED = 7100          # fresh seeds: no test or evaluation elsewhere uses 7100-7199

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitfit.errors import InputError
+from gaitfit.model.tracks import MarkerTracks
 from gaitfit.vision.markerless.blazepose import DEFAULT_MODEL, LandmarkModel
 from gaitfit.vision.markerless.legs import MIN_VISIBILITY, LegResolution, resolve_legs
 from gaitfit.vision.markerless.tracker import PoseTracker
@@ -259,7 +260,6 @@ def markerless_pixels(result: MarkerlessResult) -> np.ndarray:
 
 def markerless_tracks(result: MarkerlessResult, calibration=None, depths_m=None):
     """MarkerTracks of the `markerless` set: pixels, plane metres via the calibration (else NaN)."""
-    from gaitfit.model.tracks import MarkerTracks
     from gaitfit.vision.landmarks import pixels_to_planes
     pix = markerless_pixels(result)
     metric = calibration is not None and calibration.plane_h is not None

@@ -1,4 +1,5 @@
-"""Evaluation of marker events against force plates and simulated runners (library code; bench/eval_sole_events.py runs it).
+"""Evaluation of marker events against force plates and simulated runners (library code; bench/eval_sole_events.py runs it; it sits above gaitfit.sim, whose
+simulated feet it scores, and gaitfit.events, whose detector it scores).
 
 Reference (the issue's definition, coded apart from gaitfit's plate events in _forces.py):
 a contact is where the vertical force, low-passed at 50 Hz (2nd-order Butterworth run forward
@@ -17,8 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitfit.events._compare import compare_events
-from gaitfit.events._gait import GaitEvents, _assign_foot, _sorted_events
+from gaitfit.events import GaitEvents, compare_events, detect_events
+from gaitfit.events.internal import assign_foot, sorted_events
+from gaitfit.sim.footsim import simulate_feet
 
 REFERENCE_THRESHOLD_N = 20.0
 REFERENCE_CUTOFF_HZ = 50.0
@@ -55,9 +57,9 @@ def reference_events(tracks, forces, *, markerset) -> GaitEvents:
         keep = (a >= tracks.times_s[0]) & (b <= tracks.times_s[-1])
         on.append(a[keep]), off.append(b[keep]), side.append(np.full(keep.sum(), p.meta.get("side") or ""))
     on, off, side = np.concatenate(on), np.concatenate(off), np.concatenate(side)
-    lower, gap = _assign_foot(tracks, markerset, 0.5 * (on + off))
+    lower, gap = assign_foot(tracks, markerset, 0.5 * (on + off))
     side = np.where(side != "", side, lower)
-    return _sorted_events(side, on, off, gap, belt_speed_mps=0.0, method="force", source="plate reference")
+    return sorted_events(side, on, off, gap, belt_speed_mps=0.0, method="force", source="plate reference")
 
 
 def passes(comparison: dict) -> bool:
@@ -78,7 +80,7 @@ def simulated_reference(sim) -> GaitEvents:
     side = [s for s in ("R", "L") for _ in sim.truth[s][0]]
     on = np.concatenate([sim.truth[s][0] for s in ("R", "L")])
     off = np.concatenate([sim.truth[s][1] for s in ("R", "L")])
-    return _sorted_events(side, on, off, np.zeros(on.size, bool), belt_speed_mps=sim.belt_speed_mps,
+    return sorted_events(side, on, off, np.zeros(on.size, bool), belt_speed_mps=sim.belt_speed_mps,
                           method="truth", source=sim.tracks.source)
 
 
@@ -87,7 +89,6 @@ def evaluate_simulated(detector, *, strikes=("rearfoot", "midfoot", "forefoot"),
                        **sim_kw) -> list[dict]:
     """[{strike, speed_mps, seed, comparison}] of detector(sim) -> GaitEvents on fresh simulated runners
     (seed = seed_offset + seed, so the seeds differ from those any test or tuning used)."""
-    from gaitfit.sim.footsim import simulate_feet
     out = []
     for strike in strikes:
         for v in speeds_mps:
@@ -102,7 +103,6 @@ def evaluate_simulated(detector, *, strikes=("rearfoot", "midfoot", "forefoot"),
 def evaluate_trial(tracks, forces, *, markerset, ground_speed_mps: float, static=None,
                    marker_method: str = "auto") -> dict:
     """Marker events of one lab trial (gaitfit.events.detect_events, no forces) against its plates."""
-    from gaitfit.events._detect import detect_events
     test = detect_events(tracks, markerset=markerset, belt_speed_mps=ground_speed_mps, marker_method=marker_method,
                          static=static)
     return {**evaluate_events(test, reference_events(tracks, forces, markerset=markerset)),
