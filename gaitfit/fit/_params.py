@@ -1,6 +1,8 @@
 """FitParams: every quantity the fit can move, as one pytree; a flat vector of the free ones.
 
-Left and right segments share one length (a symmetric runner). The pelvis x mean is
+Each leg may have its own joint series and thigh, shank and foot lengths: right = shared + Δ/2,
+left = shared - Δ/2 (angle_delta_rad, delta_slope_rad, length_delta_m; Δ = right - left). The
+symmetric model is Δ frozen at 0 (FitSettings.sides, gaitfit.fit._sides). The pelvis x mean is
 the per-trial offset (the root x series has no constant term); pelvis height is the
 root y constant (lab frames have the belt at y = 0, so the y offset stays frozen).
 """
@@ -23,6 +25,10 @@ from gaitfit.model.skeleton import PAPER_EXTRAS, Skeleton
 LENGTH_PARAMS = ("trunk", "upper_arm", "forearm", "thigh", "shank", "foot", "head", "heel_back", "heel_down")
 _SEGMENT_OF = ("trunk", "upper_arm", "forearm", "upper_arm", "forearm", "thigh", "shank", "foot",
                "thigh", "shank", "foot", "head")   # SEGMENTS order -> LENGTH_PARAMS entry
+SIDE_LENGTHS = ("thigh", "shank", "foot")   # lengths each leg may have its own of (length_delta_m)
+# SEGMENTS order -> (+1 right, -1 left, 0 none) x (index in SIDE_LENGTHS) of the segment's Δ/2
+_SIDE_SIGN = np.asarray([0, 0, 0, 0, 0, 1, 1, 1, -1, -1, -1, 0], dtype=float)
+_SIDE_INDEX = np.asarray([0, 0, 0, 0, 0, 0, 1, 2, 0, 1, 2, 0])
 ROOT_AXES = ("x", "y")
 
 
@@ -39,6 +45,9 @@ class FitParams(eqx.Module):
     drift: Float[Array, "trial K"]
     cadence_eps: Float[Array, " trial"]   # trial cadence / law cadence - 1 (law misfit nuisance)
     position_drift_m: Float[Array, "trial K"]  # slow fore-aft wander of the runner on the belt
+    angle_delta_rad: Float[Array, "6 coef"]     # right - left series (0 and frozen: a symmetric runner)
+    delta_slope_rad: Float[Array, "6 coef"]     # its change per m/s, like angle_slope_rad
+    length_delta_m: Float[Array, "3"]           # right - left lengths, SIDE_LENGTHS
 
 
 def template(n_harmonics: int, n_trials: int, n_drift: int, laws: GaitLaws) -> FitParams:
@@ -48,7 +57,7 @@ def template(n_harmonics: int, n_trials: int, n_drift: int, laws: GaitLaws) -> F
     zero_laws = jax.tree.map(jnp.zeros_like, laws)
     return FitParams(zero_laws, z(len(LENGTH_PARAMS)), z(6, c), z(2, c), z(6, c), z(2, c), z(n_trials),
                      z(n_trials, 2), z(n_trials), z(n_trials, n_drift), z(n_trials),
-                     z(n_trials, n_drift))
+                     z(n_trials, n_drift), z(6, c), z(6, c), z(len(SIDE_LENGTHS)))
 
 
 def flatten(p: FitParams):
@@ -81,6 +90,9 @@ def param_names(p: FitParams, trial_names) -> list[str]:
     out += [f"{t}.drift{k + 1}" for t in trial_names for k in range(p.drift.shape[1])]
     out += [f"{t}.cadence_eps" for t in trial_names]
     out += [f"{t}.position_drift{k + 1}_m" for t in trial_names for k in range(p.drift.shape[1])]
+    out += [f"angle_delta.{j}.{k}" for j in PROFILE_JOINTS for k in coef]
+    out += [f"delta_slope.{j}.{k}" for j in PROFILE_JOINTS for k in coef]
+    out += [f"length_delta.{n}_m" for n in SIDE_LENGTHS]
     assert len(out) == flatten_np(p).size
     return out
 
@@ -104,18 +116,19 @@ def constrain_jacobian(laws: GaitLaws):
 
 def skeleton_of(p: FitParams, height_scale_m=None) -> Skeleton:
     L = {n: p.lengths_m[i] for i, n in enumerate(LENGTH_PARAMS)}
-    lengths = jnp.stack([L[s] for s in _SEGMENT_OF])
+    lengths = jnp.stack([L[s] for s in _SEGMENT_OF]) + 0.5 * _SIDE_SIGN * p.length_delta_m[_SIDE_INDEX]
     scale = L["thigh"] / 70.0 if height_scale_m is None else height_scale_m
     return Skeleton(lengths, scale * PAPER_EXTRAS["hip_half_width"], scale * PAPER_EXTRAS["shoulder_half_width"],
                     L["heel_back"], L["heel_down"])
 
 
-def profile_of(p: FitParams) -> JointProfiles:
-    return JointProfiles(p.angle_coef_rad, p.root_coef_m)
+def profile_of(p: FitParams, symmetric: bool = False) -> JointProfiles:
+    """The profile at the reference speed; symmetric: without a side difference (Δ frozen at 0)."""
+    return JointProfiles(p.angle_coef_rad, p.root_coef_m, None if symmetric else p.angle_delta_rad)
 
 
-def slope_of(p: FitParams) -> JointProfiles:
-    return JointProfiles(p.angle_slope_rad, p.root_slope_m)
+def slope_of(p: FitParams, symmetric: bool = False) -> JointProfiles:
+    return JointProfiles(p.angle_slope_rad, p.root_slope_m, None if symmetric else p.delta_slope_rad)
 
 
 def lengths_from_skeleton(sk: Skeleton) -> np.ndarray:
@@ -123,5 +136,6 @@ def lengths_from_skeleton(sk: Skeleton) -> np.ndarray:
     from gaitfit.model.skeleton import SEG
     pick = {"trunk": "trunk", "upper_arm": "r_upper_arm", "forearm": "r_forearm", "thigh": "r_thigh",
             "shank": "r_shank", "foot": "r_foot", "head": "head"}
-    vals = [L[SEG[pick[n]]] for n in LENGTH_PARAMS[:7]]
+    vals = [0.5 * (L[SEG[pick[n]]] + L[SEG["l" + pick[n][1:]]]) if pick[n].startswith("r_") else L[SEG[pick[n]]]
+            for n in LENGTH_PARAMS[:7]]
     return np.asarray(vals + [float(sk.heel_back_m), float(sk.heel_down_m)])

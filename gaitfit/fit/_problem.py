@@ -9,7 +9,7 @@ from gaitfit.model.angles import PROFILE_JOINTS, table1_range_deg
 from gaitfit.model.laws import BodySize, GaitLaws
 from gaitfit.fit._init import initial_laws, initial_lengths, initial_phase, initial_profile
 from gaitfit._aot import cached_jit
-from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten_np, param_names
+from gaitfit.fit._params import LENGTH_PARAMS, SIDE_LENGTHS, FitParams, flatten_np, param_names
 from gaitfit.fit._residuals import HINGE_JOINTS, Problem
 from gaitfit.fit._terms import GaussianPrior, Table1Hinge, start_terms
 
@@ -23,6 +23,20 @@ JOINT_NEEDS = dict(trunk_lean=("neck",), hip=("R.knee", "L.knee"), knee=("R.ankl
 
 def _seen(observed, needs):
     return any(n in observed for n in needs)
+
+
+def _both_seen(observed, needs):
+    return all(n in observed for n in needs)
+
+
+def side_masks(observed: set, c: int, settings):
+    """(angle Δ, Δ slope, length Δ) free masks: free only in the asymmetric model, for the joints and
+    lengths whose model points both legs have (never the trunk: it has no side)."""
+    on = settings.sides == "asymmetric"
+    rows = np.array([on and j != "trunk_lean" and _both_seen(observed, JOINT_NEEDS[j]) for j in PROFILE_JOINTS])
+    angle = np.repeat(rows[:, None], c, axis=1)
+    lengths = np.array([on and _both_seen(observed, LENGTH_NEEDS[n]) for n in SIDE_LENGTHS])
+    return angle, angle & settings.speed_dependent_profile, lengths
 
 
 def free_mask(observed: set, shape, settings, has_pulses) -> FitParams:
@@ -39,7 +53,7 @@ def free_mask(observed: set, shape, settings, has_pulses) -> FitParams:
     return FitParams(jax.tree.map(lambda x: np.ones(np.shape(x), bool), laws), np.array([_seen(observed, LENGTH_NEEDS[p]) for p in LENGTH_PARAMS]),
                      angle, root, angle & slope, root & slope, np.ones(n, bool), offset,
                      np.asarray(has_pulses, bool) & settings.clock_offset, np.ones((n, k), bool),
-                     np.full(n, settings.trial_cadence_sd > 0), np.ones((n, k), bool))
+                     np.full(n, settings.trial_cadence_sd > 0), np.ones((n, k), bool), *side_masks(observed, c, settings))
 
 
 def n_drift_terms(data, settings) -> int:
@@ -59,7 +73,8 @@ def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
     z, a = np.zeros, lambda x: np.asarray(x, dtype=np.float64)
     # built in NumPy and put on the device at once (jnp.asarray / jnp.zeros are a program per shape)
     return jax.device_put(FitParams(laws.unconstrain(), a(lengths), a(angle), a(root), z((6, c)), z((2, c)), a(phi0),
-                                    a(offsets), z(n), z((n, n_drift)), z(n), z((n, n_drift))))
+                                    a(offsets), z(n), z((n, n_drift)), z(n), z((n, n_drift)), z((6, c)), z((6, c)),
+                                    z(len(SIDE_LENGTHS))))
 
 
 @cached_jit
@@ -71,13 +86,13 @@ def _law_prior(laws: GaitLaws, sd_override: dict):
 
 def prior_arrays(start: FitParams, settings):
     """(mean, 1/SD) as full flat vectors: laws toward their forms' priors (the paper's for eq 1-4),
-    drift/clock/slopes toward 0."""
+    drift/clock/slopes and the legs' differences toward 0 (frozen ones do not move: their prior rows are 0)."""
     deg = np.pi / 180
     law_mean, law_sd = _law_prior(start.laws, dict(settings.law_prior_sd or {}))
     mean = FitParams(law_mean, *[np.zeros(np.shape(x)) for x in
                      (start.lengths_m, start.angle_coef_rad, start.root_coef_m, start.angle_slope_rad,
                       start.root_slope_m, start.phi0, start.offset_m, start.clock_s, start.drift, start.cadence_eps,
-                      start.position_drift_m)])
+                      start.position_drift_m, start.angle_delta_rad, start.delta_slope_rad, start.length_delta_m)])
     w = lambda x, v: np.full(np.shape(x), v, dtype=np.float64)
     scale = FitParams(jax.tree.map(lambda s: 1.0 / np.asarray(s), law_sd), w(start.lengths_m, 0.0),
                       w(start.angle_coef_rad, 0.0), w(start.root_coef_m, 0.0),
@@ -85,7 +100,10 @@ def prior_arrays(start: FitParams, settings):
                       w(start.root_slope_m, 1.0 / 0.05), w(start.phi0, 0.0), w(start.offset_m, 0.0),
                       w(start.clock_s, 1.0 / settings.clock_prior_sd_s), w(start.drift, 1.0 / settings.drift_prior_sd),
                       w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)),
-                      w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m))
+                      w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m),
+                      w(start.angle_delta_rad, 1.0 / (settings.side_delta_prior_sd_deg * deg)),
+                      w(start.delta_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
+                      w(start.length_delta_m, 1.0 / settings.side_length_prior_sd_m))
     return jax.device_put((flatten_np(mean), flatten_np(scale)))
 
 

@@ -106,7 +106,7 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
             "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
     speeds = [t["measured"]["speed_mps"] for t in result.trials]
     gearing = gearing_of(p) if result.problem.slope_gearing == "stride_length" else None   # the profile's own eq 1
-    slope = SpeedSlope(slope_of(p), float(result.problem.v_ref_mps), min(speeds), max(speeds), gearing) \
+    slope = SpeedSlope(slope_of(p, result.symmetric), float(result.problem.v_ref_mps), min(speeds), max(speeds), gearing) \
         if s.speed_dependent_profile else None
     return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=json_safe(fit),
                          provenance=json_safe(prov), speed_slope=slope)

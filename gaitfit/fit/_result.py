@@ -58,8 +58,13 @@ class FitResult:
 
     @property
     def profile(self) -> JointProfiles:
-        """Joint profiles at the reference speed."""
-        return profile_of(self.params)
+        """Joint profiles at the reference speed (each leg its own unless the fit was symmetric)."""
+        return profile_of(self.params, self.symmetric)
+
+    @property
+    def symmetric(self) -> bool:
+        """Whether both legs share one series and one set of lengths (FitSettings.sides)."""
+        return self.settings.sides != "asymmetric"
 
     @property
     def body(self) -> BodySize:

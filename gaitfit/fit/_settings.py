@@ -9,6 +9,7 @@ from gaitfit.errors import InputError
 
 DEFAULT_LAW_FORM = "power"   # eq 1 as the paper writes it (gaitfit.model.laws.LAW_FORMS lists the others)
 DEFAULT_TIMING_FORM = "linear_in_cycle"   # eq 3-4 as the paper writes them (linear in the cycle time)
+SIDES = ("symmetric", "asymmetric", "auto")   # FitSettings.sides (gaitfit.fit._sides)
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,11 @@ class FitSettings:
     trial_cadence_sd: float = 0.0        # >0: each trial's cadence may leave eq 1-2 by this relative SD
     stance_sd_mps: float = 0.0           # >0: a stance foot's contact point moves with the belt, SD of its
                                          # world velocity (m/s) between strike and toe-off (0 = no stance term)
+    sides: str = "symmetric"             # "symmetric": both legs one series and one set of lengths; "asymmetric":
+                                         # each leg its own (right = shared + Δ/2, left = shared - Δ/2); "auto":
+                                         # both fitted, the asymmetric kept where AIC prefers it (gaitfit.fit._sides)
+    side_delta_prior_sd_deg: float = 20.0  # weak prior of each Δ coefficient toward 0 (asymmetric model)
+    side_length_prior_sd_m: float = 0.03   # weak prior of each leg's thigh/shank/foot difference toward 0
 
     def __post_init__(self):
         from gaitfit.model.laws import NORMALIZATIONS
@@ -67,6 +73,8 @@ class FitSettings:
         if self.speed_slope_gearing not in SLOPE_GEARINGS:
             raise InputError(f"fit settings: speed_slope_gearing = {self.speed_slope_gearing!r}; "
                              f"expected one of {SLOPE_GEARINGS}")
+        if self.sides not in SIDES:
+            raise InputError(f"fit settings: sides = {self.sides!r}; expected one of {SIDES}")
         if self.conditioning not in ("fisher", "none"):
             raise InputError(f"fit settings: conditioning = {self.conditioning!r}; expected fisher or none")
         _check_ranges(self)
@@ -92,7 +100,7 @@ RANGES = {"n_harmonics": AT_LEAST_1, "outer_iterations": AT_LEAST_1, "max_steps"
           "atol": POSITIVE, "table1_prior_sd_deg": POSITIVE, "drift_prior_sd": POSITIVE,
           "position_drift_prior_sd_m": POSITIVE, "clock_prior_sd_s": POSITIVE, "slope_prior_sd_deg": POSITIVE,
           "pulse_speed_window_s": POSITIVE, "drift_per_s": NOT_NEGATIVE, "trial_cadence_sd": (0, 1, True),
-          "stance_sd_mps": NOT_NEGATIVE}
+          "stance_sd_mps": NOT_NEGATIVE, "side_delta_prior_sd_deg": POSITIVE, "side_length_prior_sd_m": POSITIVE}
 OFF_WHEN_ZERO = {"drift_per_s": "0 = no drift terms", "trial_cadence_sd": "0 = cadence from eq 1-2",
                  "stance_sd_mps": "0 = no stance term"}
 

@@ -3,6 +3,9 @@
 Phase phi in [0, 1) over one stride, phi = 0 at right foot strike. Phase advances with
 belt distance over stride length: d(phi) = ds / L_c(v). Each profiled joint is a
 Fourier series over phase; the left side runs half a cycle after the right.
+Each leg may have its own series (JointProfiles.side_delta_rad, Δ = right - left): the right
+side's coefficients are shared + Δ/2, the left's shared - Δ/2, each in its own phase (its strike
+at 0); Δ = None is the symmetric model, both sides one series (the nested special case).
 Coefficient layout of a series with H harmonics: [c0, a1, b1, ..., aH, bH] for
 c0 + sum_k a_k cos(2 pi k phi) + b_k sin(2 pi k phi).
 """
@@ -89,19 +92,42 @@ def series_from_peaks(mean, peaks, n_harmonics: int) -> np.ndarray:
     return coef
 
 
+def _optional_array(x):
+    return None if x is None else jnp.asarray(x)
+
+
 class JointProfiles(eqx.Module):
     """Periodic joint angles (radians) and pelvis motion (metres) over the gait phase.
 
-    angle_coef_rad: [joint, 2H+1], joints in PROFILE_JOINTS order, right side
+    angle_coef_rad: [joint, 2H+1], joints in PROFILE_JOINTS order, both sides' mean series
     root_coef_m:    [2, 2H+1], pelvis x (fore-aft, about 0) and y (height above the belt)
+    side_delta_rad: [joint, 2H+1] right minus left series (each in its own phase), or None: a
+                    symmetric runner (right = left = angle_coef_rad)
     """
 
     angle_coef_rad: Float[AnyArray, "joint coef"] = eqx.field(converter=jnp.asarray)
     root_coef_m: Float[AnyArray, "2 coef"] = eqx.field(converter=jnp.asarray)
+    side_delta_rad: Float[AnyArray, "joint coef"] | None = eqx.field(default=None, converter=_optional_array)
 
     @property
     def n_harmonics(self) -> int:
         return (self.angle_coef_rad.shape[-1] - 1) // 2
+
+    @property
+    def symmetric(self) -> bool:
+        return self.side_delta_rad is None
+
+    def side_coefs(self):
+        """(right, left) angle coefficients [joint, 2H+1]: shared + Δ/2 and shared - Δ/2."""
+        return side_coefs(self.angle_coef_rad, self.side_delta_rad)
+
+
+def side_coefs(shared, delta):
+    """(right, left) = (shared + delta / 2, shared - delta / 2); delta None: both the shared (any
+    array library: the runtime calls it on NumPy arrays)."""
+    if delta is None:
+        return shared, shared
+    return shared + 0.5 * delta, shared - 0.5 * delta
 
 
 SLOPE_GEARINGS = ("stride_length", "speed")   # what a speed slope's offset follows (SpeedSlope)
@@ -205,9 +231,11 @@ def angles_from_series(right: Float[AnyArray, "*phase joint"], left: Float[AnyAr
 
 
 def pose_angles(profile: JointProfiles, phase: ArrayLike) -> Float[Array, "*phase pose_angle"]:
-    """All POSE_ANGLES (radians) at phase phi; the left side is the right at phi + 1/2."""
-    right = fourier_series(phase, profile.angle_coef_rad)
-    left = fourier_series(jnp.asarray(phase, dtype=jnp.float64) + 0.5, profile.angle_coef_rad)
+    """All POSE_ANGLES (radians) at phase phi; the left side is its own series at phi + 1/2
+    (the right's own, for a symmetric profile)."""
+    coef_r, coef_l = profile.side_coefs()
+    right = fourier_series(phase, coef_r)
+    left = fourier_series(jnp.asarray(phase, dtype=jnp.float64) + 0.5, coef_l)
     return angles_from_series(right, left)
 
 

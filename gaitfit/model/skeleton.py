@@ -63,14 +63,14 @@ class Skeleton(eqx.Module):
 
     @property
     def leg_length_m(self):
-        """Right thigh + shank (hip centre to ankle)."""
-        return self.length("r_thigh") + self.length("r_shank")
+        """Thigh + shank (hip centre to ankle), the mean of the two legs (each leg may have its own)."""
+        right, left = self.length("r_thigh") + self.length("r_shank"), self.length("l_thigh") + self.length("l_shank")
+        return 0.5 * (right + left)      # exactly either leg's where they are equal
 
     @property
     def height_m(self):
-        """Standing height: head + trunk + thigh + shank + ankle height above the sole."""
-        return (self.length("head") + self.length("trunk") + self.length("r_thigh")
-                + self.length("r_shank") + self.heel_down_m)
+        """Standing height: head + trunk + thigh + shank (the legs' mean) + ankle height above the sole."""
+        return self.length("head") + self.length("trunk") + self.leg_length_m + self.heel_down_m
 
 
 def skeleton_from_lengths(lengths_m, *, hip_half_width_m, shoulder_half_width_m,

@@ -17,7 +17,8 @@ def _true_params(runner, start, phi0):
     return FitParams(runner.laws.unconstrain(),
                      lengths_from_skeleton(runner.skeleton), np.asarray(runner.profile.angle_coef_rad), root,
                      p.angle_slope_rad, p.root_slope_m, np.asarray([phi0]), np.asarray([[off_x, 0.0]]),
-                     p.clock_s, p.drift, p.cadence_eps, p.position_drift_m)
+                     p.clock_s, p.drift, p.cadence_eps, p.position_drift_m, p.angle_delta_rad, p.delta_slope_rad,
+                     p.length_delta_m)
 
 
 def test_true_parameters_reproduce_noiseless_markers_and_events():
