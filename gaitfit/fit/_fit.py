@@ -15,7 +15,13 @@ from gaitfit.fit._status import status_of
 
 
 def fit(trials, settings: FitSettings = FitSettings()) -> FitResult:
-    """Fit one runner to one or more trials (gaitfit.fit.Trial); returns a FitResult."""
+    """Fit one runner to one or more trials (gaitfit.fit.Trial); returns a FitResult. sides =
+    "auto": the symmetric and the asymmetric model both, the one AIC keeps (gaitfit.fit._sides)."""
+    if settings.sides == "auto":
+        import dataclasses
+        from gaitfit.fit._sides import fit_choosing_sides
+        result, choice = fit_choosing_sides(trials, settings, fit)
+        return dataclasses.replace(result, side_choice=choice)
     data = [trial_data(t, fit_rate_hz=settings.fit_rate_hz, pulse_speed_window_s=settings.pulse_speed_window_s)
             for t in trials]
     pb, start, free, names = build_problem(data, settings, [t.pulses is not None for t in trials])

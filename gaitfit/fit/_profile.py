@@ -12,6 +12,7 @@ from gaitfit.fit._residuals import gearing_of
 from gaitfit.fit._compare import compare_normalizations
 from gaitfit.fit._report_data import report_data
 from gaitfit.fit._select import information_criteria
+from gaitfit.fit._sides import side_report
 
 
 
@@ -95,6 +96,9 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
            "passes": [q.summary() for q in result.passes], "report": report_data(result),
            "normalization_comparison": compare_normalizations(result),
            "law_forms": result.laws.form_names(), "information_criteria": information_criteria(result)}
+    fit["sides"] = {"model": "symmetric" if result.symmetric else "asymmetric", "features": side_report(result)}
+    if result.side_choice is not None:
+        fit["sides"]["choice"] = result.side_choice
     if law_form_comparison is not None:
         fit["law_form_comparison"] = law_form_comparison
     if timing_form_choice is not None:
@@ -102,6 +106,8 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
     if s.speed_dependent_profile:
         fit["profile_slope_per_mps"] = {"angle_coef_deg": np.rad2deg(np.asarray(p.angle_slope_rad)).tolist(),
                                         "root_coef_m": np.asarray(p.root_slope_m).tolist()}
+        if not result.symmetric:
+            fit["profile_slope_per_mps"]["side_delta_deg"] = np.rad2deg(np.asarray(p.delta_slope_rad)).tolist()
     prov = {"gaitfit_version": __version__, "inputs": list(inputs), "settings": s.to_dict(),
             "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
     speeds = [t["measured"]["speed_mps"] for t in result.trials]

@@ -43,6 +43,7 @@ class FitResult:
     passes: tuple[Pass, ...]
     solve_s: float
     problem: Problem = field(repr=False)
+    side_choice: dict | None = None   # FitSettings.sides = "auto": both models' criteria (gaitfit.fit._sides)
 
     @property
     def ok(self) -> bool:

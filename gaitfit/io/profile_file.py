@@ -1,6 +1,6 @@
 """Profile files: a RunnerProfile as versioned JSON, validated on load, written atomically.
 
-    {"format": "gaitfit-profile", "format_version": 3, "gaitfit_version": "0.1.0", "name": ...,
+    {"format": "gaitfit-profile", "format_version": 4, "gaitfit_version": "0.1.0", "name": ...,
      "laws": {"normalization": "leg",
               "stride": {"form": "power", "a":.., "b":..},
               "support": {"form": "linear_in_cycle", "per_cycle":.., "offset":..},
@@ -8,8 +8,10 @@
      "skeleton": {"lengths_m": {segment: m, ...}, "hip_half_width_m":.., "shoulder_half_width_m":..,
                   "heel_back_m":.., "heel_down_m":..},
      "profile": {"angle_coef_deg": {joint: [c0, a1, b1, ...], ...}, "root_coef_m": [[x...], [y...]],
+                 "angle_delta_deg": {joint: [...]},     (optional: each leg its own, right - left)
                  "speed_slope": {"reference_speed_mps":.., "gearing": "stride_length" | "speed",
                                  "angle_coef_deg_per_mps": {joint: [...]},
+                                 "angle_delta_deg_per_mps": {joint: [...]},   (optional)
                                  "root_coef_m_per_mps": [[...], [...]]}},   (optional)
      "fit": {...}, "provenance": {...}}
 
@@ -20,6 +22,10 @@ dv(v) x the slope) is replayed by the runtime. Its "gearing" says what dv follow
 (eq 1 of the file's own laws and skeleton) or "speed" (v - reference). Version 3 added it; older
 files (and files without it) are geared by speed, as they were written; files written before the
 speed slope had its own place kept it in fit.profile_slope_per_mps, which is read as the same.
+Version 4 added each leg's own series (gaitfit.model.motion.JointProfiles.side_delta_rad: right =
+shared + Δ/2, left = shared - Δ/2, each in its own phase) and per-side lengths in the skeleton
+(whose lengths_m always had both sides); without "angle_delta_deg" a profile is symmetric, and
+every older file is read as symmetric, as it was written.
 """
 from __future__ import annotations
 
@@ -41,8 +47,9 @@ from gaitfit.model.profile import RunnerProfile
 from gaitfit.model.skeleton import SEGMENTS, skeleton_from_lengths
 
 FORMAT = "gaitfit-profile"
-FORMAT_VERSION = 3
-READABLE_VERSIONS = (1, 2, 3)
+FORMAT_VERSION = 4
+READABLE_VERSIONS = (1, 2, 3, 4)
+SIDE_DELTA_FROM_VERSION = 4
 SLOPE_SUFFIX = "_per_mps"
 SKELETON_EXTRAS = ("hip_half_width_m", "shoulder_half_width_m", "heel_back_m", "heel_down_m")
 
@@ -60,8 +67,17 @@ def profile_to_dict(p: RunnerProfile) -> dict:
 
 
 def _series_to_dict(prof: JointProfiles, suffix: str) -> dict:
-    return {f"angle_coef_deg{suffix}": dict(zip(PROFILE_JOINTS, np.rad2deg(np.asarray(prof.angle_coef_rad)).tolist())),
+    by_joint = lambda c: dict(zip(PROFILE_JOINTS, np.rad2deg(np.asarray(c)).tolist()))
+    delta = {} if prof.symmetric else {f"angle_delta_deg{suffix}": _sided_joints(by_joint(prof.side_delta_rad))}
+    return {f"angle_coef_deg{suffix}": by_joint(prof.angle_coef_rad), **delta,
             f"root_coef_m{suffix}": np.asarray(prof.root_coef_m).tolist()}
+
+
+def _sided_joints(rows: dict) -> dict:
+    """The per-side rows without the trunk (it has no side: its row of a side difference is 0)."""
+    if any(rows[PROFILE_JOINTS[0]]):
+        raise ValueError("a profile's side difference has a trunk series; the trunk has no side")
+    return {j: v for j, v in rows.items() if j != PROFILE_JOINTS[0]}
 
 
 def _slope_to_dict(slope: SpeedSlope | None) -> dict:
@@ -132,7 +148,12 @@ def _skeleton(d, path):
 
 
 def _profile(d, path) -> JointProfiles:
-    return _series(_get(d, "profile", dict, path, ""), path, "profile.", "")
+    return _series(_get(d, "profile", dict, path, ""), path, "profile.", "", sides=_has_sides(d))
+
+
+def _has_sides(d) -> bool:
+    """Whether the file's format has per-side series (older ones are symmetric as written)."""
+    return d.get("format_version") >= SIDE_DELTA_FROM_VERSION
 
 
 def _speed_slope(d, path, base: JointProfiles, laws: GaitLaws, body: BodySize) -> SpeedSlope | None:
@@ -141,7 +162,7 @@ def _speed_slope(d, path, base: JointProfiles, laws: GaitLaws, body: BodySize) -
     pr, fit = d["profile"], d.get("fit") or {}
     if "speed_slope" in pr:
         sl = _get(pr, "speed_slope", dict, path, "profile.")
-        slope = _series(sl, path, "profile.speed_slope.", SLOPE_SUFFIX)
+        slope = _series(sl, path, "profile.speed_slope.", SLOPE_SUFFIX, sides=_has_sides(d))
         v_ref = _get(sl, "reference_speed_mps", float, path, "profile.speed_slope.")
     elif isinstance(fit.get("profile_slope_per_mps"), dict) and isinstance(fit.get("reference_speed_mps"), (int, float)):
         slope = _series(fit["profile_slope_per_mps"], path, "fit.profile_slope_per_mps.", "", listed=True)
@@ -171,8 +192,9 @@ def _slope_range(sl: dict, fit: dict, path) -> tuple[float, float]:
     return float(r[0]), float(r[1])
 
 
-def _series(pr: dict, path, where: str, suffix: str, listed: bool = False) -> JointProfiles:
-    """Angle series (degrees, by joint; or one list per joint in PROFILE_JOINTS order) and root series."""
+def _series(pr: dict, path, where: str, suffix: str, listed: bool = False, sides: bool = False) -> JointProfiles:
+    """Angle series (degrees, by joint; or one list per joint in PROFILE_JOINTS order) and root series;
+    sides: with the optional right-minus-left series (angle_delta_deg)."""
     key = f"angle_coef_deg{suffix}"
     coef = _get(pr, key, list if listed else dict, path, where)
     rows = coef if listed else [_get(coef, j, list, path, f"{where}{key}.") for j in PROFILE_JOINTS]
@@ -185,7 +207,26 @@ def _series(pr: dict, path, where: str, suffix: str, listed: bool = False) -> Jo
     if n % 2 != 1 or angles.shape[0] != len(PROFILE_JOINTS) or root.shape != (2, n) or not np.all(np.isfinite(angles)) or not np.all(np.isfinite(root)):
         raise InputError(f"{path}: profile: expected {len(PROFILE_JOINTS)} angle series and 2 root series of one odd "
                          f"length 2H+1 with finite values; found shapes {angles.shape} and {root.shape}")
-    return JointProfiles(jnp.deg2rad(jnp.asarray(angles)), jnp.asarray(root))
+    delta = _side_delta(pr, path, where, suffix, angles.shape) if sides else None
+    return JointProfiles(jnp.deg2rad(jnp.asarray(angles)), jnp.asarray(root), delta)
+
+
+def _side_delta(pr: dict, path, where: str, suffix: str, shape):
+    """The right-minus-left series (radians) or None; of the shared series' shape, no trunk term."""
+    key = f"angle_delta_deg{suffix}"
+    if key not in pr:
+        return None
+    coef = _get(pr, key, dict, path, where)
+    try:
+        rows = np.asarray([coef.get(j, [0.0] * shape[1]) for j in PROFILE_JOINTS], dtype=float)
+    except ValueError:
+        rows = np.zeros(0)
+    unknown = sorted(set(coef) - set(PROFILE_JOINTS[1:]))
+    if unknown or rows.shape != shape or not np.all(np.isfinite(rows)):
+        found = f"joints {unknown}" if unknown else f"shape {rows.shape}, finite: {bool(np.all(np.isfinite(rows)))}"
+        raise InputError(f"{path}: {where}{key}: expected one finite series of length {shape[1]} for each of "
+                         f"{PROFILE_JOINTS[1:]} (the trunk has no side); found {found}")
+    return jnp.deg2rad(jnp.asarray(rows))
 
 
 def profile_from_dict(d: dict, path="<profile>") -> RunnerProfile:

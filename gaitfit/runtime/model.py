@@ -2,7 +2,7 @@
 
 eq 1-4 are the profile's own law objects evaluated on plain floats (gaitfit.model.laws.evaluate_laws);
 the joint profiles use gaitfit.model.motion's Fourier basis and side mapping (left side half a
-cycle later) and the model points gaitfit.model.skeleton's rotation-angle chain (eq 10-12), each
+cycle later, each leg its own series where the profile has them: side_coefs) and the model points gaitfit.model.skeleton's rotation-angle chain (eq 10-12), each
 with numpy as its array namespace: one definition, no per-frame JAX dispatch.
 """
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from gaitfit.model.laws import MIN_LAW_SPEED_MPS, GaitLaws, evaluate_laws, normalization_units
 from gaitfit.model.profile import RunnerProfile
-from gaitfit.model.motion import angles_from_series, fourier_basis, stride_geared_offset
+from gaitfit.model.motion import angles_from_series, fourier_basis, side_coefs, stride_geared_offset
 from gaitfit.model.skeleton import SEGMENTS, chain_points, link_lengths
 
 
@@ -44,9 +44,14 @@ def _slope_fields(slope) -> dict:
         lu, tu = normalization_units(slope.gearing.laws.normalization, slope.gearing.body)
         gear = (plain_laws(slope.gearing.laws), float(lu), float(tu))
     return dict(angle_slope_rad=np.asarray(slope.slope.angle_coef_rad, dtype=float),
+                delta_slope_rad=_optional(slope.slope.side_delta_rad),
                 root_slope_m=np.asarray(slope.slope.root_coef_m, dtype=float),
                 reference_speed_mps=float(slope.reference_speed_mps),
                 speed_range_mps=(float(slope.speed_min_mps), float(slope.speed_max_mps)), slope_gearing=gear)
+
+
+def _optional(x):
+    return None if x is None else np.asarray(x, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -71,6 +76,8 @@ class RuntimeModel:
     reference_speed_mps: float = 0.0
     speed_range_mps: tuple[float, float] = (-math.inf, math.inf)   # the slope is held outside it
     slope_gearing: tuple | None = None   # SpeedSlope.gearing: (its laws on plain floats, length unit, time unit)
+    angle_delta_rad: np.ndarray | None = None   # right - left series (JointProfiles.side_delta_rad), None: symmetric
+    delta_slope_rad: np.ndarray | None = None   # its change per m/s of dv
     _coef_cache: list = field(default_factory=lambda: [None, None, None], repr=False, compare=False)
 
     @classmethod
@@ -80,6 +87,7 @@ class RuntimeModel:
         return cls(name=p.name, laws=plain_laws(p.laws), length_unit_m=float(lu), time_unit_s=float(tu),
                    angle_coef_rad=np.asarray(p.profile.angle_coef_rad, dtype=float),
                    root_coef_m=np.asarray(p.profile.root_coef_m, dtype=float),
+                   angle_delta_rad=_optional(p.profile.side_delta_rad),
                    lengths_m=dict(zip(SEGMENTS, np.asarray(sk.lengths_m, dtype=float).tolist())),
                    heel_back_m=float(sk.heel_back_m), heel_down_m=float(sk.heel_down_m),
                    hip_half_width_m=float(sk.hip_half_width_m), shoulder_half_width_m=float(sk.shoulder_half_width_m),
@@ -107,15 +115,24 @@ class RuntimeModel:
         """(angle, root) coefficients at a belt speed: gaitfit.model.motion.speed_pose's profile plus
         dv(v) x slope (gaitfit.model.motion.speed_offset_mps), here on the coefficients (the series are
         linear in them), kept for the last speed asked. None, or a profile without a slope: the
-        profile itself."""
-        if self.angle_slope_rad is None or speed_mps is None:
-            return self.angle_coef_rad, self.root_coef_m
+        profile itself. angle: [joint, 2H+1] for a symmetric profile, else [2, joint, 2H+1], the
+        right's and the left's (gaitfit.model.motion.side_coefs)."""
+        if speed_mps is None or self.angle_slope_rad is None:
+            return self._sided(self.angle_coef_rad, self.angle_delta_rad), self.root_coef_m
         cache = self._coef_cache
         if cache[0] != speed_mps:
             lo, hi = self.speed_range_mps
             dv = self._speed_offset_mps(min(max(float(speed_mps), lo), hi))
-            cache[:] = speed_mps, self.angle_coef_rad + dv * self.angle_slope_rad, self.root_coef_m + dv * self.root_slope_m
+            delta = self.angle_delta_rad
+            if self.delta_slope_rad is not None:
+                delta = (0.0 if delta is None else delta) + dv * self.delta_slope_rad
+            cache[:] = (speed_mps, self._sided(self.angle_coef_rad + dv * self.angle_slope_rad, delta),
+                        self.root_coef_m + dv * self.root_slope_m)
         return cache[1], cache[2]
+
+    @staticmethod
+    def _sided(shared: np.ndarray, delta: np.ndarray | None) -> np.ndarray:
+        return shared if delta is None else np.stack(side_coefs(shared, delta))
 
     def _speed_offset_mps(self, v: float) -> float:
         """gaitfit.model.motion.speed_offset_mps at a speed already clipped to the slope's range."""
@@ -127,8 +144,12 @@ class RuntimeModel:
 
     def angles_rad(self, phase: float, speed_mps: float | None = None) -> np.ndarray:
         """POSE_ANGLES (radians) at one phase (and belt speed, for a profile with a speed slope)."""
-        series = fourier_basis(np.array([phase, phase + 0.5]), self.n_harmonics, xp=np) @ self.coef_at(speed_mps)[0].T
-        return angles_from_series(series[0], series[1], xp=np)
+        basis = fourier_basis(np.array([phase, phase + 0.5]), self.n_harmonics, xp=np)
+        coef = self.coef_at(speed_mps)[0]
+        if coef.ndim == 2:                         # symmetric: one series for both sides
+            series = basis @ coef.T
+            return angles_from_series(series[0], series[1], xp=np)
+        return angles_from_series(coef[0] @ basis[0], coef[1] @ basis[1], xp=np)
 
     def root_xy_m(self, phase: float, speed_mps: float | None = None) -> np.ndarray:
         """Pelvis (fore-aft offset, height above the belt) at one phase (and belt speed)."""

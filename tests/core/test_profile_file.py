@@ -153,3 +153,50 @@ def test_stride_geared_slope_round_trips_and_older_files_read_as_geared_by_speed
     (tmp_path / "bad.json").write_text(json.dumps(d))
     with pytest.raises(InputError, match=r"bad\.json: profile\.speed_slope\.gearing = 'cadence'"):
         load_profile(tmp_path / "bad.json")
+
+
+def test_version_3_profile_loads_as_symmetric_and_replays_as_written():
+    """A file written before each leg had its own series (format 3, by that gaitfit) loads as a
+    symmetric profile whose pose is the one that gaitfit replayed: the left the right half a cycle later."""
+    from pathlib import Path
+    from gaitfit.model.motion import speed_pose
+    from gaitfit.model.skeleton import ANG
+    path = Path(__file__).parent / "data" / "profile_v3.json"
+    assert json.loads(path.read_text())["format_version"] == 3
+    p = load_profile(path)
+    assert p.profile.symmetric and p.speed_slope is not None and p.speed_slope.slope.symmetric
+    want = paper_default_profile(1.8)      # the file was written from it
+    for phi, v in ((0.1, 3.0), (0.45, 4.2)):
+        a = np.asarray(speed_pose(p.profile, p.speed_slope, phi, v)[0])
+        np.testing.assert_allclose(a, np.asarray(speed_pose(want.profile, want.speed_slope, phi, v)[0]), atol=1e-12)
+        b = np.asarray(speed_pose(p.profile, p.speed_slope, phi + 0.5, v)[0])
+        assert a[ANG["r_knee"]] == pytest.approx(b[ANG["l_knee"]], abs=1e-12)
+
+
+def test_per_side_series_round_trip_and_a_bad_side_series_is_named(tmp_path):
+    import dataclasses
+    from gaitfit.model.motion import JointProfiles, SpeedSlope
+    p = paper_default_profile()
+    rng = np.random.default_rng(31)
+    c = p.profile.angle_coef_rad.shape[1]
+    delta = np.deg2rad(rng.normal(0, 5, (6, c)))
+    delta[0] = 0.0
+    prof = JointProfiles(p.profile.angle_coef_rad, p.profile.root_coef_m, delta)
+    sl = p.speed_slope
+    slope = SpeedSlope(JointProfiles(sl.slope.angle_coef_rad, sl.slope.root_coef_m, delta / 3), sl.reference_speed_mps,
+                       sl.speed_min_mps, sl.speed_max_mps, sl.gearing)
+    p = dataclasses.replace(p, profile=prof, speed_slope=slope)
+    save_profile(tmp_path / "p.json", p)
+    q = load_profile(tmp_path / "p.json")
+    assert json.loads((tmp_path / "p.json").read_text())["format_version"] == FORMAT_VERSION == 4
+    np.testing.assert_allclose(q.profile.side_delta_rad, delta, rtol=1e-15, atol=1e-16)
+    np.testing.assert_allclose(q.speed_slope.slope.side_delta_rad, delta / 3, rtol=1e-15, atol=1e-16)
+    d = profile_to_dict(p)
+    d["profile"]["angle_delta_deg"]["knee"] = [1.0, 2.0]
+    (tmp_path / "bad.json").write_text(json.dumps(d))
+    with pytest.raises(InputError, match=r"bad.json: profile.angle_delta_deg: expected one finite series of length"):
+        load_profile(tmp_path / "bad.json")
+    d["profile"]["angle_delta_deg"] = {"trunk_lean": [0.0] * c}
+    (tmp_path / "bad.json").write_text(json.dumps(d))
+    with pytest.raises(InputError, match=r"found joints \['trunk_lean'\]"):
+        load_profile(tmp_path / "bad.json")

@@ -61,13 +61,21 @@ def _random_profile(seed: int, n_harmonics: int, form: str):
     sk = type(sk)(sk.lengths_m * rng.uniform(0.9, 1.1, sk.lengths_m.shape), sk.hip_half_width_m,
                   sk.shoulder_half_width_m, sk.heel_back_m, sk.heel_down_m)
     c = 2 * n_harmonics + 1
-    prof = JointProfiles(np.deg2rad(rng.normal(0, 30, (6, c))), np.vstack([rng.normal(0, 0.05, c), rng.normal(0.9, 0.05, c)]))
+    prof = JointProfiles(np.deg2rad(rng.normal(0, 30, (6, c))), np.vstack([rng.normal(0, 0.05, c), rng.normal(0.9, 0.05, c)]),
+                         _random_delta(rng, c) if seed % 2 == 0 else None)    # even seeds: each leg its own series
     stride = PowerLaw(rng.uniform(1, 3), rng.uniform(0.3, 0.9)) if form == "power" else \
         SaturatingPowerLaw(rng.uniform(1, 3), rng.uniform(0.5, 1.5), rng.uniform(2, 20))
     laws = GaitLaws(stride, LinearInCycle(rng.uniform(0.2, 0.4), rng.uniform(-0.05, 0.05)),
                     LinearInCycle(rng.uniform(0.05, 0.2), rng.uniform(-0.05, 0.05)),
                     normalization=["si", "leg", "height", "froude"][seed % 4])
     return RunnerProfile(laws, sk, prof)
+
+
+def _random_delta(rng, c):
+    """A right-minus-left series (none for the trunk), tens of degrees."""
+    delta = np.deg2rad(rng.normal(0, 10, (6, c)))
+    delta[0] = 0.0
+    return delta
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -103,7 +111,8 @@ def test_runtime_speed_slope_equals_the_core(seed, geared):
     base = _random_profile(seed, n_harmonics=2 + seed, form="saturating" if seed == 1 else "power")
     rng = np.random.default_rng([seed, 2])
     c = base.profile.angle_coef_rad.shape[1]
-    slope = SpeedSlope(JointProfiles(np.deg2rad(rng.normal(0, 5, (6, c))), rng.normal(0, 0.01, (2, c))), 3.2,
+    slope = SpeedSlope(JointProfiles(np.deg2rad(rng.normal(0, 5, (6, c))), rng.normal(0, 0.01, (2, c)),
+                                     _random_delta(rng, c) / 4 if seed != 1 else None), 3.2,
                        gearing=StrideGearing(base.laws, base.body) if geared else None)
     profile = dataclasses.replace(base, speed_slope=slope)
     m = RuntimeModel.from_profile(profile)
@@ -142,3 +151,24 @@ def test_speed_slope_is_held_outside_its_fitted_speeds():
         np.testing.assert_allclose(model.angles_rad(0.1, outside), model.angles_rad(0.1, end), atol=1e-12)
     a_in, _ = speed_pose(prof.profile, slope, phase, 3.0)
     assert not np.allclose(np.asarray(a_in), np.asarray(a_end))
+
+
+def test_each_leg_its_own_series_moves_only_its_side():
+    """Per-side series: the right at phi is shared + delta/2, the left at phi + 1/2 shared - delta/2
+    (by hand from the Fourier sums), in the runtime as in the core; the trunk follows neither."""
+    from gaitfit.model.motion import JointProfiles, fourier_basis
+    from gaitfit.model.angles import POSE_ANGLES, PROFILE_JOINTS
+    base = paper_default_profile().profile
+    rng = np.random.default_rng(30)
+    delta = _random_delta(rng, base.angle_coef_rad.shape[1])
+    prof = RunnerProfile(GaitLaws(), paper_default_profile().skeleton, JointProfiles(base.angle_coef_rad, base.root_coef_m, delta))
+    m = RuntimeModel.from_profile(prof)
+    for phi in (0.0, 0.21, 0.77):
+        b_r, b_l = np.asarray(fourier_basis(phi, base.n_harmonics)), np.asarray(fourier_basis(phi + 0.5, base.n_harmonics))
+        a = m.angles_rad(phi)
+        for j, name in enumerate(PROFILE_JOINTS[1:], start=1):
+            shared = np.asarray(base.angle_coef_rad)[j]
+            assert a[POSE_ANGLES.index(f"r_{name}")] == pytest.approx(b_r @ (shared + delta[j] / 2), abs=1e-12)
+            assert a[POSE_ANGLES.index(f"l_{name}")] == pytest.approx(b_l @ (shared - delta[j] / 2), abs=1e-12)
+        assert a[0] == pytest.approx(b_r @ np.asarray(base.angle_coef_rad)[0], abs=1e-12)
+        np.testing.assert_allclose(a, np.asarray(pose_angles(prof.profile, phi)), atol=1e-12)
