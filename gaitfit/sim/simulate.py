@@ -105,6 +105,34 @@ def sample_runner(seed: int, *, planted: bool = False) -> Runner:
     return Runner(laws, skeleton, sample_profile(rng, skeleton, planted=planted))
 
 
+ASYM_KNEE_PHASE = 0.62        # the default knee's swing peak (gaitfit.model.motion.DEFAULT_PROFILE_DEG)
+ASYM_THIGH_DELTA_M = 0.01     # the asymmetric runner's right thigh this much longer than its left
+
+
+def knee_side_delta(strike_deg: float, swing_deg: float, n_harmonics: int, peak_phase: float = ASYM_KNEE_PHASE):
+    """A right-minus-left knee series (radians) A + B cos 2 pi (phi - peak): strike_deg at the strike
+    (phi = 0) and swing_deg at the swing peak; B = (swing - strike) / (1 - cos 2 pi peak), A = swing - B."""
+    b = (swing_deg - strike_deg) / (1.0 - np.cos(2 * np.pi * peak_phase))
+    coef = np.zeros(2 * n_harmonics + 1)
+    coef[0], coef[1], coef[2] = swing_deg - b, b * np.cos(2 * np.pi * peak_phase), b * np.sin(2 * np.pi * peak_phase)
+    return np.deg2rad(coef)
+
+
+def asymmetric_runner(seed: int, *, strike_deg: float = 7.0, swing_deg: float = 10.0) -> Runner:
+    """sample_runner(seed) whose legs differ: the right knee strike_deg more flexed at its strike and
+    about swing_deg more at its swing peak than the left (knee_side_delta), its thigh
+    ASYM_THIGH_DELTA_M longer (each leg its own series and lengths, JointProfiles.side_delta_rad)."""
+    r = sample_runner(seed)
+    delta = np.zeros(np.shape(r.profile.angle_coef_rad))
+    delta[PROFILE_JOINTS.index("knee")] = knee_side_delta(strike_deg, swing_deg, r.profile.n_harmonics)
+    lengths = np.asarray(r.skeleton.lengths_m).copy()
+    lengths[SEGMENTS.index("r_thigh")] += 0.5 * ASYM_THIGH_DELTA_M
+    lengths[SEGMENTS.index("l_thigh")] -= 0.5 * ASYM_THIGH_DELTA_M
+    sk = r.skeleton
+    skeleton = Skeleton(lengths, sk.hip_half_width_m, sk.shoulder_half_width_m, sk.heel_back_m, sk.heel_down_m)
+    return Runner(r.laws, skeleton, JointProfiles(r.profile.angle_coef_rad, r.profile.root_coef_m, delta))
+
+
 @dataclass(frozen=True)
 class Simulation:
     runner: Runner
@@ -179,6 +207,8 @@ def simulate_run(runner: Runner, schedule: SpeedSchedule, *, duration_s: float, 
     pelvis shift and, near the contacts, the feet); the scales and the largest shift are in settings."""
     check_positive(duration_s, "duration_s", "s")
     check_positive(delta_s_m, "delta_s_m", "m")
+    if plant_feet and not runner.profile.symmetric:
+        raise ValueError("plant_feet: planting is simulated for a symmetric runner only (its legs share one series)")
     rng = np.random.default_rng([seed, 11])
     t, v, phase, duty = _phase_grid(runner, schedule, duration_s)
     s = _belt_distance(t, v, phase, duty, stance_slowdown)
@@ -234,9 +264,11 @@ def _coef_at(by_speed: dict, speed_mps):
 
 
 def _points(runner, by_speed, schedule, t_m, phase_m) -> np.ndarray:
-    """The model points [frame, point, 3] of the profile (by speed) at each frame's phase."""
+    """The model points [frame, point, 3] of the profile (by speed) at each frame's phase (each leg
+    its own series where the runner's profile has them: one side difference at every speed)."""
     ang_m, root_m = _coef_at(by_speed, schedule.speed_at(t_m))
-    return np.array(jax.jit(jax.vmap(lambda p, a, r: pose_points_3d(runner.skeleton, JointProfiles(a, r), p)))(
+    delta = runner.profile.side_delta_rad
+    return np.array(jax.jit(jax.vmap(lambda p, a, r: pose_points_3d(runner.skeleton, JointProfiles(a, r, delta), p)))(
         jnp.asarray(phase_m), jnp.asarray(ang_m), jnp.asarray(root_m)))
 
 
