@@ -45,6 +45,10 @@ def add_arguments(p):
                         "auto: the paper's unless a lack-of-fit test on the trials' mean support and flight times "
                         "rejects it, then the speed form with the closure for flight unless the means reject the "
                         "closure (the tests go into the profile)")
+    p.add_argument("--sides", choices=("symmetric", "asymmetric", "auto"),
+                   help="symmetric: both legs one joint profile and one set of lengths (default); asymmetric: each "
+                        "leg its own; auto: fit both and keep the lower AIC (the comparison and each side's knee, "
+                        "ankle and foot strike angle with 95 %% intervals go into the profile)")
     p.add_argument("--name", default="runner", help="runner name in the profile")
     p.add_argument("--out", required=True, help="profile file to write (JSON)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -80,7 +84,7 @@ def load_settings(args):
     timing = None if getattr(args, "timing_form", None) in (None, AUTO_FORM) else args.timing_form
     for key, option, value in (("normalization", "--normalization", args.normalization),
                                ("n_harmonics", "--harmonics", args.harmonics), ("law_form", "--law-form", form),
-                               ("timing_form", "--timing-form", timing)):
+                               ("timing_form", "--timing-form", timing), ("sides", "--sides", getattr(args, "sides", None))):
         if value is not None:
             settings = settings_from_dict({**settings.to_dict(), key: value}, where=option)
     return settings

@@ -32,6 +32,7 @@ def fit_json(result) -> dict:
     for t in result.trials:
         trials.append({"name": t["name"], "predicted": result.predict(t["predicted"]["speed_mps"]),
                        "measured": t["measured"], "marker_rmse_m": t["marker_rmse_all_m"],
+                       "marker_rmse_split_m": t.get("marker_rmse_split_m"),
                        "marker_rmse_per_point_m": t["marker_rmse_m"], "strike_wander": t["strike_wander"],
                        "pose_misfit_m": t["pose_misfit_m"]})
     allr = [t["marker_rmse_all_m"] ** 2 * t["n_frames"] for t in result.trials]

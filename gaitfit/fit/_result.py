@@ -17,7 +17,7 @@ from gaitfit.fit._problem import law_prior_sd
 from gaitfit.fit._residuals import Problem, body_of_params, n_data_residuals, params_of
 from gaitfit.fit._settings import FitSettings
 from gaitfit.fit._solve import Pass, raw_residuals
-from gaitfit.fit._status import FitStatus, cycle_residual, lack_of_fit, pose_misfit, strike_wander
+from gaitfit.fit._status import FitStatus, cycle_residual, lack_of_fit, pose_misfit, rmse_split, strike_wander
 from gaitfit.fit._terms import EVENT_TERMS
 from gaitfit.fit._uncertainty import Z95, bread_rows, covariance, jacobian_and_residuals, law_identifiability, predict_with_ci
 
@@ -183,10 +183,16 @@ def _cycle_residual(d, raw_k) -> np.ndarray:
     return out
 
 
+def _rmse_split(d, raw_k) -> dict:
+    """The trial's marker RMSE split into its mean-cycle and stride-to-stride parts (gaitfit.fit._status.rmse_split)."""
+    right = (np.asarray(d.strike_valid) > 0) & (np.asarray(d.strike_offset) == 0)
+    return rmse_split(np.asarray(d.t_s), np.asarray(raw_k["markers"]), d.valid, np.asarray(d.strike_t_s)[right])
+
+
 def _checked(summaries, pb, raw, status, message, settings):
     """The summaries with each trial's lack-of-fit measures, and the status and message they give."""
     pose = pose_misfit([_cycle_residual(d, rk) for d, rk in zip(pb.trials, raw)])
-    summaries = tuple({**t, "strike_wander": _strike_wander(d, rk), "pose_misfit_m": x}
+    summaries = tuple({**t, "strike_wander": _strike_wander(d, rk), "pose_misfit_m": x, "marker_rmse_split_m": _rmse_split(d, rk)}
                       for t, d, rk, x in zip(summaries, pb.trials, raw, pose))
     checks = {k: [t[k] for t in summaries] for k in ("strike_wander", "pose_misfit_m", "marker_rmse_all_m")}
     checks["marker_rmse_m"] = checks.pop("marker_rmse_all_m")

@@ -131,6 +131,28 @@ def cycle_residual(t_s, residual_m, valid, right_strikes_s, bins: int = POSE_BIN
     return out
 
 
+def rmse_split(t_s, residual_m, valid, right_strikes_s, bins: int = POSE_BINS) -> dict:
+    """The marker RMSE (of each point's 2D distance, as marker_rmse_all_m) over the frames between the
+    first and last right strike, split into the misfit of the mean cycle (each frame's residual
+    replaced by its point's mean residual in its phase bin, cycle_residual) and the stride-to-stride
+    scatter about that mean: total^2 = mean_cycle^2 + stride_to_stride^2 exactly (the bin means are
+    the samples' own). Strides as measured (phase 0 at each right strike). NaN with fewer than two
+    strikes."""
+    strikes = np.sort(np.asarray(right_strikes_s, float))
+    nan = {"total_m": float("nan"), "mean_cycle_m": float("nan"), "stride_to_stride_m": float("nan")}
+    if strikes.size < 2:
+        return nan
+    phase = np.interp(t_s, strikes, np.arange(strikes.size), left=np.nan, right=np.nan)
+    inside = np.isfinite(phase)
+    b = np.floor(np.mod(phase[inside], 1.0) * bins).astype(int)
+    r, v = np.asarray(residual_m)[inside], np.asarray(valid)[inside] > 0
+    mean = cycle_residual(t_s, residual_m, valid, right_strikes_s, bins)[b]        # [frame, point, 2]
+    n = max(int(v.sum()), 1)
+    sq = lambda x: float(np.sum(np.where(v, np.sum(np.nan_to_num(x) ** 2, axis=-1), 0.0)) / n)
+    m2, s2 = sq(mean), sq(r - mean)
+    return {"total_m": float(np.sqrt(m2 + s2)), "mean_cycle_m": float(np.sqrt(m2)), "stride_to_stride_m": float(np.sqrt(s2))}
+
+
 def pose_misfit(cycles) -> list[float]:
     """Per trial, the RMS (per coordinate) of its cycle_residual minus the trials' mean, over the
     bins and points every compared trial has (m). A trial without a cycle residual (fewer than two

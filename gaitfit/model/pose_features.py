@@ -51,14 +51,14 @@ def _one_side(angles, side: str, grid, duty):
     mid_foot = jnp.interp(0.5 * duty, grid, foot)
     fsa = jnp.mod(foot[0] - mid_foot + jnp.pi, 2 * jnp.pi) - jnp.pi
     return jnp.stack([knee[0], jnp.max(masked(knee, stance, -jnp.inf)),
-                      jnp.sum(masked(knee, loading, 0.0)) / jnp.sum(loading),
+                      jnp.sum(masked(knee, loading, 0.0)) / jnp.sum(loading.astype(knee.dtype)),
                       jnp.max(masked(knee, ~stance, -jnp.inf)),
                       jnp.max(masked(ankle, stance, -jnp.inf)) - jnp.min(masked(ankle, stance, jnp.inf)), fsa])
 
 
 def side_features(profile: JointProfiles, slope: SpeedSlope | None, duty_factor, speed_mps):
     """[side (SIDE_NAMES), SIDE_FEATURES] in degrees at one belt speed and duty factor."""
-    grid = jnp.arange(N_PHASES) / N_PHASES
+    grid = jnp.arange(N_PHASES, dtype=jnp.float64) / N_PHASES
     right, _ = speed_pose(profile, slope, grid, speed_mps)
     left, _ = speed_pose(profile, slope, grid + 0.5, speed_mps)      # the left strikes at phi = 1/2
     return jnp.rad2deg(jnp.stack([_one_side(right, "r", grid, duty_factor), _one_side(left, "l", grid, duty_factor)]))

@@ -146,7 +146,7 @@ def link_lengths(skeleton: Skeleton) -> Float[Array, " link"]:
     return jnp.stack([extra[k] if k in extra else skeleton.lengths_m[SEG[k]] for k in LINK_LENGTH_KEYS])
 
 
-def segment_directions(angles_rad: Float[Array, " pose_angle"]) -> dict:
+def segment_directions(angles_rad: Float[Array, "*pose pose_angle"]) -> dict:
     """Absolute direction (radians from +x, counter-clockwise) of every link."""
     d = LINK_CONST_RAD + jnp.asarray(angles_rad) @ LINK_ANGLES.T
     return {name: d[..., i] for i, name in enumerate(LINKS)}

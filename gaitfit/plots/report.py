@@ -11,7 +11,9 @@ import numpy as np
 
 from gaitfit.atomic import save_figure, write_atomic
 
-FIGURES = ("markers_cycle.png", "joint_angles.png", "laws_vs_speed.png", "residuals_time.png", "marker_rmse.png")
+FIGURES = ("markers_cycle.png", "joint_angles.png", "laws_vs_speed.png", "residuals_time.png", "marker_rmse.png",
+           "sides.png")
+SIDE_JOINTS = ("hip", "knee", "ankle")
 
 
 def _plt():
@@ -127,6 +129,65 @@ def rmse_figure(plt, rmse):
     return fig
 
 
+def side_curves(profile, speed_mps: float, n: int = 101):
+    """{joint: (right, left)} in degrees over each leg's own phase (its strike at 0) at a belt speed:
+    the replayed profile (the runtime's evaluation, speed slope and each leg's own series included)."""
+    from gaitfit.model.skeleton import ANG
+    from gaitfit.runtime.model import RuntimeModel
+    m = RuntimeModel.from_profile(profile)
+    phase = np.linspace(0, 1, n)
+    right = np.rad2deg([m.angles_rad(float(p), speed_mps) for p in phase])
+    left = np.rad2deg([m.angles_rad(float(p) + 0.5, speed_mps) for p in phase])
+    return phase, {j: (right[:, ANG[f"r_{j}"]], left[:, ANG[f"l_{j}"]]) for j in SIDE_JOINTS}
+
+
+def sides_figure(plt, profile):
+    """Hip, knee and ankle of each leg (right solid, left dashed) at every trial's own speed."""
+    fig, axes = plt.subplots(1, len(SIDE_JOINTS), figsize=(14, 4.2))
+    model = profile.fit.get("sides", {}).get("model", "symmetric")
+    for i, t in enumerate(profile.fit.get("trials", [])):
+        v = t["measured"]["speed_mps"]
+        phase, curves = side_curves(profile, v)
+        for ax, j in zip(axes, SIDE_JOINTS):
+            r, l = curves[j]
+            ax.plot(phase, r, "-", color=f"C{i}", label=f"{t['name']} {v:.2f} m/s right")
+            ax.plot(phase, l, "--", color=f"C{i}", label=f"{t['name']} left")
+    for ax, j in zip(axes, SIDE_JOINTS):
+        ax.set_title(j), ax.set_xlabel("phase of that leg (0 = its strike)"), ax.set_ylabel(f"{j} angle [deg]")
+    axes[0].legend(fontsize=6)
+    fig.suptitle(f"each leg at each trial's own speed ({model} model): right solid, left dashed")
+    fig.tight_layout()
+    return fig
+
+
+SIDE_TABLE = (("knee_strike_deg", "knee at strike"), ("knee_stance_peak_deg", "knee stance peak"),
+              ("knee_loading_mean_deg", "knee 8-22 %"), ("knee_swing_peak_deg", "knee swing peak"),
+              ("ankle_stance_excursion_deg", "ankle stance excursion"), ("foot_strike_angle_deg", "foot strike angle"))
+
+
+def side_lines(profile) -> list[str]:
+    """Each leg's features per trial with 95 % intervals, right minus left, the strike pattern,
+    and the marker RMSE split (mean cycle / stride to stride)."""
+    sides = profile.fit.get("sides")
+    if not sides:
+        return []
+    out = [f"each leg ({sides['model']} model"
+           + (f"; AIC {sides['choice']['delta_aic_asymmetric']:+.1f} for the asymmetric" if "choice" in sides else "")
+           + "), deg with 95 % intervals:"]
+    ci = lambda e: f"{e['value']:6.1f} [{e['ci95'][0]:6.1f}, {e['ci95'][1]:6.1f}]"
+    for t in sides["features"]:
+        pat = t["foot_strike_pattern"]
+        out.append(f"  {t['name']} {t['speed_mps']:.2f} m/s (foot strike: right {pat['right']}, left {pat['left']})")
+        for k, label in SIDE_TABLE:
+            out.append(f"    {label:24s} R {ci(t['right'][k])}  L {ci(t['left'][k])}  R-L {ci(t['right_minus_left'][k])}")
+    for t in profile.fit.get("trials", []):
+        sp = t.get("marker_rmse_split_m") or {}
+        if sp.get("total_m") is not None:
+            out.append(f"  {t['name']}: marker RMSE {1000 * sp['total_m']:.1f} mm = mean cycle "
+                       f"{1000 * sp['mean_cycle_m']:.1f} mm + stride to stride {1000 * sp['stride_to_stride_m']:.1f} mm (in squares)")
+    return out
+
+
 def table1_lines(profile) -> list[str]:
     """Where the fitted profile leaves Table 1's running ranges, and by how much (priors, not clamps)."""
     from gaitfit.model.angles import PROFILE_JOINTS, range_excess_deg, table1_range_deg
@@ -164,6 +225,7 @@ def summary_text(profile) -> str:
     lines.append("worst points: " + ", ".join(f"{n} {1000 * rmse[n]:.1f} mm" for n in worst))
     lines.append(f"frozen (not observed): {', '.join(fit.get('frozen', [])) or 'none'}")
     lines += table1_lines(profile)
+    lines += side_lines(profile)
     return "\n".join(lines) + "\n"
 
 
@@ -174,6 +236,7 @@ def report_figures(plt, profile, rep):
     yield laws_figure(plt, profile)
     yield residuals_figure(plt, rep)
     yield rmse_figure(plt, profile.fit.get("marker_rmse_m", {}))
+    yield sides_figure(plt, profile)
 
 
 def write_report(profile, out_dir) -> Path:

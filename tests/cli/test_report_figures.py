@@ -91,3 +91,24 @@ def test_stride_figure_names_left_and_right(tmp_path):
     texts = _legend_texts(captured["fig"].axes[0])
     assert {"right side", "left side"} <= set(texts)
     assert (tmp_path / "s.png").stat().st_size > 1000
+
+
+def test_sides_figure_shows_each_leg_at_each_trials_speed(profile):
+    """One right and one left curve per trial in every panel, the legend naming the trial's speed;
+    the curves are the replayed profile at that speed (the runtime's pose, by hand here)."""
+    from gaitfit.model.skeleton import ANG
+    from gaitfit.runtime.model import RuntimeModel
+    fig = report.sides_figure(plt, profile)
+    trials = profile.fit["trials"]
+    knee = [ax for ax in fig.axes if ax.get_title() == "knee"][0]
+    assert len(knee.get_lines()) == 2 * len(trials)
+    texts = _legend_texts(fig.axes[0])
+    assert any("right" in t for t in texts) and any("left" in t for t in texts)
+    assert all(any(f"{t['measured']['speed_mps']:.2f} m/s" in x for x in texts) for t in trials)
+    m = RuntimeModel.from_profile(profile)
+    v = trials[0]["measured"]["speed_mps"]
+    left = knee.get_lines()[1].get_ydata()
+    assert left[30] == pytest.approx(np.rad2deg(m.angles_rad(0.3 + 0.5, v)[ANG["l_knee"]]), abs=1e-9)
+    plt.close(fig)
+    text = report.summary_text(profile)
+    assert "knee at strike" in text and "foot strike:" in text and "mean cycle" in text

@@ -37,3 +37,26 @@ def one_speed_fit():
     runner = sample_runner(6)
     trial, sim = noisy_trial(runner, 3.0, seed=3)
     return runner, fit([trial], FitSettings(outer_iterations=2)), sim
+
+
+SIDES_SPEED_MPS = 3.2
+
+
+def _sides_fit(runner, seed):
+    from gaitfit.fit import FitSettings, fit
+    trial, _ = noisy_trial(runner, SIDES_SPEED_MPS, seed=seed, duration_s=3.0)
+    return runner, fit([trial], FitSettings(outer_iterations=2, sides="auto"))
+
+
+@pytest.fixture(scope="session")
+def asymmetric_sides_fit():
+    """A runner whose legs differ (gaitfit.sim.simulate.asymmetric_runner), both models fitted (sides = auto)."""
+    from gaitfit.sim.simulate import asymmetric_runner
+    return _sides_fit(asymmetric_runner(41), seed=43)
+
+
+@pytest.fixture(scope="session")
+def symmetric_sides_fit():
+    """A symmetric runner, both models fitted (sides = auto): the same shapes, so the compiles are shared."""
+    from gaitfit.sim.simulate import sample_runner
+    return _sides_fit(sample_runner(42), seed=43)
