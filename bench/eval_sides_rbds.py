@@ -77,13 +77,13 @@ def main():
     ap.add_argument("--sides", default="auto")
     ap.add_argument("--json")
     a = ap.parse_args()
-    from gaitfit.fit import fit
-    from gaitfit.fit._sides import side_report
+    from gaitfit.fit import fit_choosing_forms
+    from gaitfit.fit import side_report
     from gaitfit.model.pose_features import SIDE_FEATURES
     loaded = eval_rbds.load(Path(a.data))
     trials = [loaded[k][0] for k in eval_rbds.SPEEDS]
     t0 = time.perf_counter()
-    res = fit(trials, dataclasses.replace(eval_rbds.settings(), sides=a.sides))
+    res = fit_choosing_forms(trials, dataclasses.replace(eval_rbds.settings(), sides=a.sides))[0]
     print(f"fit {time.perf_counter() - t0:.0f} s (loaded machine), status {res.status}, model "
           f"{'symmetric' if res.symmetric else 'asymmetric'}; choice {json.dumps(res.side_choice, default=str)[:400]}")
     out = []

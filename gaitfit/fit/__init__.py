@@ -15,3 +15,5 @@ from gaitfit.fit._select import information_criteria as information_criteria
 from gaitfit.fit._settings import FitSettings as FitSettings
 from gaitfit.fit._settings import settings_from_dict as settings_from_dict
 from gaitfit.fit._status import FitStatus as FitStatus
+from gaitfit.fit._sides import fit_choosing_sides as fit_choosing_sides
+from gaitfit.fit._sides import side_report as side_report

@@ -6,6 +6,7 @@ import time
 import jax
 import numpy as np
 
+from gaitfit.errors import InputError
 from gaitfit.fit._data import trial_data
 from gaitfit.fit._problem import build_problem
 from gaitfit.fit._result import FitResult, make_result
@@ -15,13 +16,11 @@ from gaitfit.fit._status import status_of
 
 
 def fit(trials, settings: FitSettings = FitSettings()) -> FitResult:
-    """Fit one runner to one or more trials (gaitfit.fit.Trial); returns a FitResult. sides =
-    "auto": the symmetric and the asymmetric model both, the one AIC keeps (gaitfit.fit._sides)."""
+    """Fit one runner to one or more trials (gaitfit.fit.Trial); returns a FitResult. One model:
+    sides = "auto" (two fits, the one AIC keeps) is gaitfit.fit.fit_choosing_forms's."""
     if settings.sides == "auto":
-        import dataclasses
-        from gaitfit.fit._sides import fit_choosing_sides
-        result, choice = fit_choosing_sides(trials, settings, fit)
-        return dataclasses.replace(result, side_choice=choice)
+        raise InputError("fit settings: sides = 'auto' fits the symmetric and the asymmetric model; "
+                         "use gaitfit.fit.fit_choosing_forms (what gaitfit fit does)")
     data = [trial_data(t, fit_rate_hz=settings.fit_rate_hz, pulse_speed_window_s=settings.pulse_speed_window_s)
             for t in trials]
     pb, start, free, names = build_problem(data, settings, [t.pulses is not None for t in trials])

@@ -52,16 +52,24 @@ def information_criteria(result) -> dict:
             "n": n, "k": k}
 
 
+def fit_one(trials, settings: FitSettings):
+    """gaitfit.fit.fit, or with sides = "auto" both side models and the one AIC keeps (gaitfit.fit._sides)."""
+    from gaitfit.fit._fit import fit
+    if settings.sides != "auto":
+        return fit(trials, settings)
+    from gaitfit.fit._sides import fit_choosing_sides
+    return fit_choosing_sides(trials, settings, fit, information_criteria)
+
+
 def fit_law_forms(trials, settings: FitSettings, names=None, *, criterion: str = "aic"):
     """Fit every eq-1 form in `names` (default all registered) and pick the lowest criterion
     among the converged fits; returns (best FitResult, {name: criteria and status})."""
-    from gaitfit.fit._fit import fit
     if criterion not in CRITERIA:
         raise ValueError(f"criterion = {criterion!r}; expected one of {CRITERIA}")
     names = list(names or stride_forms())
     results, table = {}, {}
     for name in names:
-        res = fit(trials, dataclasses.replace(settings, law_form=name))
+        res = fit_one(trials, dataclasses.replace(settings, law_form=name))
         results[name] = res
         table[name] = {"status": str(res.status), **information_criteria(res)}
     ok = [k for k in names if results[k].ok] or names
@@ -74,7 +82,8 @@ def fit_law_forms(trials, settings: FitSettings, names=None, *, criterion: str =
 def fit_choosing_forms(trials, settings: FitSettings, auto=()):
     """(FitResult, eq 1's form comparison or None, eq 3-4's lack-of-fit test or None) with the
     AUTO_FORM_KEYS in `auto` chosen from the data: eq 3-4's form by the lack-of-fit test of the
-    trials' means (gaitfit.fit._lack_of_fit), then eq 1's by fit_law_forms. What `gaitfit fit
+    trials' means (gaitfit.fit._lack_of_fit), then eq 1's by fit_law_forms; with settings.sides =
+    "auto" each fit is both side models, the one AIC keeps (fit_one). What `gaitfit fit
     --law-form/--timing-form auto` and a manifest's "auto" options do."""
     timing_test = None
     if "timing_form" in auto:
@@ -82,7 +91,6 @@ def fit_choosing_forms(trials, settings: FitSettings, auto=()):
         form, timing_test = timing_form_by_lack_of_fit(trials)
         settings = dataclasses.replace(settings, timing_form=form)
     if "law_form" not in auto:
-        from gaitfit.fit._fit import fit
-        return fit(trials, settings), None, timing_test
+        return fit_one(trials, settings), None, timing_test
     result, comparison = fit_law_forms(trials, settings)
     return result, comparison, timing_test

@@ -32,10 +32,10 @@ from gaitfit.fit._uncertainty import Z95
 SIDE_MODELS = ("symmetric", "asymmetric")
 
 
-def fit_choosing_sides(trials, settings, fit_one):
-    """(FitResult of the model AIC keeps, comparison dict); fit_one(trials, settings) fits one model."""
+def fit_choosing_sides(trials, settings, fit_one, information_criteria):
+    """(FitResult of the model AIC keeps, with side_choice: the comparison); fit_one(trials, settings)
+    fits one model, information_criteria(result) gives its loglik, aic, k (gaitfit.fit._select's)."""
     from scipy.stats import chi2
-    from gaitfit.fit._select import information_criteria
     results = {m: fit_one(trials, dataclasses.replace(settings, sides=m)) for m in SIDE_MODELS}
     table = {m: {"status": str(r.status), **information_criteria(r)} for m, r in results.items()}
     ok = [m for m in SIDE_MODELS if results[m].ok] or list(SIDE_MODELS)
@@ -45,7 +45,7 @@ def fit_choosing_sides(trials, settings, fit_one):
     choice = {"criterion": "aic", "chosen": chosen, "models": table,
               "delta_aic_asymmetric": table["asymmetric"]["aic"] - table["symmetric"]["aic"],
               "likelihood_ratio": {"statistic": lr, "dof": dof, "p": float(chi2.sf(max(lr, 0.0), max(dof, 1)))}}
-    return results[chosen], choice
+    return dataclasses.replace(results[chosen], side_choice=choice)
 
 
 def _trial_speeds(result) -> np.ndarray:

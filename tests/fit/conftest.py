@@ -43,9 +43,9 @@ SIDES_SPEED_MPS = 3.2
 
 
 def _sides_fit(runner, seed):
-    from gaitfit.fit import FitSettings, fit
+    from gaitfit.fit import FitSettings, fit_choosing_forms
     trial, _ = noisy_trial(runner, SIDES_SPEED_MPS, seed=seed, duration_s=3.0)
-    return runner, fit([trial], FitSettings(outer_iterations=2, sides="auto"))
+    return runner, fit_choosing_forms([trial], FitSettings(outer_iterations=2, sides="auto"))[0]
 
 
 @pytest.fixture(scope="session")

@@ -114,3 +114,12 @@ def test_rmse_split_into_mean_cycle_and_stride_to_stride_parts():
     assert got["total_m"] == pytest.approx(total, rel=1e-12)
     assert got["total_m"] ** 2 == pytest.approx(got["mean_cycle_m"] ** 2 + got["stride_to_stride_m"] ** 2, rel=1e-12)
     assert np.isnan(rmse_split(t, r, np.ones((t.size, 1)), strikes[:1])["total_m"])
+
+
+def test_one_fit_refuses_auto_and_names_where_it_is_chosen():
+    from gaitfit.errors import InputError
+    from gaitfit.fit import FitSettings, fit
+    with pytest.raises(InputError, match="sides = 'auto' fits the symmetric and the asymmetric model; use gaitfit.fit.fit_choosing_forms"):
+        fit([], FitSettings(sides="auto"))
+    with pytest.raises(InputError, match=r"sides = 'left'; expected one of \('symmetric', 'asymmetric', 'auto'\)"):
+        FitSettings(sides="left")
