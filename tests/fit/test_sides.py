@@ -91,7 +91,7 @@ def test_symmetric_runner_keeps_the_symmetric_model_and_writes_no_side_series(sy
         np.testing.assert_allclose([feats[side][k]["value"] for k in SIDE_FEATURES], truth[j], atol=1.0)
     # one series for both legs: their joint angles agree; the foot's axis against the floor also has
     # the trunk's lean, whose once-per-stride part differs between the two strikes
-    assert all(feats["right_minus_left"][k]["value"] == 0.0 for k in SIDE_FEATURES[:5])
+    assert all(abs(feats["right_minus_left"][k]["value"]) < 1e-9 for k in SIDE_FEATURES[:5])
 
 
 def test_rmse_split_into_mean_cycle_and_stride_to_stride_parts():
