@@ -92,6 +92,13 @@ def test_symmetric_runner_keeps_the_symmetric_model_and_writes_no_side_series(sy
     # one series for both legs: their joint angles agree; the foot's axis against the floor also has
     # the trunk's lean, whose once-per-stride part differs between the two strikes
     assert all(abs(feats["right_minus_left"][k]["value"]) < 1e-9 for k in SIDE_FEATURES[:5])
+    # the RMSE split in the fit's JSON: the parts add up in squares, the total near the trial's own
+    from gaitfit.fit._profile import fit_json
+    t = fit_json(res)["trials"][0]
+    sp = t["marker_rmse_split_m"]
+    assert sp["total_m"] ** 2 == pytest.approx(sp["mean_cycle_m"] ** 2 + sp["stride_to_stride_m"] ** 2, rel=1e-9)
+    assert sp["total_m"] == pytest.approx(t["marker_rmse_m"], rel=0.1)
+    assert sp["stride_to_stride_m"] > sp["mean_cycle_m"]      # white 2 mm noise: no repeating misfit left
 
 
 def test_rmse_split_into_mean_cycle_and_stride_to_stride_parts():
