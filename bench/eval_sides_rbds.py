@@ -71,11 +71,42 @@ def lab_features(trial, side: str) -> dict:
             "foot_strike_angle_deg": foot[0] - float(np.interp(d / 2, ph, foot)), "strides": len(rows)}
 
 
+def figure(profile, trials, path):
+    """Knee and ankle per side and speed: the replayed profile (lines) and the lab's strides' mean (dots)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from gaitfit.atomic import save_figure
+    from gaitfit.plots.report import side_curves
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    for i, (trial, t) in enumerate(zip(trials, profile.fit["trials"])):
+        v = t["measured"]["speed_mps"]
+        phase, curves = side_curves(profile, v)
+        for c, (side, S) in enumerate((("right", "R"), ("left", "L"))):
+            rows, _ = _lab_curves(trial, S)
+            lab = np.nanmean(rows, axis=0)
+            for r, (j, k) in enumerate((("knee", 0), ("ankle", 1))):
+                ax = axes[r, c]
+                fitted = curves[j][c]
+                ax.plot(phase, fitted, "-", color=f"C{i}", label=f"{v:.1f} m/s fitted")
+                off = 0.0 if j == "knee" else np.mean(fitted[:-1]) - np.mean(lab[k])   # ankle: its excursion only
+                ax.plot(np.arange(N) / N, lab[k] + off, ".", ms=3, color=f"C{i}", label=f"{v:.1f} m/s lab")
+                ax.set_title(f"{side} {j}" + (" (lab curve shifted to the fit's mean)" if j == "ankle" else ""))
+                ax.set_ylabel(f"{j} [deg]")
+    for ax in axes[1]:
+        ax.set_xlabel("phase of that leg (0 = its strike)")
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=100)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--data", default=str(Path(__file__).resolve().parents[2] / "shared" / "data" / "rbds"))
     ap.add_argument("--sides", default="auto")
     ap.add_argument("--json")
+    ap.add_argument("--profile", help="also write the fitted profile here")
+    ap.add_argument("--figure", help="also draw each side's knee and ankle, fitted vs the lab's, into this PNG")
     a = ap.parse_args()
     from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit import side_report
@@ -106,6 +137,14 @@ def main():
         print(f"{r['trial']:16s} R-L  " + " ".join(
             f"{r[k]['fit'] - l[k]['fit']:6.1f}/{r[k]['lab'] - l[k]['lab']:6.1f}/"
             f"{(r[k]['fit'] - l[k]['fit']) - (r[k]['lab'] - l[k]['lab']):+5.1f}" for k in SIDE_FEATURES))
+    if a.profile or a.figure:
+        from gaitfit.fit._profile import result_to_profile
+        profile = result_to_profile(res, name="RBDS0041")
+        if a.profile:
+            from gaitfit.io.profile_file import save_profile
+            save_profile(a.profile, profile)
+        if a.figure:
+            figure(profile, trials, a.figure)
     if a.json:
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)
         Path(a.json).write_text(json.dumps({"rows": out, "side_choice": res.side_choice,
