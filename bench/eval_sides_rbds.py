@@ -89,8 +89,10 @@ def figure(profile, trials, path):
                 ax = axes[r, c]
                 fitted = curves[j][c]
                 ax.plot(phase, fitted, "-", color=f"C{i}", label=f"{v:.1f} m/s fitted")
-                off = 0.0 if j == "knee" else np.mean(fitted[:-1]) - np.mean(lab[k])   # ankle: its excursion only
-                ax.plot(np.arange(N) / N, lab[k] + off, ".", ms=3, color=f"C{i}", label=f"{v:.1f} m/s lab")
+                # ankle: the lab's shank-foot angle falls as the ankle dorsiflexes (gaitfit's rises); its
+                # excursion only (the heel-toe axis is not the model's ankle-toe link)
+                y = lab[k] if j == "knee" else np.mean(fitted[:-1]) + np.mean(lab[k]) - lab[k]
+                ax.plot(np.arange(N) / N, y, ".", ms=3, color=f"C{i}", label=f"{v:.1f} m/s lab")
                 ax.set_title(f"{side} {j}" + (" (lab curve shifted to the fit's mean)" if j == "ankle" else ""))
                 ax.set_ylabel(f"{j} [deg]")
     for ax in axes[1]:
