@@ -49,7 +49,8 @@ def frozen_parameters(result) -> list[str]:
     from gaitfit.fit._params import param_names
     all_names = param_names(result.params, [d.name for d in result.problem.trials])
     free = set(result.free_names)
-    skip = ("angle_slope", "root_slope", ".clock", ".drift", "cadence_eps", "position_drift")
+    skip = ("angle_slope", "root_slope", ".clock", ".drift", "cadence_eps", "position_drift",
+            "angle_delta", "delta_slope", "length_delta")     # frozen by the settings (sides), not unobserved
     out = []
     for n in all_names:
         if n in free or any(s in n for s in skip):
