@@ -107,6 +107,7 @@ def main():
     ap.add_argument("--data", default=str(Path(__file__).resolve().parents[2] / "shared" / "data" / "rbds"))
     ap.add_argument("--sides", default="auto")
     ap.add_argument("--json")
+    ap.add_argument("--stance-sd", type=float, help="the stance term's SD, m/s (0 = without it; default: configs/fit.toml's)")
     ap.add_argument("--profile", help="also write the fitted profile here")
     ap.add_argument("--figure", help="also draw each side's knee and ankle, fitted vs the lab's, into this PNG")
     a = ap.parse_args()
@@ -116,7 +117,10 @@ def main():
     loaded = eval_rbds.load(Path(a.data))
     trials = [loaded[k][0] for k in eval_rbds.SPEEDS]
     t0 = time.perf_counter()
-    res = fit_choosing_forms(trials, dataclasses.replace(eval_rbds.settings(), sides=a.sides))[0]
+    s = dataclasses.replace(eval_rbds.settings(), sides=a.sides)
+    if a.stance_sd is not None:
+        s = dataclasses.replace(s, stance_sd_mps=a.stance_sd)
+    res = fit_choosing_forms(trials, s)[0]
     print(f"fit {time.perf_counter() - t0:.0f} s (loaded machine), status {res.status}, model "
           f"{'symmetric' if res.symmetric else 'asymmetric'}; choice {json.dumps(res.side_choice, default=str)[:400]}")
     out = []
