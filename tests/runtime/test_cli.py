@@ -79,3 +79,27 @@ def test_live_survives_unplug_and_replug(tmp_path, capsys):
     back = t > t[-1] - 0.4
     assert np.median(v[back]) == pytest.approx(3.0, rel=0.1) and np.ptp(phase[back]) > 0.2
     assert "unplugged" in capsys.readouterr().out
+
+
+def test_replay_plays_each_leg_its_own_series(files):
+    """A runner whose legs differ (right knee +Δ/2, left −Δ/2 about the shared series, Δ 6.5-10 deg,
+    gaitfit.sim.simulate.asymmetric_runner) replayed from its profile file in exact mode next to the
+    same runner with one series: frame by frame the right knee is 3.2-5 deg more flexed, the left as
+    much less, the hips and ankles unchanged."""
+    from gaitfit.model.profile import RunnerProfile
+    from gaitfit.sim.simulate import asymmetric_runner
+    d, _, log = files
+    r = asymmetric_runner(3)
+    sym = RunnerProfile(r.laws, r.skeleton, type(r.profile)(r.profile.angle_coef_rad, r.profile.root_coef_m), name="one")
+    asym = RunnerProfile(r.laws, r.skeleton, r.profile, name="two")
+    cols = {}
+    for p in (sym, asym):
+        path = save_profile(d / f"{p.name}.json", p)
+        assert main(["replay", str(path), "--pulses", str(log), "--mode", "exact", "--fps", "20",
+                     "--out", str(d / f"{p.name}.csv")]) == 0
+        cols[p.name] = load_pose_csv(d / f"{p.name}.csv")
+    dr = cols["two"]["r_knee [deg]"] - cols["one"]["r_knee [deg]"]
+    dl = cols["two"]["l_knee [deg]"] - cols["one"]["l_knee [deg]"]
+    assert dr.size >= 30 and np.all((dr > 3.2) & (dr < 5.01)) and np.all((dl < -3.2) & (dl > -5.01))
+    for a in ("r_hip", "l_hip", "r_ankle", "l_ankle"):
+        np.testing.assert_allclose(cols["two"][f"{a} [deg]"], cols["one"][f"{a} [deg]"], atol=1e-9)
