@@ -182,8 +182,9 @@ def _direction(a, b):
     return np.arctan2(dv[:, 1], dv[:, 0])
 
 
-def observed_angles(d, phase) -> dict:
-    """joint -> (phase samples of the right-side profile, angle_rad), from the observed points."""
+def observed_angles(d, phase, sides=("R", "L")) -> dict:
+    """joint -> (phase samples of the right-side profile, angle_rad), from the observed points
+    (of the sides named: a left sample at phase + 1/2, the left's own phase)."""
     neck = _pt(d, "neck")
     hips = [h for h in (_hip(d, "R"), _hip(d, "L")) if h is not None]
     trunk = _direction(np.nanmean(hips, axis=0), neck) if hips and neck is not None else None
@@ -193,6 +194,8 @@ def observed_angles(d, phase) -> dict:
     else:
         out["trunk_lean"] = ([phase], [np.pi / 2 - trunk])
     for side, shift in (("R", 0.0), ("L", 0.5)):
+        if side not in sides:
+            continue
         ph = phase + shift
         thigh = _direction(_hip(d, side), _pt(d, f"{side}.knee"))
         shank = _direction(_pt(d, f"{side}.knee"), _pt(d, f"{side}.ankle"))

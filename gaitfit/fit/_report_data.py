@@ -31,6 +31,13 @@ def _clean(x):
     return np.where(np.isfinite(x), np.round(x, 6), None).tolist()
 
 
+def _observed_binned(d, phase, sides=("R", "L")) -> dict:
+    """joint -> [bin] mean observed angle (deg) over the phase of the right-side profile (a left
+    sample at phase + 1/2: on its own leg's phase when only the left is asked)."""
+    return {j: _binned(np.mod(ph, 1.0), np.rad2deg(np.angle(np.exp(1j * a))))
+            for j, (ph, a) in observed_angles(d, phase, sides).items()}
+
+
 def trial_report(result, k: int) -> dict:
     pb, p = result.problem, result.params
     d = pb.trials[k]
@@ -38,8 +45,8 @@ def trial_report(result, k: int) -> dict:
     phase = np.asarray(phase)
     pred = np.asarray(predict_points(p, k, d, pb, phase))
     obs = np.where(np.asarray(d.valid)[..., None] > 0, np.asarray(d.obs_m), np.nan)
-    angles = {j: _binned(np.mod(ph, 1.0), np.rad2deg(np.angle(np.exp(1j * a))))
-              for j, (ph, a) in observed_angles(d, phase).items()}
+    angles = _observed_binned(d, phase)
+    by_side = {name: _observed_binned(d, phase, (side,)) for name, side in (("right", "R"), ("left", "L"))}
     t = np.asarray(d.t_s)
     err = np.linalg.norm(np.asarray(result.raw[k]["markers"]), axis=2)
     err = np.where(np.asarray(d.valid) > 0, err, np.nan)
@@ -51,6 +58,8 @@ def trial_report(result, k: int) -> dict:
     return {"name": d.name, "points": list(d.points), "phase_bins": N_BINS,
             "observed_xy_m": _clean(_binned(phase, obs)), "fitted_xy_m": _clean(_binned(phase, pred)),
             "observed_angle_deg": {j: _clean(v) for j, v in angles.items()},
+            "observed_angle_deg_by_side": {s: {j: _clean(v) for j, v in a.items() if j != "trunk_lean"}
+                                           for s, a in by_side.items()},   # each leg on its own phase
             "residual_time_s": _clean(t[:n:step] + 0.5 * step * float(np.median(np.diff(t)))),
             "residual_rms_m": _clean(rms_t),
             "strides": {"speed_mps": _clean(rows[:, 0]), "cycle_time_s": _clean(rows[:, 1]),

@@ -141,10 +141,25 @@ def side_curves(profile, speed_mps: float, n: int = 101):
     return phase, {j: (right[:, ANG[f"r_{j}"]], left[:, ANG[f"l_{j}"]]) for j in SIDE_JOINTS}
 
 
+def _observed_sides(axes, rep: dict, color: str):
+    """Each leg's measured trial-mean angles (right dots, left crosses; the report data's bins)."""
+    obs = rep.get("observed_angle_deg_by_side") or {}
+    for side, marker in (("right", "."), ("left", "x")):
+        for ax, j in zip(axes, SIDE_JOINTS):
+            y = obs.get(side, {}).get(j)
+            if y is not None:
+                n = len(y)
+                ax.plot((np.arange(n) + 0.5) / n, _arr(y), marker, ms=3, color=color, alpha=0.6,
+                        label=f"measured {side}" if ax is axes[0] and color == "C0" else None)
+
+
 def sides_figure(plt, profile):
-    """Hip, knee and ankle of each leg (right solid, left dashed) at every trial's own speed."""
+    """Hip, knee and ankle of each leg (right solid, left dashed) at every trial's own speed, with each
+    leg's measured trial means (right dots, left crosses; profiles fitted before these were stored
+    have none)."""
     fig, axes = plt.subplots(1, len(SIDE_JOINTS), figsize=(14, 4.2))
     model = profile.fit.get("sides", {}).get("model", "symmetric")
+    reps = {r["name"]: r for r in (profile.fit.get("report") or {}).get("trials", [])}
     for i, t in enumerate(profile.fit.get("trials", [])):
         v = t["measured"]["speed_mps"]
         phase, curves = side_curves(profile, v)
@@ -152,10 +167,12 @@ def sides_figure(plt, profile):
             r, l = curves[j]
             ax.plot(phase, r, "-", color=f"C{i}", label=f"{t['name']} {v:.2f} m/s right")
             ax.plot(phase, l, "--", color=f"C{i}", label=f"{t['name']} left")
+        _observed_sides(axes, reps.get(t["name"], {}), f"C{i}")
     for ax, j in zip(axes, SIDE_JOINTS):
         ax.set_title(j), ax.set_xlabel("phase of that leg (0 = its strike)"), ax.set_ylabel(f"{j} angle [deg]")
     axes[0].legend(fontsize=6)
-    fig.suptitle(f"each leg at each trial's own speed ({model} model): right solid, left dashed")
+    fig.suptitle(f"each leg at each trial's own speed ({model} model): right solid, left dashed; "
+                 f"measured: right dots, left crosses")
     fig.tight_layout()
     return fig
 

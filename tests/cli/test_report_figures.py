@@ -101,14 +101,22 @@ def test_sides_figure_shows_each_leg_at_each_trials_speed(profile):
     fig = report.sides_figure(plt, profile)
     trials = profile.fit["trials"]
     knee = [ax for ax in fig.axes if ax.get_title() == "knee"][0]
-    assert len(knee.get_lines()) == 2 * len(trials)
+    fitted = [ln for ln in knee.get_lines() if ln.get_linestyle() in ("-", "--")]
+    assert len(fitted) == 2 * len(trials)
     texts = _legend_texts(fig.axes[0])
-    assert any("right" in t for t in texts) and any("left" in t for t in texts)
+    assert any("right" in t for t in texts) and any("left" in t for t in texts) and "measured left" in texts
     assert all(any(f"{t['measured']['speed_mps']:.2f} m/s" in x for x in texts) for t in trials)
     m = RuntimeModel.from_profile(profile)
     v = trials[0]["measured"]["speed_mps"]
-    left = knee.get_lines()[1].get_ydata()
+    left = fitted[1].get_ydata()
     assert left[30] == pytest.approx(np.rad2deg(m.angles_rad(0.3 + 0.5, v)[ANG["l_knee"]]), abs=1e-9)
+    # each leg's measured means: the left's own knee angles, on its own phase
+    crosses = [ln for ln in knee.get_lines() if ln.get_marker() == "x"]
+    want = np.asarray([np.nan if y is None else y for y in
+                       profile.fit["report"]["trials"][0]["observed_angle_deg_by_side"]["left"]["knee"]], float)
+    np.testing.assert_allclose(crosses[0].get_ydata(), want)
+    fit_left = np.rad2deg([m.angles_rad(p + 0.5, v)[ANG["l_knee"]] for p in (np.arange(want.size) + 0.5) / want.size])
+    assert np.nanmax(np.abs(want - fit_left)) < 10.0      # the measured left knee is near the fitted left knee
     plt.close(fig)
     text = report.summary_text(profile)
     assert "knee at strike" in text and "foot strike:" in text and "mean cycle" in text
