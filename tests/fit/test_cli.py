@@ -62,3 +62,21 @@ def test_profile_file_round_trip_and_report(fitted, capsys):
 def test_fit_reports_bad_trial_spec(fitted, capsys):
     code = main(["fit", "--trial", "x.csv,speed=3", "--out", str(fitted / "q.json")])
     assert code == 2 and "expected key=value" in capsys.readouterr().err
+
+
+def test_fit_sides_option_writes_each_legs_series(fitted, capsys):
+    """--sides asymmetric through the command line: the profile file holds each leg's series (format 4)
+    and each side's features; --json has each trial's RMSE split."""
+    sim = fitted / "sim"
+    capsys.readouterr()
+    code = main(["fit", "--trial", f"{sim / 'markers2d.csv'},belt_speed=3.0,events={sim / 'events.csv'}",
+                 "--sides", "asymmetric", "--out", str(fitted / "sides.json"), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["status"] == "ok"
+    split = out["trials"][0]["marker_rmse_split_m"]
+    assert split["total_m"] ** 2 == pytest.approx(split["mean_cycle_m"] ** 2 + split["stride_to_stride_m"] ** 2)
+    d = json.loads((fitted / "sides.json").read_text())
+    assert d["format_version"] == 4 and set(d["profile"]["angle_delta_deg"]) >= {"hip", "knee", "ankle"}
+    assert d["fit"]["sides"]["model"] == "asymmetric" and d["provenance"]["settings"]["sides"] == "asymmetric"
+    knee = d["fit"]["sides"]["features"][0]["right_minus_left"]["knee_strike_deg"]
+    assert knee["ci95"][0] <= knee["value"] <= knee["ci95"][1] and abs(knee["value"]) < 2.0   # a symmetric runner
