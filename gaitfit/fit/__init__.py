@@ -25,3 +25,5 @@ from gaitfit.fit._select import AUTO_FORM as AUTO_FORM
 from gaitfit.fit._select import AUTO_FORM_KEYS as AUTO_FORM_KEYS
 from gaitfit.fit._settings import stride_forms as stride_forms
 from gaitfit.fit._settings import timing_form_classes as timing_form_classes
+from gaitfit.fit._sides import fit_choosing_sides as fit_choosing_sides
+from gaitfit.fit._sides import side_report as side_report

@@ -10,7 +10,7 @@ from gaitfit.model.angles import PROFILE_JOINTS, table1_range_deg
 from gaitfit.model.laws import BodySize, GaitLaws
 from gaitfit.fit._init import initial_laws, initial_lengths, initial_phase, initial_profile
 from gaitfit._aot import cached_jit
-from gaitfit.fit._params import LENGTH_PARAMS, FitParams, flatten_np, param_names
+from gaitfit.fit._params import LENGTH_PARAMS, SIDE_LENGTHS, FitParams, flatten_np, param_names
 from gaitfit.fit._residuals import HINGE_JOINTS, Problem
 from gaitfit.fit._terms import GaussianPrior, Table1Hinge, start_terms
 
@@ -24,6 +24,23 @@ JOINT_NEEDS = dict(trunk_lean=("neck",), hip=("R.knee", "L.knee"), knee=("R.ankl
 
 def _seen(observed, needs):
     return any(n in observed for n in needs)
+
+
+def _both_seen(observed, needs):
+    return all(n in observed for n in needs)
+
+
+def side_masks(observed: set, c: int, settings):
+    """(angle Δ, Δ slope, length Δ) free masks: free only in the asymmetric model, for the joints and
+    lengths whose model points both legs have (never the trunk: it has no side)."""
+    on = settings.sides == "asymmetric"
+    rows = np.array([on and j != "trunk_lean" and _both_seen(observed, JOINT_NEEDS[j]) for j in PROFILE_JOINTS])
+    angle = np.repeat(rows[:, None], c, axis=1)
+    lengths = np.array([on and _both_seen(observed, LENGTH_NEEDS[n]) for n in SIDE_LENGTHS])
+    return angle, angle & settings.speed_dependent_profile, lengths
+
+
+SIDE_FIELDS = ("angle_delta_rad", "delta_slope_rad", "length_delta_m")   # side_masks' order
 
 
 def free_mask(observed: set, shape, settings, has_pulses) -> FitParams:
@@ -42,7 +59,8 @@ def free_mask(observed: set, shape, settings, has_pulses) -> FitParams:
                      angle_coef_rad=angle, root_coef_m=root, angle_slope_rad=angle & slope, root_slope_m=root & slope,
                      phi0=np.ones(n, bool), offset_m=offset,
                      clock_s=np.asarray(has_pulses, bool) & settings.clock_offset, drift=np.ones((n, k), bool),
-                     cadence_eps=np.full(n, settings.trial_cadence_sd > 0), position_drift_m=np.ones((n, k), bool))
+                     cadence_eps=np.full(n, settings.trial_cadence_sd > 0), position_drift_m=np.ones((n, k), bool),
+                     **dict(zip(SIDE_FIELDS, side_masks(observed, c, settings))))
 
 
 def n_drift_terms(data, settings) -> int:
@@ -64,7 +82,9 @@ def start_params(data, settings, body: BodySize, lengths, n_drift) -> FitParams:
     return jax.device_put(FitParams(laws=laws.unconstrain(), lengths_m=a(lengths), angle_coef_rad=a(angle),
                                     root_coef_m=a(root), angle_slope_rad=z((6, c)), root_slope_m=z((2, c)),
                                     phi0=a(phi0), offset_m=a(offsets), clock_s=z(n), drift=z((n, n_drift)),
-                                    cadence_eps=z(n), position_drift_m=z((n, n_drift))))
+                                    cadence_eps=z(n), position_drift_m=z((n, n_drift)),
+                                    angle_delta_rad=z((6, c)), delta_slope_rad=z((6, c)),
+                                    length_delta_m=z(len(SIDE_LENGTHS))))
 
 
 @cached_jit
@@ -76,7 +96,7 @@ def _law_prior(laws: GaitLaws, sd_override: dict):
 
 def prior_arrays(start: FitParams, settings):
     """(mean, 1/SD) as full flat vectors: laws toward their forms' priors (the paper's for eq 1-4),
-    drift/clock/slopes toward 0."""
+    drift/clock/slopes and the legs' differences toward 0 (frozen ones do not move: their prior rows are 0)."""
     deg = np.pi / 180
     law_mean, law_sd = _law_prior(start.laws, dict(settings.law_prior_sd or {}))
     mean = eqx.tree_at(lambda p: p.laws, jax.tree.map(lambda x: np.zeros(np.shape(x)), start), law_mean)
@@ -88,7 +108,10 @@ def prior_arrays(start: FitParams, settings):
                       offset_m=w(start.offset_m, 0.0), clock_s=w(start.clock_s, 1.0 / settings.clock_prior_sd_s),
                       drift=w(start.drift, 1.0 / settings.drift_prior_sd),
                       cadence_eps=w(start.cadence_eps, 1.0 / max(settings.trial_cadence_sd, 1e-12)),
-                      position_drift_m=w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m))
+                      position_drift_m=w(start.position_drift_m, 1.0 / settings.position_drift_prior_sd_m),
+                      angle_delta_rad=w(start.angle_delta_rad, 1.0 / (settings.side_delta_prior_sd_deg * deg)),
+                      delta_slope_rad=w(start.delta_slope_rad, 1.0 / (settings.slope_prior_sd_deg * deg)),
+                      length_delta_m=w(start.length_delta_m, 1.0 / settings.side_length_prior_sd_m))
     return jax.device_put((flatten_np(mean), flatten_np(scale)))
 
 

@@ -12,6 +12,7 @@ from gaitfit.fit._residuals import gearing_of
 from gaitfit.fit._compare import compare_normalizations
 from gaitfit.fit._report_data import report_data
 from gaitfit.fit._select import information_criteria
+from gaitfit.fit._sides import side_report
 
 
 
@@ -31,6 +32,7 @@ def fit_json(result) -> dict:
     for t in result.trials:
         trials.append({"name": t["name"], "predicted": result.predict(t["predicted"]["speed_mps"]),
                        "measured": t["measured"], "marker_rmse_m": t["marker_rmse_all_m"],
+                       "marker_rmse_split_m": t.get("marker_rmse_split_m"),
                        "marker_rmse_per_point_m": t["marker_rmse_m"], "strike_wander": t["strike_wander"],
                        "pose_misfit_m": t["pose_misfit_m"], "events_vouched": t.get("events_vouched", True),
                        "events_caveat": t.get("events_caveat", "")})
@@ -49,7 +51,8 @@ def frozen_parameters(result) -> list[str]:
     from gaitfit.fit._params import param_names
     all_names = param_names(result.params, [d.name for d in result.problem.trials])
     free = set(result.free_names)
-    skip = ("angle_slope", "root_slope", ".clock", ".drift", "cadence_eps", "position_drift")
+    skip = ("angle_slope", "root_slope", ".clock", ".drift", "cadence_eps", "position_drift",
+            "angle_delta", "delta_slope", "length_delta")     # frozen by the settings (sides), not unobserved
     out = []
     for n in all_names:
         if n in free or any(s in n for s in skip):
@@ -98,6 +101,9 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
            "passes": [q.summary() for q in result.passes], "report": report_data(result),
            "normalization_comparison": compare_normalizations(result),
            "law_forms": result.laws.form_names(), "information_criteria": information_criteria(result)}
+    fit["sides"] = {"model": "symmetric" if result.symmetric else "asymmetric", "features": side_report(result)}
+    if result.side_choice is not None:
+        fit["sides"]["choice"] = result.side_choice
     if law_form_comparison is not None:
         fit["law_form_comparison"] = law_form_comparison
     if timing_form_choice is not None:
@@ -105,11 +111,13 @@ def result_to_profile(result, *, name="runner", inputs=(), event_methods=(), law
     if s.speed_dependent_profile:
         fit["profile_slope_per_mps"] = {"angle_coef_deg": np.rad2deg(np.asarray(p.angle_slope_rad)).tolist(),
                                         "root_coef_m": np.asarray(p.root_slope_m).tolist()}
+        if not result.symmetric:
+            fit["profile_slope_per_mps"]["side_delta_deg"] = np.rad2deg(np.asarray(p.delta_slope_rad)).tolist()
     prov = {"gaitfit_version": __version__, "inputs": list(inputs), "settings": s.to_dict(),
             "solver": "optimistix.LevenbergMarquardt (normal equations, Cholesky), float64"}
     speeds = [t["measured"]["speed_mps"] for t in result.trials]
     gearing = gearing_of(p) if result.problem.slope_gearing == "stride_length" else None   # the profile's own eq 1
-    slope = SpeedSlope(slope_of(p), float(result.problem.v_ref_mps), min(speeds), max(speeds), gearing) \
+    slope = SpeedSlope(slope_of(p, result.symmetric), float(result.problem.v_ref_mps), min(speeds), max(speeds), gearing) \
         if s.speed_dependent_profile else None
     return RunnerProfile(result.laws, result.skeleton, result.profile, name=name, fit=json_safe(fit),
                          provenance=json_safe(prov), speed_slope=slope)

@@ -63,14 +63,14 @@ class Skeleton(eqx.Module):
 
     @property
     def leg_length_m(self):
-        """Right thigh + shank (hip centre to ankle)."""
-        return self.length("r_thigh") + self.length("r_shank")
+        """Thigh + shank (hip centre to ankle), the mean of the two legs (each leg may have its own)."""
+        right, left = self.length("r_thigh") + self.length("r_shank"), self.length("l_thigh") + self.length("l_shank")
+        return 0.5 * (right + left)      # exactly either leg's where they are equal
 
     @property
     def height_m(self):
-        """Standing height: head + trunk + thigh + shank + ankle height above the sole."""
-        return (self.length("head") + self.length("trunk") + self.length("r_thigh")
-                + self.length("r_shank") + self.heel_down_m)
+        """Standing height: head + trunk + thigh + shank (the legs' mean) + ankle height above the sole."""
+        return self.length("head") + self.length("trunk") + self.leg_length_m + self.heel_down_m
 
 
 def skeleton_from_lengths(lengths_m, *, hip_half_width_m, shoulder_half_width_m,
@@ -146,7 +146,7 @@ def link_lengths(skeleton: Skeleton) -> Float[Array, " link"]:
     return jnp.stack([extra[k] if k in extra else skeleton.lengths_m[SEG[k]] for k in LINK_LENGTH_KEYS])
 
 
-def segment_directions(angles_rad: Float[Array, " pose_angle"]) -> dict:
+def segment_directions(angles_rad: Float[Array, "*pose pose_angle"]) -> dict:
     """Absolute direction (radians from +x, counter-clockwise) of every link."""
     d = LINK_CONST_RAD + jnp.asarray(angles_rad) @ LINK_ANGLES.T
     return {name: d[..., i] for i, name in enumerate(LINKS)}

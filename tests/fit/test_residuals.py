@@ -18,7 +18,8 @@ def _true_params(runner, start, phi0):
                      angle_coef_rad=np.asarray(runner.profile.angle_coef_rad), root_coef_m=root,
                      angle_slope_rad=p.angle_slope_rad, root_slope_m=p.root_slope_m, phi0=np.asarray([phi0]),
                      offset_m=np.asarray([[off_x, 0.0]]), clock_s=p.clock_s, drift=p.drift, cadence_eps=p.cadence_eps,
-                     position_drift_m=p.position_drift_m)
+                     position_drift_m=p.position_drift_m, angle_delta_rad=p.angle_delta_rad,
+                     delta_slope_rad=p.delta_slope_rad, length_delta_m=p.length_delta_m)
 
 
 def test_true_parameters_reproduce_noiseless_markers_and_events():
