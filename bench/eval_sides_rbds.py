@@ -144,7 +144,7 @@ def main():
             f"{r[k]['fit'] - l[k]['fit']:6.1f}/{r[k]['lab'] - l[k]['lab']:6.1f}/"
             f"{(r[k]['fit'] - l[k]['fit']) - (r[k]['lab'] - l[k]['lab']):+5.1f}" for k in SIDE_FEATURES))
     if a.profile or a.figure:
-        from gaitfit.fit._profile import result_to_profile
+        from gaitfit.fit import result_to_profile
         profile = result_to_profile(res, name="RBDS0041")
         if a.profile:
             from gaitfit.io.profile_file import save_profile
