@@ -25,6 +25,7 @@ Past its size cap the cache drops the entries used longest ago (gaitfit._aot_pru
 """
 from __future__ import annotations
 
+import atexit
 import contextlib
 import hashlib
 import os
@@ -206,6 +207,9 @@ def read_entry(path: Path):
 
 _prefetch: dict[str, tuple] = {}       # entry file name -> (threading.Event, [result or exception])
 _prefetch_folder: Path | None = None
+_prefetch_thread: threading.Thread | None = None
+_prefetch_stop = threading.Event()     # set at exit: the thread starts no further entry
+_atexit_registered = False
 _used: list[str] = []                  # entry file names this process used, in order
 MAX_PREFETCH = 16
 
@@ -231,7 +235,7 @@ def start_prefetch(folder: Path) -> None:
     (its list `executables/recent-*.txt`), once per process and folder. XLA's loading mostly releases
     Python's lock, so it runs beside the data loading and problem set-up; a call waits for its
     entry only if the thread has not finished it (that wait is the call's load time)."""
-    global _prefetch_folder
+    global _prefetch_folder, _prefetch_thread, _atexit_registered
     if _prefetch_folder == folder:
         return
     _prefetch_folder = folder
@@ -249,12 +253,30 @@ def start_prefetch(folder: Path) -> None:
     def work():
         for path, event, box in jobs:
             try:
+                if _prefetch_stop.is_set():
+                    raise RuntimeError("prefetch stopped")
                 box.append(read_entry(path))
             except Exception as exc:       # the call reads it again and handles the failure
                 box.append(exc)
             event.set()
 
-    threading.Thread(target=work, name="gaitfit-executable-prefetch", daemon=True).start()
+    _prefetch_stop.clear()
+    _prefetch_thread = threading.Thread(target=work, name="gaitfit-executable-prefetch", daemon=True)
+    _prefetch_thread.start()
+    if not _atexit_registered:
+        atexit.register(stop_prefetch)
+        _atexit_registered = True
+
+
+def stop_prefetch() -> None:
+    """Stop the prefetch thread and wait for it: it starts no further entry and finishes the one it
+    is loading. Called before the process exits (gaitfit.cli, and atexit for library use): a thread
+    still inside XLA's deserialiser while the interpreter tears down aborts the process
+    ("terminate called after throwing an instance of ''", exit 134)."""
+    _prefetch_stop.set()
+    thread = _prefetch_thread
+    if thread is not None and thread is not threading.current_thread():
+        thread.join()
 
 
 def _prefetched(path: Path):

@@ -6,6 +6,7 @@ an existing scheduler, resumably; `fit_runner` is the one task; `input_hash` the
 from gaitfit.batch._hash import input_hash as input_hash
 from gaitfit.batch._results import COLUMNS as COLUMNS
 from gaitfit.batch._results import read_table as read_table
+from gaitfit.batch._run import check_scheduler as check_scheduler
 from gaitfit.batch._run import run_batch as run_batch
 from gaitfit.batch._worker import fit_runner as fit_runner
 from gaitfit.batch._worker import xla_environment as xla_environment

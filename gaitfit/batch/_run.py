@@ -40,10 +40,38 @@ def _pending(rows, out_dir):
     return done, todo
 
 
+CONNECT_TIMEOUT_S = 5.0      # a scheduler that does not answer this fast is reported, not waited for
+
+
+def check_scheduler(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """InputError naming --scheduler ADDRESS when nothing accepts a connection there (tcp://HOST:PORT
+    or HOST:PORT; other protocols are left to Dask)."""
+    import socket
+
+    from gaitfit.errors import InputError
+    proto, sep, rest = address.rpartition("://")
+    if sep and proto not in ("tcp", "tls"):
+        return
+    host, _, port = rest.rpartition(":")
+    where = f"--scheduler {address}"
+    if not host or not port.isdigit():
+        raise InputError(f"{where}: expected tcp://HOST:PORT (e.g. tcp://10.0.0.5:8786)")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise InputError(f"{where}: no Dask scheduler answers there ({exc.strerror or exc}); start one "
+                         f"(`dask scheduler`) or leave out --scheduler for a local cluster") from None
+
+
 def _client(scheduler, n_workers, threads):
     from dask.distributed import Client, LocalCluster
     if scheduler:
-        return Client(scheduler), None
+        check_scheduler(scheduler)
+        try:
+            return Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S * 2:g}s"), None
+        except (OSError, TimeoutError) as exc:
+            from gaitfit.errors import InputError
+            raise InputError(f"--scheduler {scheduler}: cannot connect a Dask client ({exc})") from None
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                            env=xla_environment(threads), silence_logs=logging.ERROR)
     return Client(cluster), cluster

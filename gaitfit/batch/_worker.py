@@ -39,7 +39,8 @@ def configure_process(threads: int, cache: str | None) -> None:
 
 
 def runner_dir(out_dir, name: str) -> Path:
-    return Path(out_dir) / "runners" / name
+    from gaitfit.io.path_guard import safe_name
+    return Path(out_dir) / "runners" / safe_name(name, "runner name")     # never outside OUT/runners
 
 
 def finished_row(out_dir, name: str, digest: str) -> dict | None:

@@ -33,6 +33,9 @@ def run(args) -> int:
 
     check_outputs(args, out=FOLDER)
     rows = load_manifest(args.manifest)
+    if args.scheduler:                     # before any work: nothing listening is a clean error at once
+        from gaitfit.batch import check_scheduler
+        check_scheduler(args.scheduler)
     cache = None if args.no_compile_cache else cache_dir()
     results = run_batch(rows, args.out, scheduler=args.scheduler, n_workers=args.workers, threads=args.xla_threads,
                         cache=None if cache is None else str(cache))

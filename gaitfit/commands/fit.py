@@ -15,6 +15,7 @@ names T252/T352/T452 give it).
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from gaitfit.io.trials import (  # noqa: F401  (moved to io; names kept here for callers)
     TRIAL_KEYS, VIDEO_SUFFIXES, check_given_speed, load_fit_config, load_trial, parse_trial)
@@ -86,6 +87,24 @@ def load_settings(args):
     return settings
 
 
+def _write_results(args, profile, *, trusted: bool) -> list[tuple[str, str]]:
+    """The profile and the report folder, each whole or not at all (gaitfit.io.atomic). An untrusted
+    result (exit 1) does not destroy earlier ones: they are moved aside first; returns [(old, aside)]."""
+    from gaitfit.io.atomic import atomic_folder, keep_previous
+    from gaitfit.io.profile_file import save_profile
+    kept = []
+    if args.report:
+        from gaitfit.plots.report import write_report
+        with atomic_folder(args.report) as tmp:       # renamed in once every figure is made
+            write_report(profile, tmp)
+            if not trusted and Path(args.report).is_dir() and any(Path(args.report).iterdir()):
+                kept.append((args.report, keep_previous(args.report)))
+    if not trusted and Path(args.out).exists():
+        kept.append((args.out, keep_previous(args.out)))
+    save_profile(args.out, profile)
+    return kept
+
+
 def run(args) -> int:
     import json
 
@@ -93,7 +112,6 @@ def run(args) -> int:
     from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit._profile import fit_json, result_to_profile
     from gaitfit.io.markers import load_markers
-    from gaitfit.io.profile_file import save_profile
     from gaitfit.io.provenance import provenance_inputs
     from gaitfit.timing import CompileTimer
 
@@ -116,10 +134,8 @@ def run(args) -> int:
                                 law_form_comparison=comparison, timing_form_choice=timing_test)
     if allowed:
         profile.provenance["implausible_events_allowed"] = allowed
-    out = save_profile(args.out, profile)
-    if args.report:
-        from gaitfit.plots.report import write_report
-        write_report(profile, args.report)
+    kept = _write_results(args, profile, trusted=result.status == "ok" and not allowed)
+    out = args.out
     clocks = clock_offsets(result)
     if args.json:
         print(json.dumps({**fit_json(result), "timings": timer.as_dict(),
@@ -144,4 +160,6 @@ def run(args) -> int:
         print(f"warning: implausible events fitted (--allow-implausible): {p}", file=sys.stderr)
     if result.status != "ok":       # exit 1: what went wrong and what to do, where errors go
         print(f"gaitfit fit: {result.status}: {result.message} (the profile is written: {out})", file=sys.stderr)
+    for old, aside in kept:
+        print(f"gaitfit fit: the result is untrusted, so the previous {old} is kept as {aside}", file=sys.stderr)
     return 0 if result.status == "ok" and not allowed else 1

@@ -13,7 +13,10 @@ def run(args) -> int:
     from gaitfit.io.atomic import FOLDER, check_outputs
     from gaitfit.io.profile_file import load_profile
     check_outputs(args, out=FOLDER)
+    from gaitfit.io.atomic import atomic_folder
     from gaitfit.plots.report import FIGURES, write_report
-    out = write_report(load_profile(args.profile), args.out)
-    print(f"report -> {out}: {', '.join(FIGURES)}, summary.txt")
+    profile = load_profile(args.profile)
+    with atomic_folder(args.out) as tmp:          # the folder whole or not at all: no mix of two reports
+        write_report(profile, tmp)
+    print(f"report -> {args.out}: {', '.join(FIGURES)}, summary.txt")
     return 0

@@ -70,7 +70,10 @@ def run(args) -> int:
                        duration_s=args.duration, seed=args.seed,
                        delta_s_m=args.delta_s, marker_rate_hz=args.marker_rate, pulse_jitter_s=args.jitter_ms / 1e3,
                        stance_slowdown=args.stance_slowdown, marker_noise_m=args.marker_noise_mm / 1e3)
-    out = save_simulation(args.out, sim)
+    from gaitfit.io.atomic import atomic_folder
+    with atomic_folder(args.out) as tmp:              # whole or not at all (Ctrl-C leaves nothing)
+        save_simulation(tmp, sim)
+    out = args.out
     truth = truth_dict(sim)
     print(f"simulated {args.duration:g} s, {sim.pulses.n_pulses} pulses, {sim.markers.n_frames} marker frames -> {out}")
     for t in truth["timing"]:
@@ -102,11 +105,14 @@ def run_cohort(args) -> int:
     overrides = {"marker_noise_m": args.marker_noise_mm / 1e3} if args.marker_noise_mm else {}
     overrides |= parse_trial_range(args.cohort_trials)
     pop = POPULATION.with_overrides(duration_s=args.duration or d.COHORT_TRIAL_S, **overrides)
+    from gaitfit.io.atomic import atomic_folder
     rows, truths = [], []
-    for cr in draw_cohort(args.cohort, args.seed, pop):
-        rows.append(save_cohort_runner(args.out, cr, simulate_trials(cr, pop, marker_rate_hz=args.marker_rate)))
-        truths.append(runner_truth(cr))
-    out = save_cohort_index(args.out, rows, truths, pop, seed=args.seed)
+    with atomic_folder(args.out) as tmp:              # whole or not at all (Ctrl-C leaves nothing)
+        for cr in draw_cohort(args.cohort, args.seed, pop):
+            rows.append(save_cohort_runner(tmp, cr, simulate_trials(cr, pop, marker_rate_hz=args.marker_rate)))
+            truths.append(runner_truth(cr))
+        save_cohort_index(tmp, rows, truths, pop, seed=args.seed)
+    out = f"{args.out}/manifest.toml"
     n_trials = sum(len(r["trials"]) for r in rows)
     print(f"simulated {len(rows)} runners, {n_trials} trials of {pop.params['duration_s']:g} s -> {out}")
     return 0

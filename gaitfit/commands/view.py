@@ -93,7 +93,8 @@ def run(args) -> int:
     try:
         asyncio.run(server.serve())
     except KeyboardInterrupt:
-        print("gaitfit view: stopped", flush=True)
+        print("gaitfit view: stopped (Ctrl-C)", flush=True)
+        return 130              # gaitfit.cli.EXIT_INTERRUPTED: a script can tell it was stopped
     except OSError as exc:
         from gaitfit.errors import InputError
         raise InputError(f"cannot listen on {host}:{server.port}: {exc.strerror or exc}") from exc

@@ -60,9 +60,8 @@ def _resolve_spec(spec: str, base: Path) -> str:
 
 
 def _row(d: dict, base: Path, loc: str, defaults: dict) -> ManifestRow:
-    name = d.get("name")
-    if not isinstance(name, str) or not name or "/" in name:
-        raise InputError(f"{loc}: each runner needs a name (text without '/'), found {name!r}")
+    from gaitfit.io.path_guard import safe_name
+    name = safe_name(d.get("name"), f"{loc}: runner name")     # it becomes OUT/runners/NAME: never a path
     trials = d.get("trials")
     if not isinstance(trials, (list, tuple)) or not trials or not all(isinstance(t, str) and t for t in trials):
         raise InputError(f"{loc}: runner {name!r}: trials should be a non-empty list of --trial specs, found {trials!r}")
