@@ -45,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, module in _command_modules():
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
-        p.set_defaults(_run=module.run)
+        p.set_defaults(_run=module.run, _options={a.dest: (a.option_strings or [a.dest])[0] for a in p._actions})
     return parser
 
 

@@ -16,6 +16,10 @@ def run(args) -> int:
     from gaitfit.io.atomic import atomic_folder
     from gaitfit.plots.report import FIGURES, write_report
     profile = load_profile(args.profile)
+    if not profile.fit.get("report"):
+        from gaitfit.errors import InputError
+        raise InputError(f"{args.profile}: profile {profile.name!r} has no fit report data (fit['report']): "
+                         f"it was not written by `gaitfit fit` (refit with gaitfit fit to get a report)")
     with atomic_folder(args.out) as tmp:          # the folder whole or not at all: no mix of two reports
         write_report(profile, tmp)
     print(f"report -> {args.out}: {', '.join(FIGURES)}, summary.txt")

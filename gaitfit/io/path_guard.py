@@ -43,11 +43,9 @@ def _candidates(value: str):
             yield part.partition("=")[2] if "=" in part else part
 
 
-POSITIONALS = ("profile", "profiles", "trial", "video", "log", "manifest", "results", "calibration")
-
-
-def _option_name(attr: str) -> str:
-    return attr if attr in POSITIONALS else "--" + attr.replace("_", "-")
+def _option_name(args, attr: str) -> str:
+    """How the command line spells `attr` (gaitfit.cli records each parser's options in args._options)."""
+    return getattr(args, "_options", {}).get(attr) or "--" + attr.replace("_", "-")
 
 
 def register_inputs(args, outputs=()) -> None:
@@ -60,7 +58,7 @@ def register_inputs(args, outputs=()) -> None:
                 for part in _candidates(os.fspath(text)):
                     key = file_id(part) if part else None
                     if key is not None:
-                        _inputs.setdefault(key, f"{_option_name(attr)} {part}")
+                        _inputs.setdefault(key, f"{_option_name(args, attr)} {part}")
 
 
 def add_input(path, label: str) -> None:

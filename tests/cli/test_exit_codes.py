@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PROBE = ROOT / "tests" / "batch" / "aot_probe.py"
+PROBE = Path(__file__).resolve().parent / "prefetch_probe.py"
 RUNS = 50
 N_ENTRIES = 12
 
@@ -30,22 +30,14 @@ def _env(**extra):
 
 @pytest.fixture(scope="module")
 def prefetching_cache(tmp_path_factory):
-    """A cache folder with N_ENTRIES executables, all named in this environment's recent list (what a
-    new process prefetches)."""
+    """A cache folder with N_ENTRIES executables of an unrolled chain (prefetch_probe.py), all named in
+    this environment's recent list: what a new process starts loading in the background. (With the old
+    code, 12 entries of 8 steps made 10 of 10 such error exits abort with 134 on a loaded 2-core machine.)"""
     folder = tmp_path_factory.mktemp("cache")
-    for n in range(2, 2 + N_ENTRIES):
-        subprocess.run([sys.executable, str(PROBE), str(folder), str(n), "0.5", "1", "p"], env=_env(),
-                       check=True, capture_output=True)
-    from gaitfit import _aot
-    from gaitfit.compile_cache import enable_compile_cache
-    was = _aot.folder()
-    enable_compile_cache(folder)                  # the recent list's name hashes this environment
-    names = sorted(p.name for p in (folder / "executables").glob("*.bin"))
-    assert len(names) == N_ENTRIES
-    recent = _aot._recent_path(folder)
-    _aot.stop_prefetch()
-    _aot.set_folder(was)
-    recent.write_text("\n".join(names) + "\n")
+    subprocess.run([sys.executable, str(PROBE), str(folder), str(N_ENTRIES), "8"], env=_env(), check=True,
+                   capture_output=True)
+    recent = list((folder / "executables").glob("recent-*.txt"))
+    assert len(recent) == 1 and len(recent[0].read_text().split()) == N_ENTRIES
     return folder
 
 
@@ -66,7 +58,7 @@ def test_fit_error_exits_2_every_time_under_load_with_piped_output(prefetching_c
     codes = []
     for _ in range(RUNS):
         r = subprocess.run(argv, env=_env(GAITFIT_COMPILE_CACHE=str(prefetching_cache)), stdout=subprocess.PIPE,
-                           stderr=subprocess.PIPE, text=True)
+                           stderr=subprocess.PIPE, text=True, timeout=300)
         codes.append(r.returncode)
         assert "missing.csv" in r.stderr and "terminate called" not in r.stderr, r.stderr
     assert codes == [2] * RUNS, {c: codes.count(c) for c in set(codes)}
