@@ -63,11 +63,110 @@ def check_positive(x, name: str, unit: str = ""):
     return check_range(x, name, lo=0.0, lo_open=True, unit=unit)
 
 
+# --- the table of plausible ranges -----------------------------------------------------
+# One table for every check of a result that leaves the program (profiles read or written, pulse
+# logs, marker files): name -> (low, high, unit, source). Ranges are physical, not fitted on data.
+PLAUSIBLE = {
+    # duty factor (support / cycle) of running: ~0.2 sprinting to ~0.45 jogging (Cavanagh & Kram 1989;
+    # Novacheck 1998, Gait & Posture 7:77); above 0.6 is walking. Events measured on a trial: 0.15-0.75
+    # (a margin each way, RUNNING_DUTY_FACTOR). A profile's laws: up to 0.6, and down to 0.1, because
+    # the paper's own laws (its Table 1, the default runner) give 0.13 at 2 m/s: their cycle time is
+    # not 2 x (support + flight), so that identity is not a gate for profiles
+    "duty_factor_events": (0.15, 0.75, "", "running vs walking: Novacheck 1998; Cavanagh & Kram 1989"),
+    "duty_factor": (0.10, 0.6, "", "running: Novacheck 1998; Cavanagh & Kram 1989; the paper's Table 1"),
+    # joint excursion over a cycle, degrees: at most the joint's anatomical range of motion
+    # (AAOS normal ranges, Greene & Heckman 1994; Roaas & Andersson 1982)
+    "rom_deg_trunk_lean": (0.0, 105.0, "deg", "spine flexion 80 + extension 25 (AAOS)"),
+    "rom_deg_hip": (0.0, 150.0, "deg", "hip flexion 120 + extension 30 (AAOS)"),
+    "rom_deg_knee": (0.0, 160.0, "deg", "knee flexion 150 + hyperextension 10 (AAOS)"),
+    "rom_deg_ankle": (0.0, 90.0, "deg", "ankle dorsiflexion 20 + plantarflexion 50, + 20 for the foot (AAOS)"),
+    "rom_deg_shoulder": (0.0, 240.0, "deg", "shoulder flexion 180 + extension 60 (AAOS)"),
+    "rom_deg_elbow": (0.0, 160.0, "deg", "elbow flexion 150 + hyperextension 10 (AAOS)"),
+    "joint_angle_deg": (-180.0, 180.0, "deg", "an angle between two segments"),
+    # segment length / stature (Winter, Biomechanics and Motor Control of Human Movement, 4th ed.,
+    # fig. 4.1: thigh 0.245 H, shank 0.246 H, upper arm 0.186 H, forearm 0.146 H, foot 0.152 H), within
+    # +-25 % of the model's proportions (the spread of adult proportions and of marker placement)
+    "segment_proportion_slack": (0.0, 0.25, "", "Winter 2009, fig. 4.1"),
+    # |right - left| / mean of a paired segment: healthy adults differ by a few per cent
+    # (Auerbach & Ruff 2006, Am J Phys Anthropol 131:76); 15 % allows for marker placement
+    "left_right_asymmetry": (0.0, 0.15, "", "Auerbach & Ruff 2006"),
+    # a treadmill log's speed while the belt moves: walking starts ~0.5 m/s, running tops ~12.4 m/s
+    "belt_speed_mps": (0.5, 12.5, "m/s", "human locomotion speeds; Weyand et al. 2000"),
+    # a treadmill session: at most a day (record/live --duration's limit); longer is a time unit or a gap
+    "session_duration_s": (0.0, 86400.0, "s", "record/live --duration's limit"),
+    # marker sampling: video 25 Hz to lab systems at 2 kHz (10 kHz for high-speed cameras)
+    "marker_rate_hz": (10.0, 10000.0, "Hz", "camera and motion-capture frame rates"),
+}
+
+
+def plausible(name: str) -> tuple[float, float]:
+    """(low, high) of a PLAUSIBLE range."""
+    lo, hi, _, _ = PLAUSIBLE[name]
+    return lo, hi
+
+
+def outside(name: str, value: float, what: str, cause: str = "") -> str | None:
+    """A problem line when `value` lies outside PLAUSIBLE[name] (with the range, its source and the
+    likely cause), else None."""
+    lo, hi, unit, source = PLAUSIBLE[name]
+    if np_isfinite(value) and lo <= value <= hi:
+        return None
+    u = f" {unit}" if unit else ""
+    return f"{what} = {value:.4g}{u} is outside [{lo:g}, {hi:g}]{u} ({source})" + (f"; {cause}" if cause else "")
+
+
+def np_isfinite(x) -> bool:
+    return x == x and x not in (float("inf"), float("-inf"))
+
+
+PULSES_PER_WINDOW = 50      # the implied speed is measured over windows of this many pulses
+
+
+def pulse_log_problems(log, where: str) -> list[str]:
+    """Why a pulse log's numbers are not a treadmill runner's ([] when they are): the belt speed its
+    Δs and times imply while the belt moves (median over windows of PULSES_PER_WINDOW pulses; the
+    belt's standing parts have no pulses), and the session's length. Each says what it assumed."""
+    import numpy as np
+    t, seq = np.asarray(log.t_s, float), np.asarray(log.seq, float)
+    out = []
+    if t.size > 1:
+        line = outside("session_duration_s", float(t[-1] - t[0]), f"{where}: the log's span",
+                       "are the times in seconds (assumed), or is there a gap of that length?")
+        out += [line] if line else []
+    k = min(PULSES_PER_WINDOW, t.size - 1)
+    if k >= 2:
+        dt = t[k:] - t[:-k]
+        v = float(np.median(log.delta_s_m * (seq[k:] - seq[:-k])[dt > 0] / dt[dt > 0])) if (dt > 0).any() else 0.0
+        line = outside("belt_speed_mps", v, f"{where}: the belt speed its delta_s_m = {log.delta_s_m:g} m per pulse "
+                       f"and its t_s (read as seconds) imply while the belt moves",
+                       "is delta_s_m right (10x off?) and are the times in seconds (ms read as s is 1000x slow)?")
+        out += [line] if line else []
+    return out
+
+
+def marker_problems(tracks, where: str) -> list[str]:
+    """Why a marker file's clock is not a camera's ([] when it is): its sampling rate, from its time
+    column read as seconds (milliseconds read as seconds give a rate 1000x low)."""
+    rate = float(getattr(tracks, "rate_hz", float("nan")) or float("nan"))
+    line = outside("marker_rate_hz", rate, f"{where}: the marker rate its time column implies (read as seconds)",
+                   "are the marker times in seconds (ms read as s is 1000x slow)?")
+    return [line] if line else []
+
+
+def check_pulse_log(log, where: str):
+    """The log unchanged, or InputError with every pulse_log_problems line."""
+    problems = pulse_log_problems(log, where)
+    if problems:
+        from gaitfit.errors import InputError
+        raise InputError("not a plausible treadmill log:\n" + "\n".join(f"  * {p}" for p in problems))
+    return log
+
+
 # --- plausibility gates between stages -------------------------------------------------
 # Running on a treadmill: a duty factor (support / cycle) outside this range is not running
 # (walking has > 0.5 and reaches ~0.75 at its slowest; sprinting reaches ~0.2; 0.15 leaves a margin).
 MAX_SPEED_MPS = 12.5  # fastest human running speeds are ~12.4 m/s (gaitfit.laws re-exports it)
-RUNNING_DUTY_FACTOR = (0.15, 0.75)
+RUNNING_DUTY_FACTOR = plausible("duty_factor_events")
 MIN_STRIDES = 3
 # Steady treadmill running varies its stride time by 1-3 %; 10 % means missed or doubled events.
 MAX_CYCLE_TIME_CV = 0.10

@@ -87,6 +87,29 @@ def load_settings(args):
     return settings
 
 
+def _input_problems(trials) -> list[str]:
+    """Marker clocks and pulse logs against the table of plausible ranges (gaitfit.checks.PLAUSIBLE)."""
+    from gaitfit.checks import marker_problems, pulse_log_problems
+    out = []
+    for t in trials:
+        out += marker_problems(t.tracks, t.sources.get("markers", t.name))
+        if t.pulses is not None:
+            out += pulse_log_problems(t.pulses, t.sources.get("pulses", t.name))
+    return out
+
+
+def _plausible_or_allowed(problems: list[str], allowed: list | None, what: str) -> None:
+    """InputError (exit 2) listing `problems`, unless --allow-implausible (`allowed` is a list): then
+    they are recorded there (the profile's provenance, exit 1)."""
+    if not problems:
+        return
+    if allowed is None:
+        from gaitfit.errors import InputError
+        raise InputError(f"{what}: not a plausible runner's:\n" + "\n".join(f"  * {p}" for p in problems)
+                         + "\n(--allow-implausible writes the profile anyway, records why, and exits 1)")
+    allowed.extend(problems)
+
+
 def _write_results(args, profile, *, trusted: bool) -> list[tuple[str, str]]:
     """The profile and the report folder, each whole or not at all (gaitfit.io.atomic). An untrusted
     result (exit 1) does not destroy earlier ones: they are moved aside first; returns [(old, aside)]."""
@@ -124,6 +147,7 @@ def run(args) -> int:
     loaded = [load_trial(s, markerset_name=args.markerset, static=static, trust_belt_speed=args.trust_belt_speed,
                          allowed_problems=allowed) for s in args.trial]
     trials = [t for t, _ in loaded]
+    _plausible_or_allowed(_input_problems(trials), allowed, "the trials")
     from gaitfit.fit._select import AUTO_FORM, AUTO_FORM_KEYS
     auto = tuple(k for k in AUTO_FORM_KEYS if getattr(args, k, None) == AUTO_FORM)
     with CompileTimer() as timer:
@@ -132,6 +156,8 @@ def run(args) -> int:
     profile = result_to_profile(result, name=args.name, inputs=provenance_inputs(files),
                                 event_methods=[m for _, m in loaded],
                                 law_form_comparison=comparison, timing_form_choice=timing_test)
+    from gaitfit.io.profile_checks import profile_problems
+    _plausible_or_allowed([f"{args.out}: {p}" for p in profile_problems(profile)], allowed, "the fitted profile")
     if allowed:
         profile.provenance["implausible_events_allowed"] = allowed
     kept = _write_results(args, profile, trusted=result.status == "ok" and not allowed)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 HELP = "summarise a pulse log: duration, pulses, distance, mean/min/max speed, dropouts, speed per second"
 
@@ -49,4 +50,8 @@ def run(args) -> int:
         print(json.dumps({**summary, "notes": list(log.notes)}, indent=2))
     else:
         print(_text(summary, log))
-    return 0
+    from gaitfit.checks import pulse_log_problems
+    problems = pulse_log_problems(log, args.log)       # summarised, but not with exit 0
+    for line in problems:
+        print(f"gaitfit pulses: implausible: {line}", file=sys.stderr)
+    return 1 if problems else 0

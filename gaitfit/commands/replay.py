@@ -107,7 +107,8 @@ def run(args) -> int:
     from gaitfit.runtime.render import OUTPUT_SUFFIXES, replay_to_file
     check_outputs(args, out=OUTPUT_SUFFIXES, metrics_json=(".json",))      # --fps, --speedup: ranges in argparse
     runner = load_runner(args.profile)
-    log = load_pulse_log(args.pulses)
+    from gaitfit.checks import check_pulse_log
+    log = check_pulse_log(load_pulse_log(args.pulses), args.pulses)      # before frames are made (a 10^6 s gap)
     summary = replay_to_file(runner, log, args.out, mode=args.mode, fps=args.fps, pin_feet=args.pin_feet,
                              speedup=args.speedup, pulses_per_keyframe=args.pulses_per_keyframe,
                              keyframes_per_stride=args.keyframes_per_stride, export=export_options(args))

@@ -59,7 +59,8 @@ def _spec(args):
     if args.pulses:
         from gaitfit.io.pulselog import load_pulse_log
 
-        log = load_pulse_log(args.pulses)
+        from gaitfit.checks import check_pulse_log
+        log = check_pulse_log(load_pulse_log(args.pulses), args.pulses)
         if log.t_s.size < 2:
             raise InputError(f"{args.pulses}: needs at least 2 pulses to replay, found {log.t_s.size}")
         return StreamSpec(runners, labels, fps=fps, log=log, realtime=args.realtime)

@@ -12,7 +12,11 @@ Ranges (physical reasons, not fitted on data):
   STRIDE_LENGTH_M (shuffling to the longest sprint strides, ~2.8 m steps); cycle time
   within CYCLE_TIME_S (cadence 60-300 steps/min).
 - segment lengths and skeleton extras: the paper's proportions at statures 1.0-2.3 m,
-  each proportion allowed SEGMENT_PROPORTION_SLACK either way.
+  each proportion allowed SEGMENT_PROPORTION_SLACK either way; and, from the table of
+  plausible ranges (gaitfit.checks.PLAUSIBLE, with sources): each segment against the
+  profile's own stature (Winter's proportions), right against left of each paired segment
+  (swapped or mislabelled sides), the laws' duty factor, and every joint angle and its excursion over a cycle (a joint's
+  anatomical range of motion).
 """
 from __future__ import annotations
 
@@ -66,6 +70,62 @@ def _skeleton_problems(profile) -> list[str]:
     return out
 
 
+PAIRS = (("r_thigh", "l_thigh"), ("r_shank", "l_shank"), ("r_foot", "l_foot"), ("r_upper_arm", "l_upper_arm"),
+         ("r_forearm", "l_forearm"))
+SIDES_CAUSE = "are the left and right markers swapped or mislabelled (--markerset, the static trial)?"
+UNITS_CAUSE = "are the markers in the units and axes the marker set says (mm read as m, axes swapped)?"
+
+
+def _body_problems(profile) -> list[str]:
+    """Segments against the profile's own stature, and right against left (gaitfit.checks.PLAUSIBLE)."""
+    from gaitfit.checks import outside, plausible
+    from gaitfit.skeleton import PAPER_LENGTHS, SEG, SEGMENTS, STANDING_HEIGHT_UNITS
+    lengths = np.asarray(profile.skeleton.lengths_m, float)
+    height = float(profile.skeleton.height_m)
+    slack = plausible("segment_proportion_slack")[1]
+    out = []
+    for name, units, value in zip(SEGMENTS, PAPER_LENGTHS, lengths):
+        ratio = value / height / (units / STANDING_HEIGHT_UNITS)
+        if np.isfinite(ratio) and abs(ratio - 1.0) > slack:
+            out.append(f"skeleton {name} = {value:.3f} m is {100 * (ratio - 1):+.0f} % off a {height:.2f} m "
+                       f"runner's proportion ({units / STANDING_HEIGHT_UNITS:.3f} x stature, within +-{100 * slack:.0f} "
+                       f"%: Winter 2009); {UNITS_CAUSE}")
+    for r, lft in PAIRS:
+        a, b = lengths[SEG[r]], lengths[SEG[lft]]
+        line = outside("left_right_asymmetry", abs(a - b) / ((a + b) / 2), f"|{r} - {lft}| / mean "
+                       f"({a:.3f} m vs {b:.3f} m)", SIDES_CAUSE)
+        out += [line] if line else []
+    return out
+
+
+def _timing_problems(profile, speeds) -> list[str]:
+    from gaitfit.checks import outside
+    from gaitfit.laws import gait_timing
+    t = gait_timing(profile.laws, speeds, profile.body, validate=False)
+    cyc, sup = np.asarray(t.cycle_time_s, float), np.asarray(t.support_time_s, float)
+    out = []
+    for name, x, what in (("duty_factor", sup / cyc, "duty factor (support / cycle)"),):
+        lines = [(k, outside(name, float(v), f"the laws' {what} at {speeds[k]:.2f} m/s")) for k, v in enumerate(x)]
+        out += [line for _, line in lines if line][:1]
+    return out
+
+
+def _pose_problems(profile) -> list[str]:
+    from gaitfit.angles import PROFILE_JOINTS
+    from gaitfit.checks import outside
+    from gaitfit.motion import fourier_series
+    deg = np.rad2deg(np.asarray(fourier_series(np.linspace(0, 1, 101), profile.profile.angle_coef_rad), float))
+    out = []
+    for j, name in enumerate(PROFILE_JOINTS):
+        x = deg[..., j]
+        worst = float(x[np.argmax(np.abs(x))])
+        for line in (outside("joint_angle_deg", worst, f"profile {name} angle"),
+                     outside(f"rom_deg_{name}", float(x.max() - x.min()), f"profile {name} excursion over a cycle",
+                             "angles in radians read as degrees, or a joint's markers swapped?")):
+            out += [line] if line else []
+    return out
+
+
 def _version_problems(fit: dict) -> list[str]:
     if "fit_format_version" not in fit:
         return []
@@ -79,8 +139,9 @@ def _version_problems(fit: dict) -> list[str]:
 def profile_problems(profile) -> list[str]:
     """Every reason the profile is not a plausible runner ([] when it is)."""
     lo, hi = speed_range_mps(profile.fit)
-    return (_version_problems(profile.fit) + _skeleton_problems(profile)
-            + _law_problems(profile, np.linspace(lo, hi, 25)))
+    speeds = np.linspace(lo, hi, 25)
+    return (_version_problems(profile.fit) + _skeleton_problems(profile) + _body_problems(profile)
+            + _law_problems(profile, speeds) + _timing_problems(profile, speeds) + _pose_problems(profile))
 
 
 def validate_profile(profile, path="<profile>"):

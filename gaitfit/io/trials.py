@@ -82,11 +82,20 @@ def check_given_speed(raw, ms, speed_mps: float, what: str, *, trust: bool = Fal
     from gaitfit.tracks import FILE_AXES
     if raw.axes == FILE_AXES:
         return
+    from gaitfit.checks import marker_problems
+    rate = marker_problems(raw, what)          # a wrong time unit first: it would read as a wrong belt speed
+    if rate:
+        raise InputError(rate[0])
     try:
         est = belt_speed_from_markers(raw, markerset=ms)
     except InputError:
         return
-    warning = check_belt_speed(speed_mps, est, what=what, trust=trust)
+    try:
+        warning = check_belt_speed(speed_mps, est, what=what, trust=trust)
+    except InputError as exc:                  # say what was assumed: units and axes give the same symptom
+        raise InputError(f"{exc} (assumed: marker times in s at {float(raw.rate_hz):g} Hz, positions in metres "
+                         f"after the file's units, axes {raw.axes}; markers in cm or swapped axes also show "
+                         f"as a wrong belt speed)") from None
     if warning:
         print(f"note: {warning}", file=sys.stderr)
 
