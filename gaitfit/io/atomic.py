@@ -191,6 +191,8 @@ def check_output(path, *, option: str = "--out", suffixes: tuple[str, ...] | Non
     """Check an output path before any work: InputError naming the option and the path if it
     cannot be written. `folder`: an output folder (made if missing, only its last level);
     else a file with one of `suffixes` (its folder may be made, again only the last level)."""
+    if not str(path).strip():
+        raise InputError(f"{option} {str(path)!r}: an empty path; name a {'folder' if folder else 'file'}")
     p = Path(path)
     where = f"{option} {p}"
     if folder:

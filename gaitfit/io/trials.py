@@ -20,11 +20,15 @@ TRIAL_KEYS = ("pulses", "belt_speed", "forces", "events", "markerset", "calibrat
 
 def parse_trial(spec: str) -> tuple[str, dict]:
     parts = spec.split(",")
+    if not parts[0].strip():
+        raise InputError(f"--trial {spec!r}: expected MARKERS[,key=value...] starting with a marker file, found none")
     opts = {}
     for part in parts[1:]:
         key, sep, value = part.partition("=")
         if not sep or key not in TRIAL_KEYS:
             raise InputError(f"--trial {spec!r}: expected key=value with key one of {TRIAL_KEYS}, found {part!r}")
+        if not value.strip():
+            raise InputError(f"--trial {spec!r}: {key}= needs a value (a file, or m/s for belt_speed)")
         opts[key] = value
     if "pulses" in opts and "belt_speed" in opts:
         raise InputError(f"--trial {spec!r}: give pulses= or belt_speed=, not both")

@@ -189,3 +189,19 @@ def test_a_scheduler_with_nothing_listening_is_a_clean_error(w, capsys):
                                  capsys)
     assert code == 2 and f"--scheduler tcp://127.0.0.1:{port}" in err and "no Dask scheduler" in err, err
     assert len(err.strip().splitlines()) == 1
+
+
+# the audit's cases (a new user's inputs beyond the issue's): each error names the option or file
+@pytest.mark.parametrize("argv, needles", [
+    (["fit", "--trial", "", "--out", "{w}/p.json"], ["--trial ''", "marker file"]),
+    (["fit", "--trial", "{w}/sim/markers2d.csv,pulses=", "--out", "{w}/p.json"], ["pulses= needs a value"]),
+    (["simulate", "--speed", "3", "--out", ""], ["--out ''", "empty path"]),
+    (["batch", "{w}/one.toml", "--out", "{w}/b", "--scheduler", "garbage"], ["--scheduler garbage", "tcp://HOST:PORT"]),
+], ids=["fit-empty-trial", "fit-empty-pulses-value", "simulate-empty-out", "batch-scheduler-not-an-address"])
+def test_audit_errors_name_their_option(argv, needles, w, capsys):
+    (w / "one.toml").write_text('format = "gaitfit-manifest"\nformat_version = 1\n[[runner]]\nname = "r1"\n'
+                                'trials = ["sim/markers2d.csv,belt_speed=3"]\n')
+    code, _, err = run_cli([a.format(w=w) for a in argv], capsys)
+    assert code == 2 and "Traceback" not in err, err
+    for n in needles:
+        assert n in err, (n, err)
