@@ -116,6 +116,11 @@ def residuals_figure(plt, rep):
     return fig
 
 
+def seen_rmse(fit: dict) -> dict:
+    """Marker RMSE per point, without the points never seen (None: a video landmark not tracked)."""
+    return {k: v for k, v in (fit.get("marker_rmse_m") or {}).items() if v is not None}
+
+
 def rmse_figure(plt, rmse):
     names = sorted(rmse, key=rmse.get, reverse=True)
     fig, ax = plt.subplots(figsize=(9, 3.5))
@@ -146,7 +151,7 @@ def table1_lines(profile) -> list[str]:
 
 def summary_text(profile) -> str:
     fit = profile.fit
-    rmse = fit.get("marker_rmse_m", {})
+    rmse = seen_rmse(fit)
     worst = sorted(rmse, key=rmse.get, reverse=True)[:3]
     lines = [f"gaitfit fit report: {profile.name}", f"status: {fit.get('status')} ({fit.get('message')})",
              f"normalisation: {profile.laws.normalization}", "laws (95% intervals):"]
@@ -173,7 +178,7 @@ def report_figures(plt, profile, rep):
     yield angles_figure(plt, profile, rep)
     yield laws_figure(plt, profile)
     yield residuals_figure(plt, rep)
-    yield rmse_figure(plt, profile.fit.get("marker_rmse_m", {}))
+    yield rmse_figure(plt, seen_rmse(profile.fit))
 
 
 def write_report(profile, out_dir) -> Path:

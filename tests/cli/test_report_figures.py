@@ -91,3 +91,17 @@ def test_stride_figure_names_left_and_right(tmp_path):
     texts = _legend_texts(captured["fig"].axes[0])
     assert {"right side", "left side"} <= set(texts)
     assert (tmp_path / "s.png").stat().st_size > 1000
+
+
+def test_a_point_never_seen_is_left_out_of_the_rmse_figure_and_summary():
+    """The demo's video profile has landmarks the camera never saw (RMSE None): report tracebacked on them."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gaitfit.plots.report import rmse_figure, seen_rmse
+    rmse = seen_rmse({"marker_rmse_m": {"R.knee": 0.01, "R.hip": None, "L.toe": 0.03}})
+    assert rmse == {"R.knee": 0.01, "L.toe": 0.03}
+    fig = rmse_figure(plt, rmse)
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["L.toe", "R.knee"]
+    plt.close(fig)
