@@ -22,6 +22,7 @@ import argparse
 import importlib
 import os
 import pkgutil
+import signal
 import sys
 import traceback
 
@@ -105,6 +106,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     from gaitfit.io.path_guard import clear_inputs
     clear_inputs()                        # inputs are per command (tests run several in one process)
+    if argv is None:                      # the program itself: Ctrl-C ends it even inside a long C call
+        from gaitfit.io.interrupt import watch_interrupts
+        watch_interrupts(args.command)
     try:
         code = _run_command(args)
     except KeyboardInterrupt:             # a second Ctrl-C while reporting the first
@@ -114,4 +118,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         code = EXIT_INTERRUPTED
     _flush_streams()
+    if argv is None:                      # the program itself (not a caller's main([...])): a Ctrl-C during the
+        signal.signal(signal.SIGINT, signal.SIG_IGN)    # interpreter's teardown must not turn `code` into -2
     return code

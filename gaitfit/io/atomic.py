@@ -29,6 +29,7 @@ import shutil
 from pathlib import Path
 
 from gaitfit.errors import InputError
+from gaitfit.io.interrupt import register, unregister
 from gaitfit.io.path_guard import refuse_input_target, refuse_overlap, register_inputs
 
 PARTIAL_TAG = ".gaitfit-partial-"
@@ -92,6 +93,7 @@ def atomic_target(path: str | os.PathLike):
     path.parent.mkdir(parents=True, exist_ok=True)
     clean_stale_partials(path)
     tmp = partial_path(path)
+    register(tmp)                                  # removed by gaitfit.io.interrupt if Ctrl-C cannot unwind
     try:
         yield tmp
         commit_partial(tmp, path)
@@ -99,6 +101,8 @@ def atomic_target(path: str | os.PathLike):
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
+    finally:
+        unregister(tmp)
 
 
 def write_atomic(path: str | os.PathLike, data: str | bytes) -> Path:
@@ -122,12 +126,15 @@ def atomic_folder(path: str | os.PathLike):
     clean_stale_partials(path)
     tmp = path.with_name(f".{path.name}{PARTIAL_TAG}{os.getpid()}")
     tmp.mkdir()
+    register(tmp)
     try:
         yield tmp
         _commit_folder(tmp, path)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    finally:
+        unregister(tmp)
 
 
 def _listed(folder: Path) -> list[str]:

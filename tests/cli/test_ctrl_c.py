@@ -53,7 +53,7 @@ CASES = {
     "fit": (lambda s, t: ["fit", "--trial", f"{s / 'markers2d.csv'},belt_speed=3,events={s / 'events.csv'}",
                           "--out", t / "p.json", "--report", t / "rep"], "p.json"),
     "replay": (lambda s, t: ["replay", "--pulses", s / "pulses.csv", "--out", t / "r.mp4"], "r.mp4"),
-    "render": (lambda s, t: ["render", s / "markers3d.csv", "--out", t / "v.avi"], "v.avi"),
+    "render": (lambda s, t: ["render", s / "markers3d.csv", "--markerset", "all", "--out", t / "v.avi"], "v.avi"),
     "view": (lambda s, t: ["view", "--pulses", s / "pulses.csv", "--port", "0"], None),
     "batch": (lambda s, t: ["batch", s.parent / "manifest.toml", "--out", t / "b", "--workers", "1"], None),
 }
