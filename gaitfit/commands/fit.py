@@ -15,6 +15,7 @@ names T252/T352/T452 give it).
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from gaitfit.intake.trials import (  # noqa: F401  (moved to io; names kept here for callers)
     TRIAL_KEYS, VIDEO_SUFFIXES, check_given_speed, load_fit_config, load_trial, parse_trial)
@@ -90,6 +91,47 @@ def load_settings(args):
     return settings
 
 
+def _input_problems(trials) -> list[str]:
+    """Marker clocks and pulse logs against the table of plausible ranges (gaitfit.checks.PLAUSIBLE)."""
+    from gaitfit.checks import marker_problems, pulse_log_problems
+    out = []
+    for t in trials:
+        out += marker_problems(t.tracks, t.sources.get("markers", t.name))
+        if t.pulses is not None:
+            out += pulse_log_problems(t.pulses, t.sources.get("pulses", t.name))
+    return out
+
+
+def _plausible_or_allowed(problems: list[str], allowed: list | None, what: str) -> None:
+    """InputError (exit 2) listing `problems`, unless --allow-implausible (`allowed` is a list): then
+    they are recorded there (the profile's provenance, exit 1)."""
+    if not problems:
+        return
+    if allowed is None:
+        from gaitfit.errors import InputError
+        raise InputError(f"{what}: not a plausible runner's:\n" + "\n".join(f"  * {p}" for p in problems)
+                         + "\n(--allow-implausible writes the profile anyway, records why, and exits 1)")
+    allowed.extend(problems)
+
+
+def _write_results(args, profile, *, trusted: bool) -> list[tuple[str, str]]:
+    """The profile and the report folder, each whole or not at all (gaitfit.atomic). An untrusted
+    result (exit 1) does not destroy earlier ones: they are moved aside first; returns [(old, aside)]."""
+    from gaitfit.atomic import atomic_folder, keep_previous
+    from gaitfit.io.profile_file import save_profile
+    kept = []
+    if args.report:
+        from gaitfit.plots.report import write_report
+        with atomic_folder(args.report) as tmp:       # renamed in once every figure is made
+            write_report(profile, tmp)
+            if not trusted and Path(args.report).is_dir() and any(Path(args.report).iterdir()):
+                kept.append((args.report, keep_previous(args.report)))
+    if not trusted and Path(args.out).exists():
+        kept.append((args.out, keep_previous(args.out)))
+    save_profile(args.out, profile)
+    return kept
+
+
 def run(args) -> int:
     import json
 
@@ -97,7 +139,6 @@ def run(args) -> int:
     from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit import fit_json, result_to_profile
     from gaitfit.intake.markers import load_markers
-    from gaitfit.io.profile_file import save_profile
     from gaitfit.provenance import provenance_inputs
     from gaitfit.timing import CompileTimer
 
@@ -110,6 +151,7 @@ def run(args) -> int:
     loaded = [load_trial(s, markerset_name=args.markerset, static=static, trust_belt_speed=args.trust_belt_speed,
                          allowed_problems=allowed) for s in args.trial]
     trials = [t for t, _ in loaded]
+    _plausible_or_allowed(_input_problems(trials), allowed, "the trials")
     from gaitfit.fit import AUTO_FORM, AUTO_FORM_KEYS
     auto = tuple(k for k in AUTO_FORM_KEYS if getattr(args, k, None) == AUTO_FORM)
     with CompileTimer() as timer:
@@ -118,12 +160,12 @@ def run(args) -> int:
     profile = result_to_profile(result, name=args.name, inputs=provenance_inputs(files),
                                 event_methods=[m for _, m in loaded],
                                 law_form_comparison=comparison, timing_form_choice=timing_test)
+    from gaitfit.io.profile_checks import profile_problems
+    _plausible_or_allowed([f"{args.out}: {p}" for p in profile_problems(profile)], allowed, "the fitted profile")
     if allowed:
         profile.provenance["implausible_events_allowed"] = allowed
-    out = save_profile(args.out, profile)
-    if args.report:
-        from gaitfit.plots.report import write_report
-        write_report(profile, args.report)
+    kept = _write_results(args, profile, trusted=result.status == "ok" and not allowed)
+    out = args.out
     clocks = clock_offsets(result)
     if args.json:
         print(json.dumps({**fit_json(result), "timings": timer.as_dict(),
@@ -148,4 +190,6 @@ def run(args) -> int:
         print(f"warning: implausible events fitted (--allow-implausible): {p}", file=sys.stderr)
     if result.status != "ok":       # exit 1: what went wrong and what to do, where errors go
         print(f"gaitfit fit: {result.status}: {result.message} (the profile is written: {out})", file=sys.stderr)
+    for old, aside in kept:
+        print(f"gaitfit fit: the result is untrusted, so the previous {old} is kept as {aside}", file=sys.stderr)
     return 0 if result.status == "ok" and not allowed else 1

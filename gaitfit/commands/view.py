@@ -61,7 +61,8 @@ def _spec(args):
     if args.pulses:
         from gaitfit.io.pulselog import load_pulse_log
 
-        log = load_pulse_log(args.pulses)
+        from gaitfit.checks import check_pulse_log
+        log = check_pulse_log(load_pulse_log(args.pulses), args.pulses)
         if log.t_s.size < 2:
             raise InputError(f"{args.pulses}: needs at least 2 pulses to replay, found {log.t_s.size}")
         return StreamSpec(runners, labels, fps=fps, log=log, realtime=args.realtime)
@@ -97,7 +98,8 @@ def run(args) -> int:
     try:
         asyncio.run(server.serve())
     except KeyboardInterrupt:
-        print("gaitfit view: stopped", flush=True)
+        print("gaitfit view: stopped (Ctrl-C)", flush=True)
+        return 130              # gaitfit.cli.EXIT_INTERRUPTED: a script can tell it was stopped
     except OSError as exc:
         from gaitfit.errors import InputError
         raise InputError(f"cannot listen on {host}:{server.port}: {exc.strerror or exc}") from exc

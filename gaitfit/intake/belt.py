@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from gaitfit.checks import check_belt_speed as check_speed_range
+from gaitfit.checks import marker_problems
 from gaitfit.errors import InputError
 from gaitfit.events import belt_speed_from_markers, check_belt_speed
 from gaitfit.io.pulselog import load_pulse_log
@@ -86,6 +87,10 @@ def resolve_belt_speed(given: GivenBelt, tracks, markerset, *, what: str | None 
     text where nothing gives a speed."""
     if given.speed_mps is None and not feet_may_give_it:
         raise InputError(missing)
+    if tracks is not None and tracks.axes != FILE_AXES:
+        rate = marker_problems(tracks, what or given.source)   # a wrong time unit first: it reads as a wrong belt speed
+        if rate:
+            raise InputError(rate[0])
     est = _from_feet(tracks, markerset)
     if given.speed_mps is None:
         if est is None:
@@ -95,6 +100,11 @@ def resolve_belt_speed(given: GivenBelt, tracks, markerset, *, what: str | None 
                          given.notes + (note,))
     if est is None:
         return BeltSpeed(given.speed_mps, given.source, given.speed_mps, pulses=given.pulses, notes=given.notes)
-    warning = check_belt_speed(given.speed_mps, est, what=what or given.source, trust=trust)
+    try:
+        warning = check_belt_speed(given.speed_mps, est, what=what or given.source, trust=trust)
+    except InputError as exc:                  # say what was assumed: units and axes give the same symptom
+        raise InputError(f"{exc} (assumed: marker times in s at {float(tracks.rate_hz):g} Hz, positions in metres "
+                         f"after the file's units, axes {tracks.axes}; markers in cm or swapped axes also show "
+                         f"as a wrong belt speed)") from None
     return BeltSpeed(given.speed_mps, given.source, given.speed_mps, est.speed_mps, est.sd_mps, given.pulses,
                      given.notes, warning)

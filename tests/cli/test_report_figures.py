@@ -120,3 +120,17 @@ def test_sides_figure_shows_each_leg_at_each_trials_speed(profile):
     plt.close(fig)
     text = report.summary_text(profile)
     assert "knee at strike" in text and "foot strike:" in text and "mean cycle" in text
+
+
+def test_a_point_never_seen_is_left_out_of_the_rmse_figure_and_summary():
+    """The demo's video profile has landmarks the camera never saw (RMSE None): report tracebacked on them."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gaitfit.plots.report import rmse_figure, seen_rmse
+    rmse = seen_rmse({"marker_rmse_m": {"R.knee": 0.01, "R.hip": None, "L.toe": 0.03}})
+    assert rmse == {"R.knee": 0.01, "L.toe": 0.03}
+    fig = rmse_figure(plt, rmse)
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["L.toe", "R.knee"]
+    plt.close(fig)
