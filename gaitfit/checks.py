@@ -9,9 +9,12 @@ event gates cost nothing in `gaitfit events`.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 
 import numpy as np
+
+from gaitfit.errors import InputError
 
 
 def _num(x) -> str:
@@ -126,7 +129,6 @@ def pulse_log_problems(log, where: str) -> list[str]:
     """Why a pulse log's numbers are not a treadmill runner's ([] when they are): the belt speed its
     Δs and times imply while the belt moves (median over windows of PULSES_PER_WINDOW pulses; the
     belt's standing parts have no pulses), and the session's length. Each says what it assumed."""
-    import numpy as np
     t, seq = np.asarray(log.t_s, float), np.asarray(log.seq, float)
     out = []
     if t.size > 1:
@@ -157,7 +159,6 @@ def check_pulse_log(log, where: str):
     """The log unchanged, or InputError with every pulse_log_problems line."""
     problems = pulse_log_problems(log, where)
     if problems:
-        from gaitfit.errors import InputError
         raise InputError("not a plausible treadmill log:\n" + "\n".join(f"  * {p}" for p in problems))
     return log
 
@@ -313,7 +314,6 @@ def event_file_problems(events: dict, belt_speed_mps: float) -> list[str]:
 def number_in(lo=None, hi=None, *, lo_open: bool = False, hi_open: bool = False, unit: str = "", kind=float):
     """An argparse `type=` for a number in a range: a bad value is refused by argparse, which names
     the option, with the range in the message (exit 2 before any work)."""
-    import argparse
 
     def parse(text: str):
         try:

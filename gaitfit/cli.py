@@ -28,6 +28,8 @@ import traceback
 
 import gaitfit
 import gaitfit.commands
+from gaitfit.interrupt import watch_interrupts
+from gaitfit.path_guard import clear_inputs
 
 EXIT_OK, EXIT_UNTRUSTED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_CODES = (EXIT_OK, EXIT_UNTRUSTED, EXIT_BAD_INPUT, EXIT_INTERRUPTED)
@@ -104,10 +106,8 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return EXIT_BAD_INPUT
-    from gaitfit.path_guard import clear_inputs
     clear_inputs()                        # inputs are per command (tests run several in one process)
     if argv is None:                      # the program itself: Ctrl-C ends it even inside a long C call
-        from gaitfit.interrupt import watch_interrupts
         watch_interrupts(args.command)
     try:
         code = _run_command(args)

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import logging
 import os
+import socket
 from pathlib import Path
 
 from gaitfit.batch._hash import input_hash
 from gaitfit.batch._progress import Progress
 from gaitfit.batch._results import USABLE_STATUSES, write_tables
 from gaitfit.batch._worker import finished_row, fit_runner, xla_environment
+from gaitfit.errors import InputError
 
 POLL_S = 0.5
 
@@ -46,9 +48,6 @@ CONNECT_TIMEOUT_S = 5.0      # a scheduler that does not answer this fast is rep
 def check_scheduler(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
     """InputError naming --scheduler ADDRESS when nothing accepts a connection there (tcp://HOST:PORT
     or HOST:PORT; other protocols are left to Dask)."""
-    import socket
-
-    from gaitfit.errors import InputError
     proto, sep, rest = address.rpartition("://")
     if sep and proto not in ("tcp", "tls"):
         return
@@ -70,7 +69,6 @@ def _client(scheduler, n_workers, threads):
         try:
             return Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S * 2:g}s"), None
         except (OSError, TimeoutError) as exc:
-            from gaitfit.errors import InputError
             raise InputError(f"--scheduler {scheduler}: cannot connect a Dask client ({exc})") from None
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                            env=xla_environment(threads), silence_logs=logging.ERROR)

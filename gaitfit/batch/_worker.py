@@ -13,12 +13,13 @@ import time
 import traceback
 from pathlib import Path
 
+from gaitfit.atomic import write_atomic
 from gaitfit.batch._hash import input_hash
 from gaitfit.batch._results import FINISHED_STATUSES, error_row, result_row
-from gaitfit.atomic import write_atomic
 from gaitfit.compile_cache import enable_compile_cache
 from gaitfit.intake.markers import load_markers
 from gaitfit.intake.trials import load_trial
+from gaitfit.path_guard import safe_name
 from gaitfit.provenance import provenance_inputs
 from gaitfit.timing import CompileTimer
 
@@ -44,7 +45,6 @@ def configure_process(threads: int, cache: str | None) -> None:
 
 
 def runner_dir(out_dir, name: str) -> Path:
-    from gaitfit.path_guard import safe_name
     return Path(out_dir) / "runners" / safe_name(name, "runner name")     # never outside OUT/runners
 
 
@@ -61,8 +61,7 @@ def finished_row(out_dir, name: str, digest: str) -> dict | None:
 
 def _fit(row, out: Path, name: str):
     from gaitfit.batch._options import runner_settings
-    from gaitfit.fit import fit_choosing_forms
-    from gaitfit.fit import result_to_profile
+    from gaitfit.fit import fit_choosing_forms, result_to_profile
     from gaitfit.io.profile_file import save_profile
     t0 = time.perf_counter()
     settings, auto = runner_settings(row)

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from gaitfit.errors import InputError, where
+from gaitfit.path_guard import safe_name
 
 FORMAT = "gaitfit-manifest"
 FORMAT_VERSION = 1
@@ -60,7 +61,6 @@ def _resolve_spec(spec: str, base: Path) -> str:
 
 
 def _row(d: dict, base: Path, loc: str, defaults: dict) -> ManifestRow:
-    from gaitfit.path_guard import safe_name
     name = safe_name(d.get("name"), f"{loc}: runner name")     # it becomes OUT/runners/NAME: never a path
     trials = d.get("trials")
     if not isinstance(trials, (list, tuple)) or not trials or not all(isinstance(t, str) and t for t in trials):

@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitfit.checks import outside, plausible
 from gaitfit.errors import InputError
+from gaitfit.model.angles import PROFILE_JOINTS
 
 FIT_FORMAT_VERSION = 1   # the profile's "fit" block (gaitfit.fit writes it, this reader checks it)
 
@@ -80,7 +82,6 @@ UNITS_CAUSE = "are the markers in the units and axes the marker set says (mm rea
 
 def _body_problems(profile) -> list[str]:
     """Segments against the profile's own stature, and right against left (gaitfit.checks.PLAUSIBLE)."""
-    from gaitfit.checks import outside, plausible
     from gaitfit.model.skeleton import PAPER_LENGTHS, SEG, SEGMENTS, STANDING_HEIGHT_UNITS
     lengths = np.asarray(profile.skeleton.lengths_m, float)
     height = float(profile.skeleton.height_m)
@@ -101,7 +102,6 @@ def _body_problems(profile) -> list[str]:
 
 
 def _timing_problems(profile, speeds) -> list[str]:
-    from gaitfit.checks import outside
     from gaitfit.model.laws import gait_timing
     t = gait_timing(profile.laws, speeds, profile.body, validate=False)
     cyc, sup = np.asarray(t.cycle_time_s, float), np.asarray(t.support_time_s, float)
@@ -113,8 +113,6 @@ def _timing_problems(profile, speeds) -> list[str]:
 
 
 def _pose_problems(profile) -> list[str]:
-    from gaitfit.model.angles import PROFILE_JOINTS
-    from gaitfit.checks import outside
     from gaitfit.model.motion import fourier_series
     deg = np.rad2deg(np.asarray(fourier_series(np.linspace(0, 1, 101), profile.profile.angle_coef_rad), float))
     out = []

@@ -20,7 +20,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBE = Path(__file__).resolve().parent / "prefetch_probe.py"
-RUNS = 50
+# 50 runs (the count) take ~10 min on 2 cores: CI runs 10 (the old code aborted 10 of 10);
+# GAITFIT_EXIT_CODE_RUNS=50 gives the measurement.
+RUNS = int(os.environ.get("GAITFIT_EXIT_CODE_RUNS", "10"))
 N_ENTRIES = 12
 
 
