@@ -60,7 +60,9 @@ def test_record_camera_and_pulses_then_ctrl_c_keeps_everything(tmp_path):
     assert (times[-1] - times[0]) / (times.size - 1) > 0.8 * 0.02
     log = load_pulse_log(out / "pulses.csv")
     assert log.notes == () and log.meta["end"]["reason"] == "interrupted (Ctrl-C)"
-    assert np.all(np.diff(log.seq) >= 1) and log.seq.size > 100
+    # pulses counted, not rows: a loaded reader batches several pulses into one report (rows vary with
+    # load; the count follows the replayed script's clock, >= 0.8 s of 300 pulses/s before the Ctrl-C)
+    assert np.all(np.diff(log.seq) >= 1) and int(log.seq[-1] - log.seq[0]) > 100
     # one clock (seconds from the recording's t0): both were still arriving when Ctrl-C came
     assert 0 <= float(log.t_s[0]) and 0 <= float(times[0])
     assert abs(float(log.t_s[-1]) - float(times[-1])) < 1.5
