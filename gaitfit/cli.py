@@ -19,6 +19,7 @@ with another code (a thread inside XLA at teardown aborts with 134).
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
 import os
 import pkgutil
@@ -120,4 +121,16 @@ def main(argv: list[str] | None = None) -> int:
     _flush_streams()
     if argv is None:                      # the program itself (not a caller's main([...])): a Ctrl-C during the
         signal.signal(signal.SIGINT, signal.SIG_IGN)    # interpreter's teardown must not turn `code` into -2
+        if code == EXIT_INTERRUPTED:
+            _exit_without_teardown(code)
     return code
+
+
+def _exit_without_teardown(code: int) -> None:
+    """End the program after a Ctrl-C without the interpreter's module teardown: a JAX compile or
+    dispatch thread interrupted mid-work can crash while Python frees the modules under it (`simulate`
+    and `fit` ended with SIGSEGV, -11, after printing "interrupted"). Exit handlers still run and the
+    streams are flushed; outputs are written atomically, so nothing partial is left."""
+    atexit._run_exitfuncs()
+    _flush_streams()
+    os._exit(code)
