@@ -15,43 +15,7 @@ import warnings
 from pathlib import Path
 
 
-SPEEDS = ("252", "352", "452")
-KEYS = ("cycle_time_s", "support_time_s", "flight_time_s", "stride_length_m")
-
-
-def load(data: Path):
-    from gaitfit.intake.trials import load_trial
-    from gaitfit.intake.markers import load_markers
-    static = load_markers(data / "RBDS0041static.txt")
-    out = {}
-    for s in SPEEDS:
-        spec = str(data / f"RBDS0041runT{s}.txt")
-        if (data / f"RBDS0041runT{s}forces.txt").exists():
-            spec += f",forces={data / f'RBDS0041runT{s}forces.txt'}"
-        out[s] = load_trial(spec, static=static)
-    return out
-
-
-def settings():
-    from gaitfit.intake.trials import load_fit_config
-    from gaitfit.fit import settings_from_dict
-    return settings_from_dict(load_fit_config(Path(__file__).resolve().parents[1] / "configs" / "fit.toml"))
-
-
-def table(res, methods):
-    from gaitfit.model.laws import GaitLaws, gait_timing
-    rows = []
-    for t, method in zip(res.trials, methods):
-        v, m = t["measured"]["speed_mps"], t["measured"]
-        p = res.predict(v)
-        paper = gait_timing(GaitLaws(normalization=res.laws.normalization), v, res.body, validate=False)
-        row = {"trial": t["name"], "speed_mps": v, "events": method, "marker_rmse_m": t["marker_rmse_all_m"],
-               "marker_rmse_per_point_m": t["marker_rmse_m"]}
-        for k in KEYS:
-            row[k] = {"measured": m[k], "fit": p[k], "fit_ci95": p[f"{k}_ci95"], "fit_error": p[k] - m[k],
-                      "paper": float(getattr(paper, k)), "paper_error": float(getattr(paper, k)) - m[k]}
-        rows.append(row)
-    return rows
+from gaitfit.evaluation.rbds import KEYS, SPEEDS, holdout, load, settings, table
 
 
 def print_table(rows):
@@ -64,19 +28,6 @@ def print_table(rows):
             lab = "ms" if unit == 1000 else "%"
             cells.append(f"meas {c['measured']:.3f} fit {c['fit_error'] * unit:+6.1f}{lab} paper {c['paper_error'] * unit:+7.1f}{lab}")
         print(f"{r['trial']:18s} {r['speed_mps']:4.1f} {r['events']:7s} | " + " | ".join(cells) + f" | {1000 * r['marker_rmse_m']:.1f} mm")
-
-
-def holdout(loaded, fit_on, predict, s):
-    from gaitfit.fit import fit
-    res = fit([loaded[k][0] for k in fit_on], s)
-    from gaitfit.fit import trial_data
-    from gaitfit.fit.internal import measured as _measured
-    d = trial_data(loaded[predict][0], fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s)
-    m = _measured(d)
-    p = res.predict(m["speed_mps"])
-    return {"fit_on": fit_on, "predict": predict, "status": res.status, "speed_mps": m["speed_mps"],
-            **{k: {"measured": m[k], "predicted": p[k], "ci95": p[f"{k}_ci95"],
-                   "error_pct": 100 * (p[k] - m[k]) / m[k]} for k in KEYS}}
 
 
 def main():
