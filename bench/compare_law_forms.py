@@ -12,56 +12,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import time
 import warnings
 from pathlib import Path
 
-SPEEDS = ("252", "352", "452")
-HOLDOUTS = ((("252", "452"), "352"), (("352", "452"), "252"), (("252", "352"), "452"))
-KEYS = ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s")
-
-
-def load(data: Path, seconds: float | None):
-    """eval_rbds's trials (one loader for the shared runner), optionally cut to the first S seconds."""
-    import sys
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from eval_rbds import load as load_rbds
-    out = {}
-    for s, (trial, _) in load_rbds(data).items():
-        if seconds:
-            t0 = float(trial.tracks.times_s[0])
-            trial = dataclasses.replace(trial, tracks=trial.tracks.slice_time(t0, t0 + seconds))
-        out[s] = trial
-    return out
-
-
-def measured(trial, s):
-    from gaitfit.fit import trial_data
-    from gaitfit.fit.internal import measured as _measured
-    return _measured(trial_data(trial, fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s))
-
-
-def holdout(trials, fit_on, predict, s) -> dict:
-    from gaitfit.fit import fit
-    res = fit([trials[k] for k in fit_on], s)
-    m = measured(trials[predict], s)
-    p = res.predict(m["speed_mps"])
-    return {"fit_on": list(fit_on), "predict": predict, "status": str(res.status),
-            **{k: {"measured": m[k], "predicted": p[k], "error_pct": 100 * (p[k] - m[k]) / m[k]} for k in KEYS}}
-
-
-def compare_form(trials, name, s, holdouts=HOLDOUTS) -> dict:
-    from gaitfit.fit import fit, information_criteria
-    s = dataclasses.replace(s, law_form=name)
-    t0 = time.perf_counter()
-    res = fit([trials[k] for k in SPEEDS], s)
-    joint = {"status": str(res.status), **information_criteria(res), "seconds": time.perf_counter() - t0,
-             "laws": {k: float(v) for k, v in res.laws.coefficients().items()},
-             "marker_rmse_m": float(sum(t["marker_rmse_all_m"] ** 2 * t["n_frames"] for t in res.trials)
-                                    / sum(t["n_frames"] for t in res.trials)) ** 0.5,
-             "stride_error_pct": {t["name"]: 100 * (t["predicted"]["stride_length_m"] / t["measured"]["stride_length_m"] - 1)
-                                  for t in res.trials}}
-    return {"joint": joint, "holdout": [holdout(trials, f, p, s) for f, p in holdouts]}
+from gaitfit.evaluation.law_forms import HOLDOUTS, compare_form, holdout, load
 
 
 def print_rows(out):

@@ -64,3 +64,15 @@ def holdout(loaded, fit_on, predict, s) -> dict:
     return {"fit_on": fit_on, "predict": predict, "status": res.status, "speed_mps": m["speed_mps"],
             **{k: {"measured": m[k], "predicted": p[k], "ci95": p[f"{k}_ci95"],
                    "error_pct": 100 * (p[k] - m[k]) / m[k]} for k in KEYS}}
+
+
+def load_cut(data: Path, seconds: float | None) -> dict:
+    """`load`'s trials without their event methods, optionally cut to the first S seconds."""
+    import dataclasses
+    out = {}
+    for s, (trial, _) in load(data).items():
+        if seconds:
+            t0 = float(trial.tracks.times_s[0])
+            trial = dataclasses.replace(trial, tracks=trial.tracks.slice_time(t0, t0 + seconds))
+        out[s] = trial
+    return out
