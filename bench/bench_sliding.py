@@ -27,42 +27,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-SPEEDS_MPS = (2.5, 3.5, 4.5)
+from gaitfit.evaluation.sliding import DURATION_S, MEASURES, SPEEDS_MPS, cycle_error, rbds_settings
+from gaitfit.evaluation.sliding import fit_rbds as _fit
+from gaitfit.evaluation.sliding import lab_sliding as _lab_sliding
+from gaitfit.evaluation.sliding import sliding
+
 RBDS = Path(__file__).resolve().parents[2] / "shared" / "data" / "rbds"
-DELTA_S_M = 0.01
-DURATION_S = 8.0
-
-
-def constant_log(speed_mps: float):
-    from gaitfit.model.pulses import PulseLog
-    n = int(DURATION_S * speed_mps / DELTA_S_M)
-    return PulseLog(np.arange(n), np.arange(n) * DELTA_S_M / speed_mps, DELTA_S_M, source=f"constant {speed_mps} m/s")
-
-
-def sliding(profile, mode: str, speeds=SPEEDS_MPS) -> dict:
-    """Per speed and measure: stances, mean and max slide (m), first second excluded."""
-    from gaitfit.runtime.render import replay_frames
-    out = {}
-    for v in speeds:
-        stream, metrics = replay_frames([profile], constant_log(v), mode=mode, fps=120.0, pin_feet=False)
-        for _ in stream:
-            pass
-        stances = [s for s in metrics[0].slide.stances if s["t_start_s"] > 1.0]
-        out[v] = {m: _stats([s[key] for s in stances]) for m, key in MEASURES.items()}
-    return out
-
-
-MEASURES = {"contact": "slide_contact_m", "midpoint": "slide_raw_m"}
-
-
-def _stats(x) -> dict:
-    return {"stances": len(x), "mean_m": float(np.mean(x)), "max_m": float(np.max(x))}
 
 
 def _print_measures(indent, per_speed):
@@ -72,25 +45,7 @@ def _print_measures(indent, per_speed):
 
 
 def lab_sliding(seconds) -> dict:
-    """Both measures on the shared runner's own heel and toe markers, per measured contact."""
-    from compare_law_forms import load
-    from gaitfit.fit import trial_data
-    from gaitfit.fit.internal import contacts
-    from gaitfit.model.contact import contact_point_slide_m
-    out = {}
-    for trial in load(RBDS, seconds or None).values():
-        d = trial_data(trial, fit_rate_hz=trial.tracks.rate_hz, pulse_speed_window_s=0.2)
-        t, s, obs = np.asarray(d.t_s), np.asarray(d.s_m), np.where(np.asarray(d.valid)[..., None] > 0, np.asarray(d.obs_m), np.nan)
-        c, mid = [], []
-        for side, on, off in contacts(trial.events):
-            k = np.flatnonzero((t >= on) & (t <= off))
-            if k.size < 2:
-                continue
-            heel, toe = (obs[k, d.points.index(f"{side}.{p}")] for p in ("heel", "toe"))
-            c.append(contact_point_slide_m(heel, toe, s[k]))
-            mid.append(float(np.nanmax(x := 0.5 * (heel[:, 0] + toe[:, 0]) + s[k]) - np.nanmin(x)))
-        out[float(trial.belt_speed_mps)] = {"contact": _stats(c), "midpoint": _stats(mid)}
-    return out
+    return _lab_sliding(RBDS, seconds)
 
 
 def print_sliding(label, profile, speeds=SPEEDS_MPS):
@@ -104,32 +59,17 @@ def print_sliding(label, profile, speeds=SPEEDS_MPS):
 
 def fit_rbds(seconds, fit_rate_hz, stance_sd_mps, n_harmonics=None, fit_on=None, gearing=None):
     """The shared runner's joint three-speed fit as a profile (and the fit's step counts)."""
-    import dataclasses
     import warnings
-    from compare_law_forms import SPEEDS, load
-    from eval_rbds import settings
-    from gaitfit.fit import fit
     from gaitfit.fit import result_to_profile
     warnings.filterwarnings("ignore", category=RuntimeWarning)
-    s = settings()                   # configs/fit.toml; an argument given replaces its key
-    s = dataclasses.replace(s, fit_rate_hz=s.fit_rate_hz if fit_rate_hz is None else fit_rate_hz,
-                            stance_sd_mps=s.stance_sd_mps if stance_sd_mps is None else stance_sd_mps,
-                            n_harmonics=n_harmonics or s.n_harmonics, speed_slope_gearing=gearing or s.speed_slope_gearing)
-    trials = load(RBDS, seconds or None)
-    res = fit([trials[k] for k in (fit_on or SPEEDS)], s)
+    s = rbds_settings(fit_rate_hz, stance_sd_mps, n_harmonics, gearing)   # configs/fit.toml; an argument replaces its key
+    res = _fit(RBDS, seconds, s, fit_on)
     print(f"fit ({s.n_harmonics} harmonics, stance_sd_mps {s.stance_sd_mps:g}, {s.fit_rate_hz:g} Hz): {res.status}, "
           f"{[q.summary()['steps'] for q in res.passes]} LM steps per pass, "
           f"marker RMSE per trial {[round(1000 * t['marker_rmse_all_m'], 2) for t in res.trials]} mm")
     print("eq 1-2 cycle time error (fit - measured mean) per trial: " + ", ".join(
         f"{t['measured']['speed_mps']:.2f} m/s {100 * cycle_error(res, t):+.2f} %" for t in res.trials))
     return result_to_profile(res, name="shared runner")
-
-
-def cycle_error(res, trial) -> float:
-    """Eq 1-2's cycle time at the trial's speed minus its measured mean, as a fraction of the
-    measured (the accuracy table's cycle column, bench/eval_rbds.py)."""
-    m = trial["measured"]
-    return (res.predict(m["speed_mps"])["cycle_time_s"] - m["cycle_time_s"]) / m["cycle_time_s"]
 
 
 def main():
