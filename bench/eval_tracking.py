@@ -13,50 +13,17 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import time
 from pathlib import Path
 
-import numpy as np
-
-from gaitfit.io.rbds import load_rbds_markers
+from gaitfit.evaluation.tracking import TRIALS
+from gaitfit.evaluation.tracking import one as _one
 from gaitfit.io.video_tracks import load_video_markerset
-from gaitfit.vision.evaluate import compare_tracks, labels_from_truth
-from gaitfit.vision.pipeline import track_video
-from gaitfit.vision.render import RenderSettings, render_truth
-from gaitfit.vision.scene import FramePainter
-from gaitfit.vision.video import VideoWriter
 
 ROOT = Path(__file__).resolve().parents[1]
-TRIALS = ("RBDS0041runT252", "RBDS0041runT352", "RBDS0041runT452")
 
 
 def one(trial: str, fps: float, seconds: float, max_gap: int, ms: dict, out: Path, reuse: bool, auto: bool) -> dict:
-    tracks = load_rbds_markers(ROOT.parent / "shared" / "data" / "rbds" / f"{trial}.txt").select(ms["names"])
-    s = RenderSettings(fps=fps, seconds=seconds, marker_diameter_m=ms["marker_diameter_m"])
-    truth, blur, caps, pos = render_truth(tracks, s)
-    video = out / f"{trial}_{int(fps)}fps_{int(seconds)}s.avi"
-    t0 = time.perf_counter()
-    if not (reuse and video.exists()):
-        painter = FramePainter(s, truth, blur, caps, pos)
-        with VideoWriter(video, fps, (s.width_px, s.height_px)) as w:
-            for k in range(len(truth.times_s)):
-                w.write(painter.frame(k))
-    t_render = time.perf_counter() - t0
-    if auto:
-        from gaitfit.vision.autolabel import labels_from_template
-        labels = labels_from_template(video, ms)
-    else:
-        labels = labels_from_truth(truth.pixels, ms["names"])
-    r = track_video(video, ms["names"], ms["groups"], labels, max_gap_frames=max_gap)
-    st = compare_tracks(r.pixels, r.filled, truth.pixels, truth.hidden)
-    unmasked = truth.camera.project(pos)            # where hidden markers really were
-    fe = np.linalg.norm(r.pixels - unmasked, axis=2)[r.filled]
-    fe = fe[np.isfinite(fe)]                         # (markers missing in the lab data have no truth)
-    st["filled_rms_px"] = float(np.sqrt(np.mean(fe ** 2))) if fe.size else float("nan")
-    st["filled_max_px"] = float(fe.max()) if fe.size else float("nan")
-    st.update(trial=trial, fps=fps, track_fps=len(truth.times_s) / r.elapsed_s, render_fps=len(truth.times_s) / max(t_render, 1e-9),
-              flagged_frames=len(r.flagged_frames), repaired=r.repaired)
-    return st
+    return _one(ROOT.parent / "shared" / "data" / "rbds" / f"{trial}.txt", fps, seconds, max_gap, ms, out, reuse, auto)
 
 
 def main() -> None:
