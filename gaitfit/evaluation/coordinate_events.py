@@ -1,4 +1,4 @@
-"""Coordinate-based gait-event methods from the literature, for comparison (bench only).
+"""Coordinate-based gait-event methods from the literature, for comparison (evaluation only).
 
 - Zeni et al. 2008 (Gait Posture 27:710): strike at the maximum of heel x minus sacrum x,
   toe-off at the minimum of forefoot x minus sacrum x (x forward).

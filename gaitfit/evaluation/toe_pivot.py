@@ -1,4 +1,4 @@
-"""Toe-off from a pinned toe (bench only, a tried method): the toe tip is a belt point while
+"""Toe-off from a pinned toe (evaluation only, a tried method): the toe tip is a belt point while
 the foot rolls over it, so the ball B (the sole point under the forefoot marker, d below it:
 d = the marker's height above the floor in the static trial) moves relative to the belt at
 right angles to (B - tip). With the tip on the belt (B's own stance level), each frame's
