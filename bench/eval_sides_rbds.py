@@ -17,89 +17,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import eval_rbds  # noqa: E402
-
-N = 100          # phase samples per stride
-
-
-def _angle(u, v):
-    cos = np.sum(u * v, axis=-1) / (np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1))
-    return np.rad2deg(np.arccos(np.clip(cos, -1, 1)))
-
-
-def _lab_curves(trial, side: str):
-    """(phase, knee, ankle, foot axis deg [stride, N], duty per stride) of one foot's strides."""
-    tr = trial.tracks
-    t = np.asarray(tr.times_s)
-    P = lambda n: np.asarray(tr.positions_m)[:, tr.index(f"{side}.{n}")]
-    hip, knee, ankle, heel, toe = (P(n) for n in ("hip", "knee", "ankle", "heel", "toe"))
-    k = _angle(knee - hip, ankle - knee)
-    a = _angle(knee - ankle, toe - heel)
-    f = np.rad2deg(np.arctan2((toe - heel)[:, 1], (toe - heel)[:, 0]))
-    ev = trial.events[side]
-    s, o = np.asarray(ev["strike_s"]), np.asarray(ev["toe_off_s"])
-    rows, duty = [], []
-    for i in range(s.size - 1):
-        if not (t[0] <= s[i] and s[i + 1] <= t[-1]):
-            continue
-        off = o[(o > s[i]) & (o < s[i + 1])]
-        if off.size != 1:
-            continue
-        tt = s[i] + (s[i + 1] - s[i]) * np.arange(N) / N
-        rows.append([np.interp(tt, t, x) for x in (k, a, f)])
-        duty.append((off[0] - s[i]) / (s[i + 1] - s[i]))
-    return np.asarray(rows), np.asarray(duty)
-
-
-def lab_features(trial, side: str) -> dict:
-    """The features of the strides' mean curves, the lab's way (module docstring)."""
-    rows, duty = _lab_curves(trial, side)
-    knee, ankle, foot = (np.nanmean(rows[:, j], axis=0) for j in range(3))
-    d = float(np.mean(duty))
-    ph = np.arange(N) / N
-    st, load = ph < d, (ph >= 0.08) & (ph <= 0.22)
-    return {"knee_strike_deg": knee[0], "knee_stance_peak_deg": knee[st].max(),
-            "knee_loading_mean_deg": knee[load].mean(), "knee_swing_peak_deg": knee[~st].max(),
-            "ankle_stance_excursion_deg": float(np.ptp(ankle[st])),
-            "foot_strike_angle_deg": foot[0] - float(np.interp(d / 2, ph, foot)), "strides": len(rows)}
-
-
-def figure(profile, trials, path):
-    """Knee and ankle per side and speed: the replayed profile (lines) and the lab's strides' mean (dots)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from gaitfit.atomic import save_figure
-    from gaitfit.plots.report import side_curves
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
-    for i, (trial, t) in enumerate(zip(trials, profile.fit["trials"])):
-        v = t["measured"]["speed_mps"]
-        phase, curves = side_curves(profile, v)
-        for c, (side, S) in enumerate((("right", "R"), ("left", "L"))):
-            rows, _ = _lab_curves(trial, S)
-            lab = np.nanmean(rows, axis=0)
-            for r, (j, k) in enumerate((("knee", 0), ("ankle", 1))):
-                ax = axes[r, c]
-                fitted = curves[j][c]
-                ax.plot(phase, fitted, "-", color=f"C{i}", label=f"{v:.1f} m/s fitted")
-                # ankle: the lab's shank-foot angle falls as the ankle dorsiflexes (gaitfit's rises); its
-                # excursion only (the heel-toe axis is not the model's ankle-toe link)
-                y = lab[k] if j == "knee" else np.mean(fitted[:-1]) + np.mean(lab[k]) - lab[k]
-                ax.plot(np.arange(N) / N, y, ".", ms=3, color=f"C{i}", label=f"{v:.1f} m/s lab")
-                ax.set_title(f"{side} {j}" + (" (lab curve shifted to the fit's mean)" if j == "ankle" else ""))
-                ax.set_ylabel(f"{j} [deg]")
-    for ax in axes[1]:
-        ax.set_xlabel("phase of that leg (0 = its strike)")
-    axes[0, 0].legend(fontsize=7)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=100)
+from gaitfit.evaluation.rbds import SPEEDS, load, settings
+from gaitfit.evaluation.sides import feature_rows, figure
 
 
 def main():
@@ -114,23 +36,17 @@ def main():
     from gaitfit.fit import fit_choosing_forms
     from gaitfit.fit import side_report
     from gaitfit.model.pose_features import SIDE_FEATURES
-    loaded = eval_rbds.load(Path(a.data))
-    trials = [loaded[k][0] for k in eval_rbds.SPEEDS]
+    loaded = load(Path(a.data))
+    trials = [loaded[k][0] for k in SPEEDS]
     t0 = time.perf_counter()
-    s = dataclasses.replace(eval_rbds.settings(), sides=a.sides)
+    s = dataclasses.replace(settings(), sides=a.sides)
     if a.stance_sd is not None:
         s = dataclasses.replace(s, stance_sd_mps=a.stance_sd)
     res = fit_choosing_forms(trials, s)[0]
     print(f"fit {time.perf_counter() - t0:.0f} s (loaded machine), status {res.status}, model "
           f"{'symmetric' if res.symmetric else 'asymmetric'}; choice {json.dumps(res.side_choice, default=str)[:400]}")
-    out = []
-    for trial, rep, summ in zip(trials, side_report(res), res.trials):
-        for side, S in (("right", "R"), ("left", "L")):
-            lab = lab_features(trial, S)
-            row = {"trial": rep["name"], "speed_mps": rep["speed_mps"], "side": side, "strides": lab["strides"],
-                   **{k: {"fit": rep[side][k]["value"], "fit_ci95": rep[side][k]["ci95"], "lab": float(lab[k]),
-                          "error": rep[side][k]["value"] - float(lab[k])} for k in SIDE_FEATURES}}
-            out.append(row)
+    out = feature_rows(trials, res)
+    for rep, summ in zip(side_report(res), res.trials):
         sp = summ["marker_rmse_split_m"]
         print(f"{rep['name']}: marker RMSE {1000 * sp['total_m']:.1f} mm = mean cycle {1000 * sp['mean_cycle_m']:.1f}"
               f" + stride to stride {1000 * sp['stride_to_stride_m']:.1f} mm (in squares)")
