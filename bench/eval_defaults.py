@@ -15,27 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 
-import jax.numpy as jnp
-import numpy as np
-
-
-def cohort(n, seed):
-    from gaitfit.sim.cohort import draw_cohort, simulate_trial_events
-    from gaitfit.population import RunnerData, trial_durations
-    crs = draw_cohort(n, seed)
-    durs = [[trial_durations(e, v) for v, e in simulate_trial_events(c)] for c in crs]
-    runners = [RunnerData.from_durations(c.name, c.height_m, float(c.runner.skeleton.leg_length_m), c.sex, ds)
-               for c, ds in zip(crs, durs)]
-    return crs, durs, runners
-
-
-def own_one_trial_fits(crs, durs, runners):
-    from gaitfit.model.laws import GaitLaws
-    from gaitfit.population import fit_laws_batch, paper_theta, prior_weights, stack_law_data
-    data = stack_law_data([d[:1] for d in durs], [r.leg_length_m for r in runners], [r.height_m for r in runners])
-    pm = jnp.asarray(paper_theta())
-    th, _, _ = fit_laws_batch(jnp.tile(pm, (len(runners), 1)), data, pm, jnp.asarray(prior_weights(GaitLaws().prior_sds())))
-    return {r.name: np.asarray(t) for r, t in zip(runners, th)}
+from gaitfit.evaluation.defaults import cohort, own_one_trial_fits
 
 
 def pct(s):
