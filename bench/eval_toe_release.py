@@ -17,96 +17,34 @@ its static angle), from which the simulator's toe-roll angles were set.
 """
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-import numpy as np
+
+from gaitfit.evaluation.toe_release import LAGS_MS, force_trial, lag_rows, rear_foot_angle_deg, simulated
+from gaitfit.sim.footsim import HEEL_MARKER, PUSH_OFFS, TOE_EXTENSION
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT)]
-
-from gaitfit.events import force_events  # noqa: E402
-from gaitfit.events.internal import smooth_velocity as _smooth_velocity  # noqa: E402
-from gaitfit.sim.footsim import HEEL_MARKER, PUSH_OFFS, TOE_EXTENSION, simulate_feet  # noqa: E402
-from gaitfit.events.internal import foot_points as _foot_points  # noqa: E402
-from gaitfit.model.markerset import markerset_from_dict  # noqa: E402
-
 RBDS = ROOT.parent / "shared" / "data" / "rbds"
-LAGS_MS = np.arange(-40, 31, 5)
-
-
-def signals(heel, fore, *, v, rate_hz, sole_m, toe_ext):
-    """Per frame: virtual tip vy, centre-of-rotation height and lead over the tip, ball positions (belt frame)."""
-    u_h, u_f = _smooth_velocity(heel, rate_hz), _smooth_velocity(fore, rate_hz)
-    u_h[:, 0] += v
-    u_f[:, 0] += v
-    r, du = fore - heel, u_f - u_h
-    w = (r[:, 0] * du[:, 1] - r[:, 1] * du[:, 0]) / np.sum(r**2, axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        centre = heel + np.column_stack([-u_h[:, 1] / w, u_h[:, 0] / w])
-    tip = fore + toe_ext * r
-    belt_y = np.nanpercentile(fore[:, 1], 2) - sole_m
-    e = r / np.linalg.norm(r, axis=1)[:, None]
-    ball = fore + sole_m * np.column_stack([e[:, 1], -e[:, 0]])
-    t = np.arange(heel.shape[0]) / rate_hz
-    ball_belt = np.column_stack([ball[:, 0] + v * t, ball[:, 1] - belt_y])
-    return {"tip_vy": _smooth_velocity(tip, rate_hz)[:, 1], "centre_h": centre[:, 1] - belt_y,
-            "centre_ahead": centre[:, 0] - tip[:, 0]}, ball_belt
-
-
-def pinned_radius(ball_belt, times_s, strike_s, toe_off_s, toe_m):
-    """Ball's distance from its pinned tip point minus the toe length [time], for one contact."""
-    mid = (times_s > strike_s + 0.3 * (toe_off_s - strike_s)) & (times_s < strike_s + 0.5 * (toe_off_s - strike_s))
-    x_tip = np.nanmedian(ball_belt[mid, 0]) + toe_m
-    return np.hypot(ball_belt[:, 0] - x_tip, ball_belt[:, 1]) - toe_m
-
-
-def at_lags(series, times_s, events_s):
-    return np.nanmedian([np.interp(e + LAGS_MS / 1e3, times_s, series) for e in events_s], axis=0)
 
 
 def report(name, tracks, ms, contacts, *, v, sole_m, toe_ext) -> None:
-    """contacts: side -> (strikes, toe-offs) (the truth)."""
-    t = tracks.times_s
-    for side, (on, off) in contacts.items():
-        heel, fore = (p[:, :2] for p in _foot_points(tracks, ms, side))
-        sig, ball = signals(heel, fore, v=v, rate_hz=tracks.rate_hz, sole_m=sole_m, toe_ext=toe_ext)
-        toe_m = toe_ext * float(np.nanmedian(np.linalg.norm(fore - heel, axis=1)))
-        radial = np.nanmedian([np.interp(b + LAGS_MS / 1e3, t, pinned_radius(ball, t, a, b, toe_m))
-                               for a, b in zip(on, off)], axis=0)
-        rows = {"tip vy m/s": at_lags(sig["tip_vy"], t, off), "centre height mm": 1e3 * at_lags(sig["centre_h"], t, off),
-                "centre ahead of tip mm": 1e3 * at_lags(sig["centre_ahead"], t, off), "ball r - L mm": 1e3 * radial}
+    for side, rows in lag_rows(tracks, ms, contacts, v=v, sole_m=sole_m, toe_ext=toe_ext).items():
         for key, vals in rows.items():
             print(f"{name:<22} {side} {key:<22} " + " ".join(f"{x:+6.2f}" if "m/s" in key else f"{x:+6.1f}" for x in vals))
-
-
-def rear_foot_angle_deg(tracks, static, ms, ref) -> dict:
-    out = {}
-    for side in ("R", "L"):
-        (h, f), (hs, fs) = _foot_points(tracks, ms, side), _foot_points(static, ms, side)
-        ang = np.degrees(np.arctan2(h[:, 1] - f[:, 1], f[:, 0] - h[:, 0]))
-        flat = float(np.nanmedian(np.degrees(np.arctan2(hs[:, 1] - fs[:, 1], fs[:, 0] - hs[:, 0]))))
-        out[side] = float(np.nanmedian(np.interp(ref.of_side(side)[1], tracks.times_s, ang))) - flat
-    return out
 
 
 def main() -> None:
     print(f"{'':<24} {'lag from toe-off, ms':<22} " + " ".join(f"{lag:+6d}" for lag in LAGS_MS))
     if (RBDS / "RBDS0041runT252.txt").exists():
-        from gaitfit.intake.markers import load_markers, load_markerset
-        from gaitfit.io.rbds import load_rbds_forces
-        tr, st, ms = load_markers(RBDS / "RBDS0041runT252.txt"), load_markers(RBDS / "RBDS0041static.txt"), load_markerset("rbds")
-        ref = force_events(tr, load_rbds_forces(RBDS / "RBDS0041runT252forces.txt"), markerset=ms, belt_speed_mps=2.5)
-        sole = float(np.nanmedian([st.marker(n)[:, 1] for s in ("R", "L") for n in ms.foot_markers(s)[1]]))
+        tr, st, ms, ref, sole = force_trial(RBDS)
         report("force trial 2.5 m/s", tr, ms, {s: ref.of_side(s) for s in ("R", "L")}, v=2.5, sole_m=sole,
                toe_ext=ms.toe_extension)
         angles = rear_foot_angle_deg(tr, st, ms, ref)
         print(f"force trial: forefoot markers {100 * sole:.1f} cm above the floor (static); rear foot at force toe-off "
               + ", ".join(f"{s} {a:.0f} deg" for s, a in angles.items()))
     for push_off in PUSH_OFFS:
-        sim = simulate_feet(speed_mps=3.0, strike="rearfoot", duration_s=4.0, seed=1, push_off=push_off)
-        report(f"sim {push_off} 3 m/s", sim.tracks, markerset_from_dict(sim.markerset_dict), {"R": sim.truth["R"]},
-               v=3.0, sole_m=float(HEEL_MARKER[1]), toe_ext=TOE_EXTENSION)
+        tracks, ms, contacts = simulated(push_off)
+        report(f"sim {push_off} 3 m/s", tracks, ms, contacts, v=3.0, sole_m=float(HEEL_MARKER[1]), toe_ext=TOE_EXTENSION)
 
 
 if __name__ == "__main__":
