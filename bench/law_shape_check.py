@@ -23,91 +23,10 @@ duration kind, as the fit's event terms), so the law forms' reach can be read of
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
-from scipy.optimize import least_squares, minimize
 
-ROOT = Path(__file__).resolve().parents[1]
-TRIALS = {"252": 2.5, "352": 3.5, "452": 4.5}
-LEG_M = 0.9      # only scales the normalised speed of the saturating form's v_sat
-
-
-def trial_means(seconds: float) -> dict:
-    """kind -> (mean s, sd s, n) per trial, from the events the fit uses (force plate at 2.5 m/s)."""
-    from gaitfit.fit import flights, strides, supports
-    from gaitfit.intake.markers import load_markers
-    from gaitfit.intake.trials import load_trial
-    d = ROOT.parent / "shared" / "data" / "rbds"
-    static = load_markers(d / "RBDS0041static.txt")
-    out = {k: [] for k in ("cycle", "support", "flight")}
-    for tr in TRIALS:
-        spec = str(d / f"RBDS0041runT{tr}.txt")
-        if (d / f"RBDS0041runT{tr}forces.txt").exists():
-            spec += f",forces={d / f'RBDS0041runT{tr}forces.txt'}"
-        t, _ = load_trial(spec, static=static)
-        for k, f in (("cycle", strides), ("support", supports), ("flight", flights)):
-            mid, dur = f(t.events)
-            x = dur[mid < t.tracks.times_s[0] + seconds]
-            out[k].append((float(np.mean(x)), float(np.std(x, ddof=1)), int(x.size)))
-    return {k: np.array(v) for k, v in out.items()}
-
-
-def cycle_law(form: str, p, v):
-    V = v / LEG_M
-    if form == "power":
-        L = np.exp(p[0]) * V ** p[1]
-    else:
-        b = np.exp(p[1])
-        L = np.exp(p[0]) * V ** b / (1 + (V / np.exp(p[2])) ** b)
-    return LEG_M * L / v
-
-
-def joint_fit(m: dict, form: str, timing: str):
-    """(cycle error %, support error ms, flight error ms) of the mean-level joint fit."""
-    v = np.array(list(TRIALS.values()))
-    T, S, F = (m[k][:, 0] for k in ("cycle", "support", "flight"))
-    w = {k: np.sqrt(m[k][:, 2]) / m[k][:, 1] for k in m}
-    n = 2 if form == "power" else 3
-
-    def parts(q):
-        Tc = cycle_law(form, q[:n], v)
-        x = {"coupled": Tc, "measured T_c": T, "1/v": 1 / v}[timing]
-        return Tc, q[n] * x + q[n + 1], q[n + 2] * x + q[n + 3]
-
-    def res(q):
-        Tc, s, f = parts(q)
-        return np.concatenate([(Tc - T) * w["cycle"], (s - S) * w["support"], (f - F) * w["flight"]])
-    best = None
-    for seed in range(20):
-        p0 = [np.log(2.0), 0.8] if form == "power" else [np.log(2.0), np.log(0.8), np.log(10.0)]
-        p0 = np.array(p0) + (np.random.default_rng(seed).normal(size=n) * 0.5 if seed else 0.0)
-        with np.errstate(all="ignore"):
-            r = least_squares(res, np.r_[p0, 1.0, -0.5, -0.5, 0.5], method="lm", max_nfev=20000)
-        if np.isfinite(r.cost) and (best is None or r.cost < best.cost):
-            best = r
-    Tc, s, f = parts(best.x)
-    return 100 * (Tc / T - 1), 1000 * (s - S), 1000 * (f - F)
-
-
-def best_any_eq1(m: dict) -> tuple[float, np.ndarray]:
-    """Smallest largest error (1 = at a target) with a free T_c per speed and eq 3-4 linear in T_c."""
-    T, S, F = (m[k][:, 0] for k in ("cycle", "support", "flight"))
-
-    def err(q):
-        Tc = q[:3]
-        return np.concatenate([(Tc / T - 1) / 0.01, (q[3] * Tc + q[4] - S) / 0.01, (q[5] * Tc + q[6] - F) / 0.01])
-    best = None
-    for seed in range(20):
-        rng = np.random.default_rng(seed)
-        q = np.r_[T * (1 + rng.normal(size=3) * 0.01), 1 + rng.normal(), -0.5, -0.5 + rng.normal(), 0.5]
-        for p in (4, 8, 16, 32, 64):
-            q = minimize(lambda z: np.sum(np.abs(err(z)) ** p) ** (1 / p), q, method="Nelder-Mead",
-                         options=dict(maxiter=40000, maxfev=40000, xatol=1e-10, fatol=1e-12)).x
-        e = err(q)
-        if best is None or np.max(np.abs(e)) < best[0]:
-            best = (float(np.max(np.abs(e))), e)
-    return best
+from gaitfit.evaluation.law_shape import TRIALS, best_any_eq1, holdout, joint_fit, trial_means
 
 
 def main():
@@ -136,20 +55,6 @@ def main():
         s, f = holdout(m, x)
         print(f"5. leave one speed out, eq 3-4 {name:13s}: support {fmt(s, 1)} ms, flight {fmt(f, 1)} ms "
               "(held-out 2.5 / 3.5 / 4.5 m/s)")
-
-
-def holdout(m: dict, x) -> tuple[np.ndarray, np.ndarray]:
-    """(support, flight) error (ms) at each speed of the line in x through the other two speeds' means."""
-    out = []
-    for kind in ("support", "flight"):
-        y = m[kind][:, 0]
-        err = []
-        for i in range(y.size):
-            keep = np.arange(y.size) != i
-            k, t0 = np.polyfit(x[keep], y[keep], 1)
-            err.append(1000 * (k * x[i] + t0 - y[i]))
-        out.append(np.array(err))
-    return out[0], out[1]
 
 
 if __name__ == "__main__":
