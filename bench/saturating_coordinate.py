@@ -10,35 +10,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
-from typing import ClassVar
 
-import equinox as eqx
-import jax.numpy as jnp
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from gaitfit.model.internal import f64 as _f64  # noqa: E402
-from gaitfit.model.laws import SaturatingPowerLaw  # noqa: E402
-
-
-class SaturatingInverse(SaturatingPowerLaw):
-    """SaturatingPowerLaw whose fit moves (log a, log b, 1 / v_sat)."""
-
-    a: object = eqx.field(converter=_f64)
-    b: object = eqx.field(converter=_f64)
-    v_sat: object = eqx.field(converter=_f64)
-    name: ClassVar[str] = "saturating_inv"
-    internal_names: ClassVar[tuple] = ("log_a", "log_b", "inv_v_sat")
-
-    def unconstrain(self):
-        return SaturatingInverse(jnp.log(self.a), jnp.log(self.b), 1.0 / self.v_sat)
-
-    def constrain(self):
-        return SaturatingInverse(jnp.exp(self.a), jnp.exp(self.b), 1.0 / self.v_sat)
+from gaitfit.evaluation.saturating_coordinate import SaturatingInverse  # noqa: F401  (registers the form)
 
 
 def main():
-    import eval_video_fit
+    import eval_video_fit           # the script beside this one (its folder is on the path when run)
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", default="30")
     ap.add_argument("--out", default="out/video_fit_lin_inv")
