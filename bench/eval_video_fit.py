@@ -40,10 +40,19 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitfit.evaluation.video_fit import (TRIALS, LabSnapshot, compare, data_dir, fit_lab, fit_video,
-                                          law_table, render_and_track)
+from gaitfit.evaluation.video_fit import (TRIALS, LabSnapshot, compare, data_dir, fit_lab, fit_video, law_table,
+                                          render_video, track_and_score)
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def render_and_track(data: Path, trial: str, fps: float, seconds: float, out: Path, reuse: bool = False,
+                     reuse_tracks: bool = False) -> dict:
+    from gaitfit.cli import main
+    video = out / f"T{trial}_{int(fps)}fps.avi"
+    if not (reuse and video.exists()) and main(render_video(data, trial, fps, seconds, out)):
+        raise RuntimeError("render failed")
+    return track_and_score(data, trial, fps, seconds, out, reuse_tracks)
 
 
 def print_rows(fps, tracking, rows, laws):

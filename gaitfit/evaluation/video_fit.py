@@ -29,21 +29,23 @@ def data_dir(seconds: float, root: Path = ROOT) -> Path:
     return root / "data" / "rbds_sample" if seconds <= 10 else root.parent / "shared" / "data" / "rbds"
 
 
-def render_and_track(data: Path, trial: str, fps: float, seconds: float, out: Path, reuse: bool = False,
-                     reuse_tracks: bool = False) -> dict:
-    """Render (`gaitfit render`), label from the template, track and score one trial; write its pulses."""
-    from gaitfit.cli import main
-    from gaitfit.io.video_tracks import track_to_tracks
+def render_video(data: Path, trial: str, fps: float, seconds: float, out: Path) -> list[str]:
+    """The `gaitfit render` command line that renders one trial's landmark video to OUT/T<trial>_<fps>fps.avi
+    (its truth, camera and pulse files beside it); the caller runs it (a command: one stage up)."""
+    return ["render", str(data / f"RBDS0041runT{trial}.txt"), "--static", str(data / "RBDS0041static.txt"),
+            "--markerset", "video_sagittal", "--out", str(out / f"T{trial}_{int(fps)}fps.avi"), "--fps", str(fps),
+            "--seconds", str(seconds)]
+
+
+def track_and_score(data: Path, trial: str, fps: float, seconds: float, out: Path, reuse_tracks: bool = False) -> dict:
+    """Label the rendered video from the template, track it and score it against the renderer's truth
+    (RMS px, swaps, label frame, plane landmark error); write its tracks and a belt pulse log."""
     from gaitfit.io.calibration import load_calibration
     from gaitfit.io.pulselog import save_pulse_log
-    from gaitfit.io.video_tracks import load_video_markerset, load_video_tracks, save_video_tracks
+    from gaitfit.io.video_tracks import load_video_markerset, load_video_tracks, save_video_tracks, track_to_tracks
     from gaitfit.vision.evaluate import belt_pulse_log, compare_tracks
     stem = out / f"T{trial}_{int(fps)}fps"
     video = stem.with_suffix(".avi")
-    if not (reuse and video.exists()) and main([
-            "render", str(data / f"RBDS0041runT{trial}.txt"), "--static", str(data / "RBDS0041static.txt"),
-            "--markerset", "video_sagittal", "--out", str(video), "--fps", str(fps), "--seconds", str(seconds)]):
-        raise RuntimeError("render failed")
     ms = load_video_markerset("video_sagittal")
     t0 = time.perf_counter()
     from gaitfit.vision.autolabel import labels_from_template

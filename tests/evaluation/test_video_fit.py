@@ -10,9 +10,11 @@ pytest.importorskip("cv2")
 
 
 def test_render_and_track_one_trial(data_dir, tmp_path):
-    from gaitfit.evaluation.video_fit import data_dir as video_data, render_and_track
+    from gaitfit.cli import main
+    from gaitfit.evaluation.video_fit import data_dir as video_data, render_video, track_and_score
     assert video_data(10.0) == data_dir / "rbds_sample"
-    st = render_and_track(data_dir / "rbds_sample", "352", 30.0, 2.0, tmp_path)
+    assert main(render_video(data_dir / "rbds_sample", "352", 30.0, 2.0, tmp_path)) == 0
+    st = track_and_score(data_dir / "rbds_sample", "352", 30.0, 2.0, tmp_path)
     assert (tmp_path / "T352_30fps.pulses.csv").is_file() and (tmp_path / "T352_30fps.tracks.csv").is_file()
     assert st["rms_px"] < 2.0 and 0 <= st["label_frame"] < 60 and np.isclose(st["label_time_s"], st["label_frame"] / 30)
     assert set(st["plane"]) == {"R", "L"} and st["plane"]["R"] < 50       # mm, the near side
