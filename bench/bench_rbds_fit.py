@@ -21,12 +21,12 @@ import argparse
 import dataclasses
 import json
 import os
-import sys
 import warnings
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import eval_rbds  # noqa: E402
+import eval_rbds  # the printer beside this script (its folder is on the path when run)
+
+from gaitfit.evaluation.rbds import SPEEDS, load, settings, table
 
 BASELINE_FIT_RATE_HZ = 50.0   # configs/fit.toml's marker rate before the conditioned solver
 FIGURES = {"cycle_time_s": ("%", True), "stride_length_m": ("%", True), "support_time_s": ("ms", False),
@@ -43,7 +43,7 @@ def run(trials, methods, settings, label):
     print(f"{label}: {res.status}; LM steps per pass {steps} = {sum(steps)}; compile {ct.compile_s:.1f} s, "
           f"solve {ct.solve_s:.1f} s, total {ct.total_s:.1f} s (load average {load0:.1f} -> {os.getloadavg()[0]:.1f})")
     print("  laws: " + ", ".join(f"{k} {v:.5f} ± {res.se()[k]:.5f}" for k, v in zip(res.law_names(), res.law_values())))
-    rows = eval_rbds.table(res, methods)
+    rows = table(res, methods)
     eval_rbds.print_table(rows)
     return {"label": label, "status": str(res.status), "steps": steps, "timings": ct.as_dict(),
             "load_average": [load0, os.getloadavg()[0]], "laws": dict(zip(res.law_names(), res.law_values().tolist())),
@@ -75,9 +75,9 @@ def main():
                     "(Hz) instead of the config's, to see what a rate costs in accuracy")
     ap.add_argument("--json")
     a = ap.parse_args()
-    loaded = eval_rbds.load(Path(a.data))
-    trials, methods = [loaded[k][0] for k in eval_rbds.SPEEDS], [loaded[k][1] for k in eval_rbds.SPEEDS]
-    s = eval_rbds.settings()
+    loaded = load(Path(a.data))
+    trials, methods = [loaded[k][0] for k in SPEEDS], [loaded[k][1] for k in SPEEDS]
+    s = settings()
     out = {"data": a.data, "cpus": os.cpu_count()}
     if not a.skip_baseline:
         base = dataclasses.replace(s, conditioning="none", fit_rate_hz=BASELINE_FIT_RATE_HZ)
