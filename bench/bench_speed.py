@@ -8,14 +8,12 @@ delta_s 0.01 m); the estimator runs with its defaults (1 s window, 50 ms wobble 
 from __future__ import annotations
 
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
 
 from gaitfit.io.pulselog import load_pulse_log, save_pulse_log  # noqa: E402
