@@ -4,15 +4,8 @@ predicts the speed it left out."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from gaitfit.evaluation.rbds import KEYS, holdout, load, settings, table
-from gaitfit.fit import fit
-
-
-@pytest.fixture(scope="module")
-def sample(data_dir):
-    return load(data_dir / "rbds_sample")
+from gaitfit.evaluation.rbds import KEYS, holdout, table
 
 
 def test_load_attaches_forces_where_present(sample):
@@ -21,10 +14,9 @@ def test_load_attaches_forces_where_present(sample):
     assert methods["252"] != methods["352"] == methods["452"]          # plates at 2.5 m/s only
 
 
-def test_table_and_holdout_on_the_sample(sample):
-    s = settings(n_harmonics=3, max_steps=15, outer_iterations=1, fit_rate_hz=10.0, drift_per_s=0.0)
+def test_table_and_holdout_on_the_sample(sample, small_settings, sample_fit):
+    s, res = small_settings, sample_fit
     assert s.stance_sd_mps == 0.028 and s.n_harmonics == 3              # configs/fit.toml under the override
-    res = fit([sample[k][0] for k in ("252", "452")], s)
     rows = table(res, [sample[k][1] for k in ("252", "452")])
     assert [round(r["speed_mps"], 1) for r in rows] == [2.5, 4.5]
     for r in rows:
