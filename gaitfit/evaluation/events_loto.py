@@ -19,6 +19,9 @@ from gaitfit.evaluation.toe_pivot import forefoot_departure_events, toe_pivot_ev
 from gaitfit.events import GaitEvents, compare_events, force_events, marker_events
 from gaitfit.model.markerset import markerset_from_dict
 from gaitfit.sim.footsim import HEEL_MARKER, simulate_feet
+from gaitfit.intake.markers import load_markers
+from gaitfit.intake.markers import load_markerset
+from gaitfit.io.rbds import load_rbds_forces
 
 STRIKE_GRID = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5)
 TOE_GRID = (0.1, 0.15, 0.2, 0.25, 0.3, 0.4)    # m/s, the virtual toe's rise
@@ -41,8 +44,6 @@ def trials(quick: bool, push_off: str = "rocker", sole_n_per_mm: float = 0.0, *,
     """The force trial (where `rbds` has it) and the simulated runners, each with its true events."""
     out = []
     if (rbds / "RBDS0041runT252.txt").exists():
-        from gaitfit.intake.markers import load_markers, load_markerset
-        from gaitfit.io.rbds import load_rbds_forces
         tr = load_markers(rbds / "RBDS0041runT252.txt")
         ms = load_markerset("rbds")
         ref = force_events(tr, load_rbds_forces(rbds / "RBDS0041runT252forces.txt"), markerset=ms, belt_speed_mps=2.5)
@@ -64,7 +65,6 @@ def trials(quick: bool, push_off: str = "rocker", sole_n_per_mm: float = 0.0, *,
 def _static_forefoot_height_m(ms, rbds: Path = RBDS) -> float:
     """The forefoot markers' height above the floor in the static trial (both feet): the
     marker-to-sole distance of the toe-pivot method."""
-    from gaitfit.intake.markers import load_markers
     st = load_markers(rbds / "RBDS0041static.txt")
     return float(np.nanmedian([st.marker(n)[:, 1] for side in ("R", "L") for n in ms.foot_markers(side)[1]]))
 

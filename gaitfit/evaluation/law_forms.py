@@ -10,6 +10,10 @@ import time
 
 from gaitfit.evaluation.rbds import SPEEDS
 from gaitfit.evaluation.rbds import load_cut as load
+from gaitfit.fit import fit
+from gaitfit.fit import information_criteria
+from gaitfit.fit import trial_data
+from gaitfit.fit.internal import measured as _measured
 
 HOLDOUTS = ((("252", "452"), "352"), (("352", "452"), "252"), (("252", "352"), "452"))
 KEYS = ("stride_length_m", "cycle_time_s", "support_time_s", "flight_time_s")
@@ -18,14 +22,11 @@ __all__ = ["HOLDOUTS", "KEYS", "SPEEDS", "compare_form", "holdout", "load", "mea
 
 def measured(trial, s) -> dict:
     """The trial's measured means at the settings' fit rate (gaitfit.fit's own measurement)."""
-    from gaitfit.fit import trial_data
-    from gaitfit.fit.internal import measured as _measured
     return _measured(trial_data(trial, fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s))
 
 
 def holdout(trials, fit_on, predict, s) -> dict:
     """Fit the speeds `fit_on`, predict the trial `predict`'s measured means (error in %)."""
-    from gaitfit.fit import fit
     res = fit([trials[k] for k in fit_on], s)
     m = measured(trials[predict], s)
     p = res.predict(m["speed_mps"])
@@ -36,7 +37,6 @@ def holdout(trials, fit_on, predict, s) -> dict:
 def compare_form(trials, name, s, holdouts=HOLDOUTS, speeds=SPEEDS) -> dict:
     """One law form: the joint fit's information criteria, laws, pooled marker RMSE and stride errors,
     and its hold-outs."""
-    from gaitfit.fit import fit, information_criteria
     s = dataclasses.replace(s, law_form=name)
     t0 = time.perf_counter()
     res = fit([trials[k] for k in speeds], s)

@@ -26,6 +26,9 @@ from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares, minimize
+from gaitfit.intake.markers import load_markers
+from gaitfit.fit import flights, strides, supports
+from gaitfit.intake.trials import load_trial
 
 TRIALS = {"252": 2.5, "352": 3.5, "452": 4.5}
 RBDS = Path(__file__).resolve().parents[3] / "shared" / "data" / "rbds"   # beside the checkout
@@ -34,9 +37,6 @@ LEG_M = 0.9      # only scales the normalised speed of the saturating form's v_s
 
 def trial_means(seconds: float, data: Path = RBDS) -> dict:
     """kind -> (mean s, sd s, n) per trial, from the events the fit uses (force plate at 2.5 m/s)."""
-    from gaitfit.fit import flights, strides, supports
-    from gaitfit.intake.markers import load_markers
-    from gaitfit.intake.trials import load_trial
     d = data
     static = load_markers(d / "RBDS0041static.txt")
     out = {k: [] for k in ("cycle", "support", "flight")}

@@ -29,6 +29,10 @@ from gaitfit.model.planted_default import JOINT_FLOOR_DEG, PLANTED_DEFAULT_REF_S
     PLANTED_DEFAULT_SPEEDS_LEG_PER_S as U_RANGE, pelvis_harmonics, peaks_from_series
 from gaitfit.model.profile import DEFAULT_HEIGHT_M
 from gaitfit.model.skeleton import MODEL_POINTS, planar_points, skeleton_from_height
+from gaitfit.model.pulses import PulseLog
+from gaitfit.model.profile import paper_default_profile
+from gaitfit.runtime.internal import HEEL as _HEEL, TOE as _TOE
+from gaitfit.runtime.render import replay_frames
 
 N_SPEEDS, N_STANCE, N_SWING = 13, 40, 90
 HEEL, TOE = MODEL_POINTS.index("R.heel"), MODEL_POINTS.index("R.toe")
@@ -128,10 +132,6 @@ def check_rows(height_m: float, mode: str, speeds_mps=CHECK_SPEEDS_MPS, duration
     pulses 1 cm apart, no pinning, 120 fps, the first second left out): per speed the contact point's slide
     per stance (gaitfit.model.contact, as bench/bench_sliding.py), the stance foot's height, the swing foot's
     lowest point away from its contacts, the pelvis's ranges and the leg joints' ranges, one row per speed."""
-    from gaitfit.model.profile import paper_default_profile
-    from gaitfit.model.pulses import PulseLog
-    from gaitfit.runtime.internal import HEEL as _HEEL, TOE as _TOE
-    from gaitfit.runtime.render import replay_frames
     prof = paper_default_profile(height_m)
     rows = []
     for v in (x * height_m / DEFAULT_HEIGHT_M for x in speeds_mps):

@@ -9,6 +9,14 @@ coefficients' errors on the same strides (gaitfit.model.laws, eq 1-4) and per-po
 from __future__ import annotations
 
 from pathlib import Path
+from gaitfit.intake.markers import load_markers
+import dataclasses
+from gaitfit.fit import fit, trial_data
+from gaitfit.fit import settings_from_dict
+from gaitfit.fit.internal import measured as _measured
+from gaitfit.intake.trials import load_fit_config
+from gaitfit.intake.trials import load_trial
+from gaitfit.model.laws import GaitLaws, gait_timing
 
 SPEEDS = ("252", "352", "452")
 KEYS = ("cycle_time_s", "support_time_s", "flight_time_s", "stride_length_m")
@@ -17,8 +25,6 @@ FIT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "fit.toml"
 
 def load(data: Path, speeds=SPEEDS) -> dict:
     """Speed code -> (Trial, event method) for RBDS0041runT<code>.txt, forces attached where present."""
-    from gaitfit.intake.markers import load_markers
-    from gaitfit.intake.trials import load_trial
     static = load_markers(data / "RBDS0041static.txt")
     out = {}
     for s in speeds:
@@ -31,14 +37,11 @@ def load(data: Path, speeds=SPEEDS) -> dict:
 
 def settings(config: Path = FIT_CONFIG, **overrides):
     """The lab-trial fit settings (configs/fit.toml), with keyword overrides."""
-    from gaitfit.fit import settings_from_dict
-    from gaitfit.intake.trials import load_fit_config
     return settings_from_dict({**load_fit_config(config), **overrides})
 
 
 def table(res, methods) -> list[dict]:
     """Per fitted trial: measured means, the fit's and the paper's predictions and errors, marker RMSE."""
-    from gaitfit.model.laws import GaitLaws, gait_timing
     rows = []
     for t, method in zip(res.trials, methods):
         v, m = t["measured"]["speed_mps"], t["measured"]
@@ -55,8 +58,6 @@ def table(res, methods) -> list[dict]:
 
 def holdout(loaded, fit_on, predict, s) -> dict:
     """Fit the speeds `fit_on`, predict the trial `predict`'s measured means (error in %)."""
-    from gaitfit.fit import fit, trial_data
-    from gaitfit.fit.internal import measured as _measured
     res = fit([loaded[k][0] for k in fit_on], s)
     d = trial_data(loaded[predict][0], fit_rate_hz=s.fit_rate_hz, pulse_speed_window_s=s.pulse_speed_window_s)
     m = _measured(d)
@@ -68,7 +69,6 @@ def holdout(loaded, fit_on, predict, s) -> dict:
 
 def load_cut(data: Path, seconds: float | None) -> dict:
     """`load`'s trials without their event methods, optionally cut to the first S seconds."""
-    import dataclasses
     out = {}
     for s, (trial, _) in load(data).items():
         if seconds:

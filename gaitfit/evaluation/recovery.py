@@ -9,6 +9,12 @@ bench/eval_recovery.py prints these (docs/fit.md, "Recovery on simulated runners
 from __future__ import annotations
 
 import numpy as np
+from gaitfit.fit import Trial
+from gaitfit.fit import fit
+from gaitfit.model.laws import LAW_COEFFICIENTS
+from gaitfit.model.motion import pose_angles
+from gaitfit.sim.simulate import SpeedSchedule, simulate_run
+from gaitfit.sim.simulate import sample_runner
 
 EVENT_SD_S = 0.003
 SPEEDS = (2.5, 3.5, 4.5)
@@ -16,8 +22,6 @@ SPEEDS = (2.5, 3.5, 4.5)
 
 def trials_for(runner, seed, duration_s, noise_m, belt=False, speeds_mps=SPEEDS):
     """The runner's noisy trials, one per speed: markers, events with EVENT_SD_S noise, pulses or a belt."""
-    from gaitfit.fit import Trial
-    from gaitfit.sim.simulate import SpeedSchedule, simulate_run
     out = []
     for i, v in enumerate(speeds_mps):
         sim = simulate_run(runner, SpeedSchedule.constant(v), duration_s=duration_s, seed=100 * seed + i,
@@ -35,10 +39,6 @@ def trials_for(runner, seed, duration_s, noise_m, belt=False, speeds_mps=SPEEDS)
 def evaluate(seed, duration_s, noise_m, settings, belt=False, speeds_mps=SPEEDS) -> dict:
     """One seed's row: status, which true law coefficients lie inside their 95% intervals, z-scores,
     the joint-angle RMSE over a cycle (deg), the largest segment-length error (mm), the solve time."""
-    from gaitfit.fit import fit
-    from gaitfit.model.laws import LAW_COEFFICIENTS
-    from gaitfit.model.motion import pose_angles
-    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(seed)
     res = fit(trials_for(runner, seed, duration_s, noise_m, belt, speeds_mps), settings)
     truth = {k: float(v) for k, v in runner.laws.coefficients().items()}
@@ -55,8 +55,6 @@ def evaluate(seed, duration_s, noise_m, settings, belt=False, speeds_mps=SPEEDS)
 def calibration(runner_seed, draws, duration_s, noise_m, settings, belt=False, speeds_mps=SPEEDS):
     """One runner under `draws` fresh noise draws (Monte Carlo): (errors, SEs), each (draws, 6)
     in LAW_COEFFICIENTS order."""
-    from gaitfit.fit import fit
-    from gaitfit.sim.simulate import sample_runner
     runner = sample_runner(runner_seed)
     truth = np.array([float(v) for v in runner.laws.coefficients().values()])
     err, se = [], []
@@ -69,7 +67,6 @@ def calibration(runner_seed, draws, duration_s, noise_m, settings, belt=False, s
 
 def calibration_rows(err, se) -> dict:
     """Per law coefficient: mean error, error SD, mean SE and SD / SE (1 where the intervals are right)."""
-    from gaitfit.model.laws import LAW_COEFFICIENTS
     return {k: {"mean_error": float(err[:, i].mean()), "error_sd": float(err[:, i].std(ddof=1)),
                 "mean_se": float(se[:, i].mean()),
                 "sd_over_se": float(err[:, i].std(ddof=1) / se[:, i].mean())}
@@ -78,7 +75,6 @@ def calibration_rows(err, se) -> dict:
 
 def coverage(rows) -> dict:
     """The share of seeds whose 95% interval holds the true value, per law coefficient."""
-    from gaitfit.model.laws import LAW_COEFFICIENTS
     return {k: float(np.mean([r["inside"][k] for r in rows])) for k in LAW_COEFFICIENTS}
 
 

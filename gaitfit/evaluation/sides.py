@@ -14,6 +14,10 @@ In-sample: the shared runner is the development set. bench/eval_sides_rbds.py fi
 from __future__ import annotations
 
 import numpy as np
+from gaitfit.atomic import save_figure
+from gaitfit.plots.report import side_curves
+from gaitfit.fit import side_report
+from gaitfit.model.pose_features import SIDE_FEATURES
 
 N = 100          # phase samples per stride
 
@@ -65,8 +69,6 @@ def figure(profile, trials, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from gaitfit.atomic import save_figure
-    from gaitfit.plots.report import side_curves
     fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
     for i, (trial, t) in enumerate(zip(trials, profile.fit["trials"])):
         v = t["measured"]["speed_mps"]
@@ -94,8 +96,6 @@ def figure(profile, trials, path):
 def feature_rows(trials, res) -> list[dict]:
     """Per trial and side: the fitted profile's features (gaitfit.fit.side_report) with intervals,
     the lab's from the markers, and their difference."""
-    from gaitfit.fit import side_report
-    from gaitfit.model.pose_features import SIDE_FEATURES
     out = []
     for trial, rep in zip(trials, side_report(res)):
         for side, S in (("right", "R"), ("left", "L")):

@@ -12,6 +12,16 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from gaitfit.evaluation.rbds import SPEEDS, load_cut
+from gaitfit.evaluation.rbds import settings
+from gaitfit.model.contact import contact_point_slide_m
+from gaitfit.model.pulses import PulseLog
+from gaitfit.fit import Trial
+from gaitfit.fit import fit
+from gaitfit.fit import trial_data
+from gaitfit.fit.internal import contacts
+from gaitfit.runtime.render import replay_frames
+from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
 
 SPEEDS_MPS = (2.5, 3.5, 4.5)
 DELTA_S_M = 0.01
@@ -24,14 +34,12 @@ PLANTED_FITS = (("no term", dict(stance_sd_mps=0.0)), ("speed gear", dict(speed_
 
 def constant_log(speed_mps: float, duration_s: float = DURATION_S):
     """A constant-speed pulse log, one pulse per DELTA_S_M of belt."""
-    from gaitfit.model.pulses import PulseLog
     n = int(duration_s * speed_mps / DELTA_S_M)
     return PulseLog(np.arange(n), np.arange(n) * DELTA_S_M / speed_mps, DELTA_S_M, source=f"constant {speed_mps} m/s")
 
 
 def sliding(profile, mode: str, speeds=SPEEDS_MPS, duration_s: float = DURATION_S) -> dict:
     """Per speed and measure: stances, mean and max slide (m), first second excluded."""
-    from gaitfit.runtime.render import replay_frames
     out = {}
     for v in speeds:
         stream, metrics = replay_frames([profile], constant_log(v, duration_s), mode=mode, fps=120.0, pin_feet=False)
@@ -48,10 +56,6 @@ def stats(x) -> dict:
 
 def lab_sliding(data, seconds) -> dict:
     """Both measures on the shared runner's own heel and toe markers, per measured contact."""
-    from gaitfit.evaluation.rbds import load_cut
-    from gaitfit.fit import trial_data
-    from gaitfit.fit.internal import contacts
-    from gaitfit.model.contact import contact_point_slide_m
     out = {}
     for trial in load_cut(data, seconds or None).values():
         d = trial_data(trial, fit_rate_hz=trial.tracks.rate_hz, pulse_speed_window_s=0.2)
@@ -70,7 +74,6 @@ def lab_sliding(data, seconds) -> dict:
 
 def rbds_settings(fit_rate_hz=None, stance_sd_mps=None, n_harmonics=None, gearing=None):
     """configs/fit.toml's settings; an argument given replaces its key."""
-    from gaitfit.evaluation.rbds import settings
     s = settings()
     return dataclasses.replace(s, fit_rate_hz=s.fit_rate_hz if fit_rate_hz is None else fit_rate_hz,
                                stance_sd_mps=s.stance_sd_mps if stance_sd_mps is None else stance_sd_mps,
@@ -79,8 +82,6 @@ def rbds_settings(fit_rate_hz=None, stance_sd_mps=None, n_harmonics=None, gearin
 
 def fit_rbds(data, seconds, s, fit_on=None):
     """The shared runner's joint fit of the speeds `fit_on` (default all three), first S s of each."""
-    from gaitfit.evaluation.rbds import SPEEDS, load_cut
-    from gaitfit.fit import fit
     trials = load_cut(data, seconds or None)
     return fit([trials[k] for k in (fit_on or SPEEDS)], s)
 
@@ -94,8 +95,6 @@ def cycle_error(res, trial) -> float:
 
 def planted_trials(seed: int, speeds=SPEEDS_MPS, duration_s: float = 8.0) -> list:
     """A planted simulated runner (its stance feet stay on the belt by construction), 2 mm marker noise."""
-    from gaitfit.fit import Trial
-    from gaitfit.sim.simulate import SpeedSchedule, sample_runner, simulate_run
     runner = sample_runner(seed, planted=True)
     out = []
     for k, v in enumerate(speeds):
@@ -107,5 +106,4 @@ def planted_trials(seed: int, speeds=SPEEDS_MPS, duration_s: float = 8.0) -> lis
 
 def planted_settings(kw: dict):
     """configs/fit.toml without drift or cadence terms (a simulated cadence is constant), with `kw`."""
-    from gaitfit.evaluation.rbds import settings
     return dataclasses.replace(settings(), drift_per_s=0.0, trial_cadence_sd=0.0, **kw)

@@ -14,6 +14,7 @@ from gaitfit.io.forces import trial_forces
 from gaitfit.intake.markers import detect_markerset, load_markers
 from gaitfit.model.markerset import markerset_from_dict
 from gaitfit.model.tracks import to_gaitfit_frame
+from gaitfit.events import sole_events
 
 RBDS = [("RBDS0041 2.5 m/s (rearfoot)", "RBDS0041runT252.txt", "RBDS0041runT252forces.txt", "RBDS0041static.txt", 2.5),
         ("RBDS002 2.5 m/s (midfoot)", "RBDS002runT25markers.txt", "RBDS002runT25forces.txt", "RBDS002static.txt", 2.5),
@@ -38,7 +39,6 @@ def lab_rows(root: Path):
 
 
 def _sole(sim):
-    from gaitfit.events import sole_events
     return sole_events(sim.tracks, markerset=markerset_from_dict(sim.markerset_dict),
                        ground_speed_mps=sim.belt_speed_mps, static=sim.static)
 

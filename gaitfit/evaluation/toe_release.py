@@ -26,6 +26,8 @@ from gaitfit.events.internal import foot_points as _foot_points
 from gaitfit.events.internal import smooth_velocity as _smooth_velocity
 from gaitfit.model.markerset import markerset_from_dict
 from gaitfit.sim.footsim import simulate_feet
+from gaitfit.intake.markers import load_markers, load_markerset
+from gaitfit.io.rbds import load_rbds_forces
 
 LAGS_MS = np.arange(-40, 31, 5)
 
@@ -91,8 +93,6 @@ def rear_foot_angle_deg(tracks, static, ms, ref) -> dict:
 
 def force_trial(rbds: Path):
     """(tracks, static, markerset, force events, forefoot markers' static height m) of the 2.5 m/s trial."""
-    from gaitfit.intake.markers import load_markers, load_markerset
-    from gaitfit.io.rbds import load_rbds_forces
     tr, st, ms = load_markers(rbds / "RBDS0041runT252.txt"), load_markers(rbds / "RBDS0041static.txt"), load_markerset("rbds")
     ref = force_events(tr, load_rbds_forces(rbds / "RBDS0041runT252forces.txt"), markerset=ms, belt_speed_mps=2.5)
     sole = float(np.nanmedian([st.marker(n)[:, 1] for s in ("R", "L") for n in ms.foot_markers(s)[1]]))

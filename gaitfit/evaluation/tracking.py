@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from gaitfit.io.rbds import load_rbds_markers
 
 TRIALS = ("RBDS0041runT252", "RBDS0041runT352", "RBDS0041runT452")
 
@@ -32,7 +33,6 @@ def render(tracks, s, video: Path, reuse: bool = False):
 
 def one(marker_file: Path, fps: float, seconds: float, max_gap: int, ms: dict, out: Path, reuse: bool, auto: bool) -> dict:
     """One trial at one frame rate: the tracking statistics, filled-sample errors and speeds."""
-    from gaitfit.io.rbds import load_rbds_markers
     from gaitfit.vision.evaluate import compare_tracks, labels_from_truth
     from gaitfit.vision.pipeline import track_video
     from gaitfit.vision.render import RenderSettings

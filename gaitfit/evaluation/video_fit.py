@@ -18,6 +18,17 @@ import time
 from pathlib import Path
 
 import numpy as np
+from dataclasses import replace
+from gaitfit.atomic import write_atomic
+from gaitfit.intake.markers import load_markers
+from gaitfit.io.pulselog import save_pulse_log
+from gaitfit.fit import fit
+from gaitfit.fit import json_safe
+from gaitfit.fit import settings_from_dict
+from gaitfit.fit.internal import stride_form_by_lack_of_fit, timing_form_by_lack_of_fit
+from gaitfit.intake.trials import load_fit_config
+from gaitfit.intake.trials import load_trial
+from scipy.interpolate import interp1d
 
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = {"252": 2.5, "352": 3.5, "452": 4.5}
@@ -41,7 +52,6 @@ def track_and_score(data: Path, trial: str, fps: float, seconds: float, out: Pat
     """Label the rendered video from the template, track it and score it against the renderer's truth
     (RMS px, swaps, label frame, plane landmark error); write its tracks and a belt pulse log."""
     from gaitfit.io.calibration import load_calibration
-    from gaitfit.io.pulselog import save_pulse_log
     from gaitfit.io.video_tracks import load_video_markerset, load_video_tracks, save_video_tracks, track_to_tracks
     from gaitfit.vision.evaluate import belt_pulse_log, compare_tracks
     stem = out / f"T{trial}_{int(fps)}fps"
@@ -68,9 +78,7 @@ def track_and_score(data: Path, trial: str, fps: float, seconds: float, out: Pat
 
 def plane_error(data: Path, trial: str, tracks, ms) -> dict:
     """RMS (mm) of the tracked plane metres against the true landmark positions (x, y) per side."""
-    from scipy.interpolate import interp1d
 
-    from gaitfit.intake.markers import load_markers
     from gaitfit.vision.landmarks import synthesise_landmarks
     lab = synthesise_landmarks(load_markers(data / f"RBDS0041runT{trial}.txt"),
                                load_markers(data / "RBDS0041static.txt"), ms).select(ms.names)
@@ -87,7 +95,6 @@ def plane_error(data: Path, trial: str, tracks, ms) -> dict:
 
 def fit_video(out: Path, fps: float, static, opts: dict):
     """The joint fit of the three tracked videos with their pulse logs."""
-    from gaitfit.intake.trials import load_trial
     trials = []
     for trial in TRIALS:
         stem = out / f"T{trial}_{int(fps)}fps"
@@ -98,10 +105,7 @@ def fit_video(out: Path, fps: float, static, opts: dict):
 
 def fit_selected(trials, opts: dict):
     """The fit with eq 1's form chosen from these trials' own stride times (--law-form select)."""
-    from dataclasses import replace
 
-    from gaitfit.fit import fit
-    from gaitfit.fit.internal import stride_form_by_lack_of_fit, timing_form_by_lack_of_fit
     s = settings()
     if opts.get("fit_rate_hz"):
         s = replace(s, fit_rate_hz=opts["fit_rate_hz"])
@@ -124,9 +128,7 @@ def fit_selected(trials, opts: dict):
 
 def fit_lab(data: Path, seconds: float, static, opts: dict):
     """The reference: the lab-marker fit of the same seconds (forces where present)."""
-    from dataclasses import replace
 
-    from gaitfit.intake.trials import load_trial
     trials = []
     for trial in TRIALS:
         spec = str(data / f"RBDS0041runT{trial}.txt")
@@ -141,8 +143,6 @@ def fit_lab(data: Path, seconds: float, static, opts: dict):
 
 def settings():
     """configs/fit.toml's settings."""
-    from gaitfit.intake.trials import load_fit_config
-    from gaitfit.fit import settings_from_dict
     return settings_from_dict(load_fit_config(ROOT / "configs" / "fit.toml"))
 
 
@@ -168,8 +168,6 @@ class LabSnapshot:
         return cls(json.loads(Path(path).read_text()))
 
     def save(self, path) -> None:
-        from gaitfit.fit import json_safe
-        from gaitfit.atomic import write_atomic
         write_atomic(path, json.dumps(json_safe(self.d), indent=1) + "\n")
 
     def ci95(self):
