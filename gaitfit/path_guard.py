@@ -91,6 +91,14 @@ def refuse_input_target(path) -> None:
                          f"(nothing was written)")
 
 
+def update_in_place(path) -> None:
+    """`path` is an input the command updates by design (documented, e.g. `calibrate plane CAL`
+    without --out adds the plane to CAL): no longer guarded; the write stays atomic."""
+    key = file_id(path)
+    if key is not None:
+        _inputs.pop(key, None)
+
+
 def clear_inputs() -> None:
     """Forget the registered inputs (a new command in the same process)."""
     _inputs.clear()

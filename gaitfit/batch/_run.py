@@ -71,7 +71,7 @@ def _client(scheduler, n_workers, threads):
         except (OSError, TimeoutError) as exc:
             raise InputError(f"--scheduler {scheduler}: cannot connect a Dask client ({exc})") from None
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           env=xla_environment(threads), silence_logs=logging.ERROR)
+                           env=xla_environment(threads), silence_logs=logging.CRITICAL)
     return Client(cluster), cluster
 
 

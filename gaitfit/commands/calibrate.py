@@ -110,6 +110,7 @@ def run(args) -> int:
     from dataclasses import replace
 
     from gaitfit.atomic import check_output, check_outputs
+    from gaitfit.path_guard import update_in_place
     from gaitfit.io.calibration import load_calibration, save_calibration
     from gaitfit.vision.calibration import calibrate_intrinsics
     from gaitfit.vision.video import VideoReader
@@ -117,6 +118,7 @@ def run(args) -> int:
     check_outputs(args, out=(".toml",))
     if args.what == "plane" and args.out is None:
         check_output(args.calibration, option="calibration", suffixes=(".toml",))
+        update_in_place(args.calibration)   # documented: the plane is added to the calibration file itself
     if args.what == "intrinsics":
         with VideoReader(args.video) as r:
             size = (r.width_px, r.height_px)

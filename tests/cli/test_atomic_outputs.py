@@ -31,10 +31,12 @@ def _gaitfit(args) -> list[str]:
 
 
 def _kill_while_writing(argv, folder: Path, delay_s: float, timeout_s: float = 120.0) -> bool:
-    """Start the command, SIGKILL it delay_s after a temp file shows up in folder; True if it was killed."""
+    """Start the command, SIGKILL it delay_s after a temp file shows up in folder (or, for an output
+    folder built whole beside itself, a temp folder beside it); True if it was killed."""
     proc = subprocess.Popen(_gaitfit(argv), env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     t_end = time.monotonic() + timeout_s
-    while proc.poll() is None and time.monotonic() < t_end and not list(folder.glob(f"*{PARTIAL_TAG}*")):
+    started = lambda: list(folder.glob(f"*{PARTIAL_TAG}*")) or list(folder.parent.glob(f".{folder.name}{PARTIAL_TAG}*"))
+    while proc.poll() is None and time.monotonic() < t_end and not started():
         time.sleep(0.005)
     time.sleep(delay_s)
     killed = proc.poll() is None

@@ -102,7 +102,7 @@ def test_an_output_folder_may_hold_inputs_but_never_replaces_one(w, capsys):
     """An output folder may hold inputs (a report beside its profile); writing one of its entries over
     an input is refused before anything in the folder changes."""
     from gaitfit.errors import InputError
-    from gaitfit.io import path_guard
+    from gaitfit import path_guard
     from gaitfit.atomic import atomic_folder
     rep = w / "rep"
     rep.mkdir()
