@@ -1,5 +1,7 @@
 """Marker events on the planted simulated runner against its true events.
 
+What it measures and how: gaitfit.evaluation.planted_events (the library code this script prints).
+
 For each (seed, belt speed): the runner `gaitfit simulate --speed V --duration 6 --marker-noise-mm 2
 --seed S --plant-feet` draws (same library calls), `gaitfit events`' marker method on its 3-D markers,
 and per seed the median strike and toe-off error over the matched contacts (marker minus truth), the
@@ -9,6 +11,7 @@ strike (in units of the belt speed; a real foot is at 0.38 at the strike) and th
 true toe-off (m/s; a real toe: ~0.2-0.3). Prints a markdown table and how many seeds are within 5 ms.
 
     .venv/bin/python bench/eval_planted_events.py [--speeds 2.5,3,4] [--seeds 20,7,7] [--unplanted]
+
 """
 from __future__ import annotations
 

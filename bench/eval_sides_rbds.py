@@ -1,16 +1,10 @@
 """Each leg on the shared runner: the fitted profile's per-side features against the lab's way.
 
-Fits the three speeds with configs/fit.toml and sides = "auto" (both models, AIC), then per
-side and speed compares the replayed profile's features (gaitfit.model.pose_features at the
-trial's speed, the runtime's pose) with the same features computed the lab's way from the
-markers themselves: joint centres as the marker set gives them (hip by Harrington et al. 2007,
-knee and ankle at the epicondyle and malleolus midpoints, carried by the segment clusters),
-knee flexion as the 3D angle of the thigh (hip-knee) and shank (knee-ankle) long axes, ankle
-as the angle of the shank and the foot's heel-toe axis, foot strike angle as the heel-toe
-axis's sagittal angle at strike against mid-stance (Altman & Davis 2012); each stride of a
-foot from its strike to its next, on its own cycle, and the strides' mean curve.
+What it measures and how: gaitfit.evaluation.sides (the library code this script prints).
+
 In-sample: the shared runner is the development set. Run:
     .venv/bin/python bench/eval_sides_rbds.py [--data ../shared/data/rbds] [--json out/sides_rbds.json]
+
 """
 from __future__ import annotations
 

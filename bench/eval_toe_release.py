@@ -1,19 +1,9 @@
 """What the foot markers show around toe-off: the shared force trial against the simulated push-offs.
 
-Prints, as medians over contacts at lags from the true toe-off (force 20 N for the shared
-2.5 m/s trial; the sole geometry for the planted-foot simulator at 3 m/s, rearfoot,
-noise-free):
-- the virtual toe tip's vertical velocity (5-point line; docs/labdata.md: where a toe-off
-  level on it lands);
-- the rear foot's instantaneous centre of rotation relative to the belt, from the heel and
-  forefoot velocities: its height above the belt level (the forefoot markers' stance
-  level less their static height above the floor) and how far ahead of the virtual tip;
-- the ball's distance from the tip point it would be pinned to (the ball's flat-foot
-  position plus the toe length, on the belt), minus the toe length.
-Also the real runner's rear-foot angle at force toe-off (heel to forefoot markers, less
-its static angle), from which the simulator's toe-roll angles were set.
+What it measures and how: gaitfit.evaluation.toe_release (the library code this script prints).
 
     .venv/bin/python bench/eval_toe_release.py          # about 10 s
+
 """
 from __future__ import annotations
 

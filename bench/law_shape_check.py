@@ -1,24 +1,9 @@
 """What the law forms can do for the shared runner, from its measured per-trial means alone (no fit).
 
-The joint fit's law predictions are, to 0.2 ms, the weighted least-squares fit of the law
-forms to each trial's mean stride, support and flight time (weights n / sd^2 per trial and
-duration kind, as the fit's event terms), so the law forms' reach can be read off the means:
-
-1. the power law's lower bound: through three speeds, a two-coefficient law misses some
-   speed by at least half the middle speed's distance from the chord of the outer two
-   (in log stride length = log cycle time at the measured speed);
-2. the mean-level joint fit of eq 1 (power or saturating) with eq 3-4 linear in the law's
-   cycle time, as the fit couples them ("coupled"), or with eq 3-4 fitted to the measured
-   cycle times ("measured T_c");
-3. the best any eq 1 could do with eq 3-4 linear in T_c: a free cycle time per speed,
-   minimising the largest error in units of the targets (1 %, 10 ms, 10 ms);
-4. eq 3-4 with the speed as argument instead (t = k / v + t0), the contact-length view of
-   support time;
-5. leave one speed out: each timing form's line through the other two speeds' means
-   predicting the held-out speed's support and flight (the paper's form at the held-out
-   measured cycle time, so eq 1 is taken as exact there).
+What it measures and how: gaitfit.evaluation.law_shape (the library code this script prints).
 
     .venv/bin/python bench/law_shape_check.py [--seconds 30]
+
 """
 from __future__ import annotations
 

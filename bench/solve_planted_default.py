@@ -1,19 +1,10 @@
 """Solves the planted default profile's constants (gaitfit/model/planted_default.py) and prints them (not a test).
 
-The default runner (the paper's laws, its 1.75 m skeleton) gets hip, knee and ankle series and a pelvis
-that carry its stance foot back with the belt at every speed of PLANTED_DEFAULT_SPEEDS_LEG_PER_S, as a
-reference profile plus a speed slope (gaitfit.model.motion.SpeedSlope, drawn by gaitfit.model.motion.speed_pose as the
-runtime draws it). Least squares (optimistix Levenberg-Marquardt) over the 13 speeds of the range, from
-gaitfit.model.planting's planted profile retimed to the paper's duty factor and scaled to its stance sweep at
-the reference speed. Residuals (gaitfit/model/planted_default.py's docstring): the rolling contact point's
-steps against the belt and its height in stance (planting.pivot_steps), the swing foot's clearance
-(planting.SWING_CLEARANCE_M away from the contacts, 0 near them), the knee and ankle above JOINT_FLOOR_DEG, and a weak
-pull to the starting course and to a small slope. Prints the fit's worst stance slip per speed
-(planting.stance_slip_m) and the constants as Python, to paste into gaitfit/model/planted_default.py;
-tests/cli/test_planted_default.py then checks them through the runtime.
+What it measures and how: gaitfit.evaluation.planted_default (the library code this script prints).
 
     nice -n 10 .venv/bin/python bench/solve_planted_default.py [--steps 400]
     nice -n 10 .venv/bin/python bench/solve_planted_default.py --check [--height 1.75] [--mode lt]
+
 """
 from __future__ import annotations
 
